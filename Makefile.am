@@ -1,0 +1,141 @@
+# SPDX-License-Identifier: MIT
+# One non-recursive Makefile for the library, the front end, the tests,
+# the fuzz targets and the benchmarks.
+ACLOCAL_AMFLAGS = -I m4
+
+AM_CPPFLAGS = -D_GNU_SOURCE -I$(top_srcdir)/src/include -I$(top_builddir)
+AM_CFLAGS = -std=c11 -O2 $(WARN_CFLAGS) $(PTHREAD_CFLAGS) $(SAN_CFLAGS) $(GCOV_CFLAGS)
+AM_LDFLAGS = $(SAN_LDFLAGS) $(GCOV_CFLAGS)
+DEP_CFLAGS = $(ZSTD_CFLAGS) $(XML_CFLAGS) $(OPENEXR_CFLAGS) $(BLAS_CFLAGS)
+DEP_LIBS = $(ZSTD_LIBS) $(XML_LIBS) $(OPENEXR_LIBS) $(BLAS_LIBS) $(PTHREAD_LIBS) -lm
+
+# ---- the library -----------------------------------------------------------------
+# Everything is built once into a convenience library; the installed liblumx
+# exports only the lumx_* API, the front end and the tests link it directly.
+noinst_LTLIBRARIES = liblumx_core.la
+liblumx_core_la_CFLAGS = $(AM_CFLAGS) $(DEP_CFLAGS)
+liblumx_core_la_LIBADD = $(DEP_LIBS)
+liblumx_core_la_SOURCES = \
+	src/common/lumx_internal.h \
+	src/common/common_err.c \
+	src/common/common_mem.c \
+	src/common/common_xxh64.c \
+	src/common/common_str.c \
+	src/common/common_pool.c \
+	src/common/common_stream.c \
+	src/common/common_time.c \
+	src/common/common_header.c \
+	src/common/common_source.c \
+	src/kern/kern_values.c \
+	formats/fmt_lmx.h \
+	formats/fmt_lmx_codec.c \
+	formats/fmt_lmx_writer.c \
+	formats/fmt_lmx_reader.c \
+	formats/fmt_rad.h \
+	formats/fmt_rad_header.c \
+	formats/fmt_rad_matrix.c \
+	formats/fmt_hdr_read.c \
+	formats/fmt_open.c \
+	formats/fmt_version.c \
+	src/ops/op_cmp.c \
+	src/ops/op_stats.c \
+	src/ops/op_random.c
+
+lib_LTLIBRARIES = liblumx.la
+liblumx_la_SOURCES =
+liblumx_la_LIBADD = liblumx_core.la
+liblumx_la_LDFLAGS = -version-info 0:0:0 -export-symbols-regex '^lumx_'
+
+lumxincludedir = $(includedir)/lumx
+lumxinclude_HEADERS = \
+	src/include/lumx/lumx.h \
+	src/include/lumx/lumx_err.h \
+	src/include/lumx/lumx_types.h \
+	src/include/lumx/lumx_stream.h \
+	src/include/lumx/lumx_source.h \
+	src/include/lumx/lumx_formats.h \
+	src/include/lumx/lumx_ops.h
+
+pkgconfig_DATA = lumx.pc
+
+# ---- the front end ----------------------------------------------------------------
+bin_PROGRAMS = lumx
+lumx_SOURCES = \
+	src/cli/cli.h \
+	src/cli/cli.c \
+	src/cli/lumx.c \
+	src/cli/cmd_info.c \
+	src/cli/cmd_convert.c \
+	src/cli/cmd_cmp.c \
+	src/cli/cmd_gen.c
+lumx_LDADD = liblumx_core.la $(DEP_LIBS)
+
+# ---- tests ------------------------------------------------------------------------
+TEST_EXTENSIONS = .tst .sh
+TST_LOG_COMPILER = $(SHELL) $(srcdir)/tests/cli/run_tst.sh
+SH_LOG_COMPILER = $(SHELL)
+AM_TESTS_ENVIRONMENT = \
+	LUMX='$(abs_builddir)/lumx'; export LUMX; \
+	SRCDIR='$(abs_srcdir)'; export SRCDIR; \
+	BUILDDIR='$(abs_builddir)'; export BUILDDIR; \
+	SHARED='$(abs_srcdir)/../shared'; export SHARED; \
+	FIXTURES='$(abs_srcdir)/fixtures'; export FIXTURES;
+
+unit_tests = \
+	tests/unit/test_common \
+	tests/unit/test_header \
+	tests/unit/test_lmx \
+	tests/unit/test_rad
+
+cli_tests = \
+	tests/cli/usage.tst \
+	tests/cli/convert.tst \
+	tests/cli/badinput.tst \
+	tests/cli/shared.sh \
+	tests/cli/bitflip.sh \
+	tests/cli/atomic.sh
+
+if HAVE_CMOCKA
+check_PROGRAMS = $(unit_tests)
+TESTS = $(unit_tests) $(cli_tests)
+else
+TESTS = tests/cli/no_cmocka.sh $(cli_tests)
+endif
+
+UNIT_CFLAGS = $(AM_CFLAGS) $(CMOCKA_CFLAGS) $(DEP_CFLAGS)
+UNIT_LDADD = liblumx_core.la $(CMOCKA_LIBS) $(DEP_LIBS)
+tests_unit_test_common_SOURCES = tests/unit/test_common.c tests/unit/testutil.h
+tests_unit_test_common_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_common_LDADD = $(UNIT_LDADD)
+tests_unit_test_header_SOURCES = tests/unit/test_header.c tests/unit/testutil.h
+tests_unit_test_header_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_header_LDADD = $(UNIT_LDADD)
+tests_unit_test_lmx_SOURCES = tests/unit/test_lmx.c tests/unit/testutil.h
+tests_unit_test_lmx_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_lmx_LDADD = $(UNIT_LDADD)
+tests_unit_test_rad_SOURCES = tests/unit/test_rad.c tests/unit/testutil.h
+tests_unit_test_rad_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_rad_LDADD = $(UNIT_LDADD)
+
+EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh \
+	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run
+
+# ---- fuzz targets (./configure --enable-fuzzing CC=clang) -------------------------
+if ENABLE_FUZZING
+FUZZ_CFLAGS_ = $(AM_CFLAGS) $(DEP_CFLAGS) -fsanitize=fuzzer,address,undefined -g
+FUZZ_LDFLAGS_ = -fsanitize=fuzzer,address,undefined
+noinst_PROGRAMS = tests/fuzz/fuzz_lmx tests/fuzz/fuzz_radhdr
+tests_fuzz_fuzz_lmx_SOURCES = tests/fuzz/fuzz_lmx.c
+tests_fuzz_fuzz_lmx_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_lmx_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_lmx_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_radhdr_SOURCES = tests/fuzz/fuzz_radhdr.c
+tests_fuzz_fuzz_radhdr_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_radhdr_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_radhdr_LDADD = liblumx_core.la $(DEP_LIBS)
+endif
+
+# ---- the default job ---------------------------------------------------------------
+demo: lumx
+	@$(SHELL) $(srcdir)/examples/demo.sh '$(abs_builddir)/lumx' '$(abs_srcdir)'
+.PHONY: demo

@@ -1,0 +1,97 @@
+# SPDX-License-Identifier: MIT
+AC_PREREQ([2.69])
+AC_INIT([lumx], [0.1.0], [], [lumx])
+AC_CONFIG_SRCDIR([src/cli/lumx.c])
+AC_CONFIG_AUX_DIR([build-aux])
+AC_CONFIG_MACRO_DIR([m4])
+AC_CONFIG_HEADERS([config.h])
+AM_INIT_AUTOMAKE([foreign subdir-objects parallel-tests -Wall -Werror 1.16])
+AM_SILENT_RULES([yes])
+
+AC_PROG_CC
+AS_IF([test "x$ac_cv_prog_cc_c11" = xno],
+      [AC_MSG_ERROR([a C11 compiler is required])])
+AM_PROG_AR
+LT_INIT([pic-only])
+PKG_PROG_PKG_CONFIG
+PKG_INSTALLDIR
+
+AC_SYS_LARGEFILE
+
+# ---- required libraries, all through pkg-config -------------------------------
+PKG_CHECK_MODULES([ZSTD], [libzstd >= 1.4.0])
+PKG_CHECK_MODULES([XML], [libxml-2.0 >= 2.9])
+PKG_CHECK_MODULES([OPENEXR], [OpenEXR >= 3.0])
+# OpenEXR.pc lists the C++ libraries too; lumx uses only the C API (OpenEXRCore),
+# so link that one library and nothing else.
+AC_MSG_CHECKING([for the OpenEXRCore library])
+exr_save_LIBS=$LIBS
+exr_libdir=`$PKG_CONFIG --variable=libdir OpenEXR`
+exr_suffix=`$PKG_CONFIG --variable=libsuffix OpenEXR`
+OPENEXR_LIBS="-L$exr_libdir -lOpenEXRCore$exr_suffix"
+LIBS="$OPENEXR_LIBS $LIBS"
+exr_save_CFLAGS=$CFLAGS
+CFLAGS="$CFLAGS $OPENEXR_CFLAGS"
+AC_LINK_IFELSE([AC_LANG_PROGRAM([[#include <openexr.h>]],
+                                [[int a,b,c; exr_get_library_version(&a,&b,&c,0);]])],
+               [AC_MSG_RESULT([$OPENEXR_LIBS])],
+               [AC_MSG_FAILURE([cannot link OpenEXRCore ($OPENEXR_LIBS)])])
+LIBS=$exr_save_LIBS
+CFLAGS=$exr_save_CFLAGS
+AC_SUBST([OPENEXR_LIBS])
+
+PKG_CHECK_MODULES([BLAS], [openblas], [],
+  [PKG_CHECK_MODULES([BLAS], [cblas], [],
+    [AC_MSG_ERROR([a CBLAS is required: install libopenblas-dev])])])
+
+AX_SAVE_CFLAGS=$CFLAGS
+CFLAGS="$CFLAGS -pthread"
+AC_CHECK_FUNC([pthread_create], [], [AC_MSG_ERROR([pthreads are required])])
+CFLAGS=$AX_SAVE_CFLAGS
+PTHREAD_CFLAGS=-pthread
+PTHREAD_LIBS=-pthread
+AC_SUBST([PTHREAD_CFLAGS])
+AC_SUBST([PTHREAD_LIBS])
+AC_SEARCH_LIBS([sqrt], [m])
+
+# cmocka is needed only by `make check`.
+PKG_CHECK_MODULES([CMOCKA], [cmocka >= 1.1], [have_cmocka=yes], [have_cmocka=no])
+AM_CONDITIONAL([HAVE_CMOCKA], [test "x$have_cmocka" = xyes])
+
+# ---- options -------------------------------------------------------------------
+AC_ARG_ENABLE([sanitizers],
+  [AS_HELP_STRING([--enable-sanitizers], [build with AddressSanitizer and UBSan])],
+  [], [enable_sanitizers=no])
+AS_IF([test "x$enable_sanitizers" = xyes],
+  [SAN_CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+   SAN_LDFLAGS="-fsanitize=address,undefined"])
+AC_SUBST([SAN_CFLAGS])
+AC_SUBST([SAN_LDFLAGS])
+
+AC_ARG_ENABLE([fuzzing],
+  [AS_HELP_STRING([--enable-fuzzing], [build libFuzzer targets (needs CC=clang)])],
+  [], [enable_fuzzing=no])
+AM_CONDITIONAL([ENABLE_FUZZING], [test "x$enable_fuzzing" = xyes])
+
+AC_ARG_ENABLE([gcov],
+  [AS_HELP_STRING([--enable-gcov], [build with coverage instrumentation])],
+  [], [enable_gcov=no])
+AS_IF([test "x$enable_gcov" = xyes], [GCOV_CFLAGS="--coverage -O0"])
+AC_SUBST([GCOV_CFLAGS])
+
+WARN_CFLAGS="-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wpointer-arith -Wvla -Wformat=2"
+AC_SUBST([WARN_CFLAGS])
+
+AC_CONFIG_FILES([Makefile lumx.pc])
+AC_OUTPUT
+
+AS_ECHO(["
+lumx $PACKAGE_VERSION configured
+  compiler:    $CC $CFLAGS
+  zstd:        $ZSTD_LIBS
+  libxml2:     $XML_LIBS
+  OpenEXRCore: $OPENEXR_LIBS
+  BLAS:        $BLAS_LIBS
+  cmocka:      $have_cmocka
+  sanitizers:  $enable_sanitizers   fuzzing: $enable_fuzzing
+"])

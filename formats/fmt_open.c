@@ -1,0 +1,112 @@
+/* SPDX-License-Identifier: MIT */
+/* Opening inputs by content and writing outputs by format. */
+#include <stdlib.h>
+#include <strings.h>
+
+#include "fmt_lmx.h"
+#include "fmt_rad.h"
+#include "lumx/lumx_formats.h"
+
+lumx_format lumx_rad_source_format(const lumx_source *s);
+lumx_format lumx_pic_source_format(const lumx_source *s);
+
+const char *lumx_format_name(lumx_format f)
+{
+    switch (f) {
+    case LUMX_FMT_LMX: return "lmx";
+    case LUMX_FMT_RAD_ASCII: return "ascii";
+    case LUMX_FMT_RAD_FLOAT: return "float";
+    case LUMX_FMT_RAD_DOUBLE: return "double";
+    case LUMX_FMT_RAD_RGBE: return "rgbe";
+    case LUMX_FMT_RAD_XYZE: return "xyze";
+    default: return "auto";
+    }
+}
+
+int lumx_format_parse(const char *s, lumx_format *out)
+{
+    static const struct {
+        const char *name;
+        lumx_format f;
+    } t[] = {{"lmx", LUMX_FMT_LMX},         {"ascii", LUMX_FMT_RAD_ASCII},
+             {"a", LUMX_FMT_RAD_ASCII},     {"float", LUMX_FMT_RAD_FLOAT},
+             {"f", LUMX_FMT_RAD_FLOAT},     {"double", LUMX_FMT_RAD_DOUBLE},
+             {"d", LUMX_FMT_RAD_DOUBLE},    {"text", LUMX_FMT_RAD_ASCII}};
+    for (size_t i = 0; i < sizeof t / sizeof *t; i++)
+        if (!strcmp(s, t[i].name)) {
+            *out = t[i].f;
+            return 0;
+        }
+    return lumx_fail(LUMX_EARG, "unknown format \"%s\" (lmx, ascii, float, double)", s);
+}
+
+lumx_format lumx_format_from_name(const char *path)
+{
+    if (!strcmp(path, "-"))
+        return LUMX_FMT_AUTO;
+    const char *dot = strrchr(path, '.');
+    const char *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash))
+        return LUMX_FMT_RAD_FLOAT;
+    if (!strcasecmp(dot, ".lmx"))
+        return LUMX_FMT_LMX;
+    if (!strcasecmp(dot, ".txt") || !strcasecmp(dot, ".dat") || !strcasecmp(dot, ".vec"))
+        return LUMX_FMT_RAD_ASCII;
+    return LUMX_FMT_RAD_FLOAT;
+}
+
+int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
+{
+    *out = NULL;
+    const uint8_t *p;
+    size_t n;
+    int rc = lumx_stream_peek(s, 4096, &p, &n);
+    if (rc < 0) {
+        lumx_stream_close(s);
+        return rc;
+    }
+    if (n >= 4 && !memcmp(p, LMX_MAGIC, 4))
+        return lumx_lmx_open(out, s, o);
+    if (n == 0) {
+        rc = lumx_fail(LUMX_ETRUNC, "%s: empty input", lumx_stream_name(s));
+        lumx_stream_close(s);
+        return rc;
+    }
+    if (rad_sniff(p, n))
+        return lumx_rad_open(out, s, o);
+    rc = lumx_fail(LUMX_EFORMAT, "%s: unknown format: neither LMX (magic \\x89LMX) nor a Radiance "
+                                 "matrix (header starting \"#?\")",
+                   lumx_stream_name(s));
+    lumx_stream_close(s);
+    return rc;
+}
+
+int lumx_open(lumx_source **out, const char *path, unsigned flags, const lumx_opts *o)
+{
+    *out = NULL;
+    lumx_stream *s;
+    LUMX_TRY(lumx_stream_open_read(&s, path, flags));
+    return lumx_open_stream(out, s, o);
+}
+
+lumx_format lumx_source_format(const lumx_source *s)
+{
+    if (!strcmp(s->ops->kind, "lmx"))
+        return LUMX_FMT_LMX;
+    lumx_format f = lumx_rad_source_format(s);
+    if (f != LUMX_FMT_AUTO)
+        return f;
+    return lumx_pic_source_format(s);
+}
+
+int lumx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_format f,
+               const lumx_opts *o)
+{
+    switch (f) {
+    case LUMX_FMT_LMX: return lumx_lmx_write(src, s, h, o);
+    case LUMX_FMT_RAD_ASCII:
+    case LUMX_FMT_RAD_FLOAT:
+    case LUMX_FMT_RAD_DOUBLE: return lumx_rad_write(src, s, h, f, o);
+    default: return lumx_fail(LUMX_EARG, "cannot write format %s", lumx_format_name(f));
+    }
+}

@@ -1,0 +1,49 @@
+/* SPDX-License-Identifier: MIT */
+/* Radiance information headers (formats/radiance.md §1): parsing and
+ * writing, shared by the matrix and picture readers.  Internal. */
+#ifndef FMT_RAD_H
+#define FMT_RAD_H
+
+#include "../src/common/lumx_internal.h"
+#include "lumx/lumx_stream.h"
+
+#define RAD_MAX_LINE (1u << 20)    /* one header line */
+#define RAD_MAX_HEADER (16u << 20) /* the whole header */
+
+typedef struct rad_hdr {
+    int have_nrows, have_ncols, have_ncomp, have_format, have_endian;
+    uint64_t nrows, ncols;
+    uint32_t ncomp;
+    char format[72];
+    int big_endian;
+    double exposure[3];   /* product of EXPOSURE and COLORCORR lines, per channel */
+    int have_res;         /* picture resolution string present */
+    uint64_t res_x, res_y; /* width, height */
+    double wl[4];
+    int have_wl;
+    lumx_meta keep;  /* lines to preserve: key "radiance" */
+    lumx_meta lumx;  /* "lumx.<key>=value" lines, key without the prefix */
+    uint64_t data_offset;
+} rad_hdr;
+
+void rad_hdr_free(rad_hdr *h);
+
+/* Read the header (and a picture's resolution string) from s.  On return the
+ * stream is at the first data byte. */
+int rad_hdr_read(rad_hdr *h, lumx_stream *s);
+
+/* Does this look like the start of a Radiance file?  (First byte printable,
+ * and "#?" or a KEY= line before any binary.) */
+int rad_sniff(const uint8_t *p, size_t n);
+
+/* Write "#?RADIANCE", the preserved lines, history, lumx.* lines of the
+ * header's structure (axes, units), then the caller's `vars` lines, then
+ * "FORMAT=<fmt>" padded so that the data start at a multiple of `align`, and
+ * the blank line. */
+int rad_hdr_write(lumx_stream *s, const lumx_header *h, const char *vars, const char *fmt,
+                  unsigned align);
+
+/* Quote an argument the way Radiance's printargs does (§1.7). */
+void rad_quote_arg(lumx_sbuf *b, const char *arg);
+
+#endif

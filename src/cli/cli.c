@@ -1,0 +1,213 @@
+/* SPDX-License-Identifier: MIT */
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../common/lumx_internal.h"
+#include "cli.h"
+
+static void quote_arg(lumx_sbuf *b, const char *a)
+{
+    /* Radiance's printargs rule (radiance-formats §1.7), so the line reads
+     * back as a shell command. */
+    int need = !*a;
+    for (const char *p = a; *p; p++)
+        if (*p == ' ' || *p == '\t' || *p == '\n' || ((*p == '"' || *p == '\'') && p != a))
+            need = 1;
+    if (!need) {
+        lumx_sbuf_puts(b, a);
+        return;
+    }
+    char q = strchr(a, '"') ? '\'' : '"';
+    lumx_sbuf_putc(b, q);
+    lumx_sbuf_puts(b, a);
+    lumx_sbuf_putc(b, q);
+}
+
+void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
+{
+    memset(st, 0, sizeof *st);
+    st->cmd = cmd;
+    lumx_opts_init(&st->opts);
+    lumx_sbuf b;
+    lumx_sbuf_init(&b);
+    lumx_sbuf_puts(&b, "lumx ");
+    lumx_sbuf_puts(&b, cmd);
+    for (int i = 1; i < argc; i++) {
+        lumx_sbuf_putc(&b, ' ');
+        quote_arg(&b, argv[i]);
+    }
+    st->cmdline = lumx_sbuf_take(&b, NULL);
+    const char *fa = getenv("LUMX_FAIL_ALLOC");
+    if (fa && *fa)
+        lumx_alloc_fail_after(strtoull(fa, NULL, 10));
+}
+
+void cli_done(cli_state *st)
+{
+    free(st->cmdline);
+    st->cmdline = NULL;
+}
+
+void cli_error(const cli_state *st, const char *fmt, ...)
+{
+    fflush(stdout);
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "lumx %s: ", st->cmd);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+int cli_fail(const cli_state *st, int rc)
+{
+    const char *m = lumx_errmsg();
+    cli_error(st, "%s", *m ? m : lumx_strerror(rc));
+    return EXIT_DATA;
+}
+
+int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt, ...)
+{
+    fflush(stdout);
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "lumx %s: ", st->cmd);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    if (usage)
+        usage(stderr);
+    return EXIT_USAGE;
+}
+
+static int parse_tile(const char *s, uint32_t *r, uint32_t *c)
+{
+    unsigned long a, b;
+    char *e;
+    errno = 0;
+    a = strtoul(s, &e, 10);
+    if (e == s || (*e != 'x' && *e != 'X'))
+        return -1;
+    const char *t = e + 1;
+    b = strtoul(t, &e, 10);
+    if (e == t || *e || errno || !a || !b || a > (1ul << 24) || b > (1ul << 24))
+        return -1;
+    *r = (uint32_t)a;
+    *c = (uint32_t)b;
+    return 0;
+}
+
+int cli_global_opt(cli_state *st, int c, const char *arg)
+{
+    uint64_t u;
+    int i;
+    switch (c) {
+    case OPT_THREADS:
+        if (lumx_parse_u64(arg, &u) < 0 || u < 1 || u > 256) {
+            cli_error(st, "--threads: expected 1..256, got \"%s\"", arg);
+            return -1;
+        }
+        st->opts.threads = (unsigned)u;
+        return 1;
+    case OPT_MEM:
+        if (lumx_parse_size(arg, &st->opts.mem) < 0 || st->opts.mem < (1u << 20)) {
+            cli_error(st, "--mem: expected a size of at least 1M (e.g. 512M, 2G), got \"%s\"", arg);
+            return -1;
+        }
+        return 1;
+    case OPT_TMPDIR: st->opts.tmpdir = arg; return 1;
+    case OPT_LEVEL:
+        if (lumx_parse_int(arg, &i) < 0 || i < -7 || i > 22 || i == 0) {
+            cli_error(st, "--level: expected a zstd level -7..22 (not 0), got \"%s\"", arg);
+            return -1;
+        }
+        st->opts.level = i;
+        return 1;
+    case OPT_TILE:
+        if (parse_tile(arg, &st->opts.tile_rows, &st->opts.tile_cols) < 0) {
+            cli_error(st, "--tile: expected ROWSxCOLS (e.g. 64x1024), got \"%s\"", arg);
+            return -1;
+        }
+        return 1;
+    case OPT_DTYPE:
+        if (!strcmp(arg, "float32") || !strcmp(arg, "float") || !strcmp(arg, "f32"))
+            st->opts.dtype = LUMX_F32;
+        else if (!strcmp(arg, "float64") || !strcmp(arg, "double") || !strcmp(arg, "f64"))
+            st->opts.dtype = LUMX_F64;
+        else {
+            cli_error(st, "--dtype: expected float32 or float64, got \"%s\"", arg);
+            return -1;
+        }
+        return 1;
+    case OPT_NO_HISTORY: st->no_history = 1; return 1;
+    case OPT_ALLOW_NONFINITE: st->opts.allow_nonfinite = 1; return 1;
+    case OPT_FSYNC: st->opts.stream_flags |= LUMX_STREAM_FSYNC; return 1;
+    case OPT_PROGRESS: st->progress = 1; return 1;
+    case 'f': st->force = 1; return 1;
+    case 'q': st->quiet = 1; return 1;
+    default: return 0;
+    }
+}
+
+int cli_open_output(cli_state *st, const char *path, int binary, lumx_stream **out)
+{
+    *out = NULL;
+    if (!strcmp(path, "-") && binary && isatty(1) && !st->force) {
+        cli_error(st, "refusing to write binary data to a terminal (redirect it, or use -f)");
+        return EXIT_DATA;
+    }
+    int rc = lumx_stream_open_write(out, path, st->opts.stream_flags);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    return 0;
+}
+
+int cli_finish_output(cli_state *st, lumx_stream *s, int rc)
+{
+    if (rc == 0)
+        rc = lumx_stream_commit(s);
+    if (rc < 0) {
+        cli_fail(st, rc);
+        lumx_stream_close(s);
+        return EXIT_DATA;
+    }
+    lumx_stream_close(s);
+    return 0;
+}
+
+int cli_open_input(cli_state *st, const char *path, lumx_source **out)
+{
+    int rc = lumx_open(out, path, LUMX_STREAM_ALLOW_CMD, &st->opts);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    return 0;
+}
+
+int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
+{
+    int rc = lumx_header_copy(out, h);
+    if (rc == 0 && !st->no_history && st->cmdline)
+        rc = lumx_header_add_history(out, st->cmdline);
+    if (rc < 0) {
+        lumx_header_free(out);
+        return cli_fail(st, rc);
+    }
+    return 0;
+}
+
+int cli_set_header_key(lumx_header *h, const char *key, const char *val)
+{
+    lumx_sbuf b;
+    lumx_sbuf_init(&b);
+    lumx_sbuf_printf(&b, "%s=%s\n", key, val);
+    size_t len;
+    char *t = lumx_sbuf_take(&b, &len);
+    if (!t)
+        return LUMX_ENOMEM;
+    int rc = lumx_header_meta_parse(h, t, len);
+    free(t);
+    return rc;
+}

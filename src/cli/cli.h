@@ -1,0 +1,117 @@
+/* SPDX-License-Identifier: MIT */
+/* The command-line front end: shared helpers for the cmd_*.c files.  Only
+ * this layer prints, exits, reads argv or looks at terminals. */
+#ifndef LUMX_CLI_H
+#define LUMX_CLI_H
+
+#include <getopt.h>
+#include <stdio.h>
+
+#include "lumx/lumx.h"
+
+enum { EXIT_OK = 0, EXIT_DATA = 1, EXIT_USAGE = 2 };
+
+typedef struct cli_cmd {
+    const char *name;
+    int (*main)(int argc, char **argv);
+    void (*usage)(FILE *f);
+    const char *summary;
+} cli_cmd;
+
+extern const cli_cmd cli_commands[];
+extern const size_t cli_ncommands;
+
+/* Global options every command accepts.  Long-only codes start at 1000. */
+enum {
+    OPT_THREADS = 1000,
+    OPT_MEM,
+    OPT_TMPDIR,
+    OPT_LEVEL,
+    OPT_TILE,
+    OPT_NO_HISTORY,
+    OPT_ALLOW_NONFINITE,
+    OPT_FSYNC,
+    OPT_PROGRESS,
+    OPT_DTYPE,
+    OPT_HELP
+};
+
+#define CLI_GLOBAL_LONGOPTS                                                                   \
+    {"threads", required_argument, NULL, OPT_THREADS},                                         \
+        {"mem", required_argument, NULL, OPT_MEM},                                             \
+        {"tmpdir", required_argument, NULL, OPT_TMPDIR},                                       \
+        {"level", required_argument, NULL, OPT_LEVEL},                                         \
+        {"tile", required_argument, NULL, OPT_TILE},                                           \
+        {"no-history", no_argument, NULL, OPT_NO_HISTORY},                                     \
+        {"allow-nonfinite", no_argument, NULL, OPT_ALLOW_NONFINITE},                           \
+        {"fsync", no_argument, NULL, OPT_FSYNC},                                               \
+        {"progress", no_argument, NULL, OPT_PROGRESS},                                         \
+        {"dtype", required_argument, NULL, OPT_DTYPE},                                         \
+        {"force", no_argument, NULL, 'f'}, {"quiet", no_argument, NULL, 'q'},                  \
+        {"help", no_argument, NULL, OPT_HELP}
+
+#define CLI_GLOBAL_HELP                                                                        \
+    "Common options:\n"                                                                        \
+    "  --threads N        worker threads [all cores]\n"                                        \
+    "  --mem SIZE         memory budget, e.g. 512M [1/8 of RAM, 256M..4G]\n"                   \
+    "  --tmpdir DIR       where to spill [$TMPDIR or /tmp]\n"                                  \
+    "  --level N          zstd level of LMX output [3]\n"                                      \
+    "  --tile RxC         tile grid of LMX output [about 1 MiB tiles]\n"                       \
+    "  --dtype T          element type: float32 or float64 [as the input]\n"                 \
+    "  --allow-nonfinite  pass NaN/Inf through instead of failing\n"                           \
+    "  --no-history       do not append this command line to the output header\n"             \
+    "  --fsync            fsync outputs before renaming them into place\n"                     \
+    "  -f, --force        write binary data to a terminal\n"                                   \
+    "  -q, --quiet        no report on stderr\n"                                               \
+    "  --help             this text\n"
+
+typedef struct cli_state {
+    const char *cmd; /* command name for messages */
+    lumx_opts opts;
+    int force, quiet, no_history, progress;
+    char *cmdline; /* history line: "lumx <cmd> args..." */
+} cli_state;
+
+/* Initialise from argv (records the command line). */
+void cli_init(cli_state *st, const char *cmd, int argc, char **argv);
+void cli_done(cli_state *st);
+
+/* Handle a global option returned by getopt_long.  Returns 1 if handled, 0
+ * if not a global option, -1 on a bad value (message printed). */
+int cli_global_opt(cli_state *st, int c, const char *arg);
+
+/* Print "lumx <cmd>: <msg>" to stderr (stdout flushed first). */
+void cli_error(const cli_state *st, const char *fmt, ...) LUMX_PRINTF(2, 3);
+/* Print the library's message for code rc; returns EXIT_DATA. */
+int cli_fail(const cli_state *st, int rc);
+/* Print a usage complaint and the usage; returns EXIT_USAGE. */
+int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt, ...)
+    LUMX_PRINTF(3, 4);
+
+/* Open an output path ("-" = stdout).  Refuses binary to a terminal unless
+ * --force.  Returns 0 or an exit code (message printed). */
+int cli_open_output(cli_state *st, const char *path, int binary, lumx_stream **out);
+/* Commit (rename into place) and close; returns 0 or EXIT_DATA. */
+int cli_finish_output(cli_state *st, lumx_stream *s, int rc);
+
+/* Open an input ("-" = stdin, "!cmd" allowed: it came from the command line). */
+int cli_open_input(cli_state *st, const char *path, lumx_source **out);
+
+/* Header for an output: copy of h with this command appended to history. */
+int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out);
+
+/* Set a structural header key ("rows", "cols", "units", "components") from
+ * its LMX metadata text form. */
+int cli_set_header_key(lumx_header *h, const char *key, const char *val);
+
+/* Command entry points. */
+int cmd_info(int argc, char **argv);
+int cmd_convert(int argc, char **argv);
+int cmd_cmp(int argc, char **argv);
+int cmd_gen(int argc, char **argv);
+void usage_info(FILE *f);
+void usage_convert(FILE *f);
+void usage_cmp(FILE *f);
+void usage_gen(FILE *f);
+
+#endif

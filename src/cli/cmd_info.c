@@ -1,0 +1,164 @@
+/* SPDX-License-Identifier: MIT */
+/* lumx info: describe a matrix. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../common/lumx_internal.h"
+#include "cli.h"
+
+void usage_info(FILE *f)
+{
+    fprintf(f, "Usage: lumx info [options] FILE...\n\n"
+               "Print dimensions, element type, axes, units, components, history, the\n"
+               "Radiance header lines kept, and for LMX the tile grid and compression.\n\n"
+               "Options:\n"
+               "  --stats    also min/max/mean and counts of zeros, NaN and Inf per component\n\n"
+               CLI_GLOBAL_HELP);
+}
+
+enum { OPT_STATS = 1 };
+
+static void human(char *buf, size_t n, double bytes)
+{
+    const char *u[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+    int k = 0;
+    while (bytes >= 1024 && k < 4) {
+        bytes /= 1024;
+        k++;
+    }
+    snprintf(buf, n, k ? "%.2f %s" : "%.0f %s", bytes, u[k]);
+}
+
+static int info_one(cli_state *st, const char *path, int stats)
+{
+    lumx_source *s;
+    int ret = cli_open_input(st, path, &s);
+    if (ret)
+        return ret;
+    const lumx_header *h = &s->hdr;
+    lumx_format f = lumx_source_format(s);
+    char d[512];
+    int rc = 0;
+    lumx_stats *sv = NULL;
+    lumx_lmx_info li;
+    int have_li = 0;
+    if (stats) {
+        sv = lumx_calloc(h->ncomp, sizeof *sv);
+        rc = sv ? lumx_stats_compute(s, &st->opts, sv) : LUMX_ENOMEM;
+    } else if (f == LUMX_FMT_LMX && !lumx_source_can_read(s)) {
+        /* a pipe: the tile statistics come from reading it through */
+        const lumx_chunk *c;
+        while ((rc = lumx_source_next(s, &c)) > 0)
+            ;
+    }
+    if (rc == 0 && f == LUMX_FMT_LMX && (rc = lumx_lmx_info_get(s, &li)) == 0)
+        have_li = 1;
+    if (rc < 0) {
+        free(sv);
+        lumx_source_free(s);
+        return cli_fail(st, rc);
+    }
+    printf("file:        %s\n", path);
+    if (f == LUMX_FMT_LMX)
+        printf("format:      LMX %u.%u\n", li.version_major, li.version_minor);
+    else
+        printf("format:      Radiance %s\n", lumx_format_name(f));
+    if (h->nrows == LUMX_UNKNOWN)
+        printf("dimensions:  ? x %llu x %u (rows unknown until read)\n",
+               (unsigned long long)h->ncols, h->ncomp);
+    else
+        printf("dimensions:  %llu x %llu x %u (rows x columns x components)\n",
+               (unsigned long long)h->nrows, (unsigned long long)h->ncols, h->ncomp);
+    printf("element:     %s\n", lumx_dtype_name(h->dtype));
+    printf("rows:        %s\n", lumx_axis_describe(&h->rows, d, sizeof d));
+    printf("columns:     %s\n", lumx_axis_describe(&h->cols, d, sizeof d));
+    printf("units:       %s\n", lumx_units_name(h->units));
+    printf("components:  %s\n", lumx_comps_name(h->comps));
+    if (have_li) {
+        char a[32], b[32], c[32];
+        human(a, sizeof a, (double)li.raw_bytes);
+        human(b, sizeof b, (double)li.stored_bytes);
+        human(c, sizeof c, (double)li.file_bytes);
+        printf("tiles:       %u x %u grid, %llu tiles (%llu zero, %llu raw, %llu zstd)%s\n",
+               h->tile_rows, h->tile_cols, (unsigned long long)li.ntiles,
+               (unsigned long long)li.tiles_zero, (unsigned long long)li.tiles_raw,
+               (unsigned long long)li.tiles_zstd, li.indexed ? ", indexed" : "");
+        printf("size:        %s of data in %s (file %s), compression %.2fx\n", a, b, c,
+               li.file_bytes ? (double)li.raw_bytes / (double)li.file_bytes : 0.0);
+    }
+    int nh = 0, nr = 0;
+    for (size_t i = 0; i < h->meta.n; i++) {
+        const lumx_kv *kv = &h->meta.v[i];
+        if (!strcmp(kv->key, LUMX_KEY_RADIANCE)) {
+            if (!nr++)
+                printf("radiance header:\n");
+            printf("  %s\n", kv->val);
+        }
+    }
+    for (size_t i = 0; i < h->meta.n; i++) {
+        const lumx_kv *kv = &h->meta.v[i];
+        if (!strcmp(kv->key, LUMX_KEY_HISTORY)) {
+            if (!nh++)
+                printf("history:\n");
+            printf("  %s\n", kv->val);
+        }
+    }
+    for (size_t i = 0; i < h->meta.n; i++) {
+        const lumx_kv *kv = &h->meta.v[i];
+        if (strcmp(kv->key, LUMX_KEY_RADIANCE) && strcmp(kv->key, LUMX_KEY_HISTORY))
+            printf("%-12s %s\n", kv->key, kv->val);
+    }
+    if (sv) {
+        printf("statistics:  comp %14s %14s %14s %12s %6s %6s\n", "min", "max", "mean", "zeros",
+               "NaN", "Inf");
+        for (uint32_t k = 0; k < h->ncomp; k++) {
+            uint64_t fin = sv[k].n - sv[k].nans - sv[k].pinfs - sv[k].ninfs;
+            printf("             %4u %14.7g %14.7g %14.7g %12llu %6llu %6llu\n", k,
+                   fin ? sv[k].min : NAN, fin ? sv[k].max : NAN, fin ? sv[k].sum / (double)fin : NAN,
+                   (unsigned long long)sv[k].zeros, (unsigned long long)sv[k].nans,
+                   (unsigned long long)(sv[k].pinfs + sv[k].ninfs));
+        }
+    }
+    free(sv);
+    lumx_source_free(s);
+    return 0;
+}
+
+int cmd_info(int argc, char **argv)
+{
+    static const struct option lopts[] = {
+        {"stats", no_argument, NULL, OPT_STATS}, CLI_GLOBAL_LONGOPTS, {NULL, 0, NULL, 0}};
+    cli_state st;
+    cli_init(&st, "info", argc, argv);
+    int c, ret = EXIT_OK, stats = 0;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
+        int g = cli_global_opt(&st, c, optarg);
+        if (g < 0) {
+            ret = EXIT_USAGE;
+            goto out;
+        }
+        if (g)
+            continue;
+        switch (c) {
+        case OPT_STATS: stats = 1; break;
+        case OPT_HELP: usage_info(stdout); goto out;
+        default: ret = cli_usage_error(&st, usage_info, "bad option"); goto out;
+        }
+    }
+    if (optind >= argc) {
+        ret = cli_usage_error(&st, usage_info, "expected a file");
+        goto out;
+    }
+    for (int i = optind; i < argc; i++) {
+        if (i > optind)
+            printf("\n");
+        int r = info_one(&st, argv[i], stats);
+        if (r)
+            ret = r;
+    }
+out:
+    cli_done(&st);
+    return ret;
+}

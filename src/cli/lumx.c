@@ -1,0 +1,97 @@
+/* SPDX-License-Identifier: MIT */
+/* lumx: one front end, dispatched from one command table. */
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+const cli_cmd cli_commands[] = {
+    {"info", cmd_info, usage_info, "describe a matrix: dimensions, axes, units, history, tiles"},
+    {"convert", cmd_convert, usage_convert, "convert between LMX and Radiance matrix formats"},
+    {"cmp", cmd_cmp, usage_cmp, "compare two matrices within a tolerance"},
+    {"gen", cmd_gen, usage_gen, "make a deterministic random matrix (tests, benchmarks)"},
+};
+const size_t cli_ncommands = sizeof cli_commands / sizeof *cli_commands;
+
+static void usage(FILE *f)
+{
+    fprintf(f, "Usage: lumx <command> [options] [arguments]\n\n"
+               "Annual daylight matrices: LMX containers, Radiance interop, the\n"
+               "three-phase method.\n\nCommands:\n");
+    for (size_t i = 0; i < cli_ncommands; i++)
+        fprintf(f, "  %-10s %s\n", cli_commands[i].name, cli_commands[i].summary);
+    fprintf(f, "\n  lumx help <command>   options of a command\n"
+               "  lumx --version        versions of lumx and its libraries\n\n"
+               "Exit status: 0 success, 1 data or runtime error (or, for cmp, a\n"
+               "difference), 2 usage error.  \"-\" names stdin or stdout.\n");
+}
+
+static const cli_cmd *find(const char *name)
+{
+    for (size_t i = 0; i < cli_ncommands; i++)
+        if (!strcmp(cli_commands[i].name, name))
+            return &cli_commands[i];
+    return NULL;
+}
+
+static void on_signal(int sig)
+{
+    /* async-signal-safe: unlink temporaries, then die of the signal */
+    lumx_stream_cleanup_signal();
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+int main(int argc, char **argv)
+{
+    /* A closed pipe must become an error we report (EPIPE), not a silent
+     * death halfway through a write. */
+    signal(SIGPIPE, SIG_IGN);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+
+    if (argc < 2) {
+        usage(stderr);
+        return EXIT_USAGE;
+    }
+    const char *c = argv[1];
+    if (!strcmp(c, "--help") || !strcmp(c, "-h")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(c, "--version") || !strcmp(c, "-V") || !strcmp(c, "version")) {
+        printf("lumx %s\n%s\n", lumx_version(), lumx_library_versions());
+        return 0;
+    }
+    if (!strcmp(c, "help")) {
+        if (argc < 3) {
+            usage(stdout);
+            return 0;
+        }
+        const cli_cmd *cmd = find(argv[2]);
+        if (!cmd) {
+            fprintf(stderr, "lumx: unknown command \"%s\"\n", argv[2]);
+            return EXIT_USAGE;
+        }
+        cmd->usage(stdout);
+        return 0;
+    }
+    const cli_cmd *cmd = find(c);
+    if (!cmd) {
+        fprintf(stderr, "lumx: unknown command \"%s\" (see lumx --help)\n", c);
+        return EXIT_USAGE;
+    }
+    int rc = cmd->main(argc - 1, argv + 1);
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "lumx %s: error writing to stdout\n", cmd->name);
+        return EXIT_DATA;
+    }
+    return rc;
+}

@@ -1,0 +1,26 @@
+/* SPDX-License-Identifier: MIT */
+/* lumx: the umbrella header of liblumx. */
+#ifndef LUMX_H
+#define LUMX_H
+
+#include "lumx_err.h"
+#include "lumx_formats.h"
+#include "lumx_ops.h"
+#include "lumx_source.h"
+#include "lumx_stream.h"
+#include "lumx_types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* "0.1.0" */
+const char *lumx_version(void);
+/* One line naming the versions of the libraries lumx was built with and runs
+ * with (zstd, libxml2, OpenEXR, BLAS). */
+const char *lumx_library_versions(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

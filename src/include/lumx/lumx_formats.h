@@ -1,0 +1,92 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Matrix file formats: LMX (formats/lmx.md) and Radiance matrices
+ * (ascii/float/double, formats/radiance.md).  Readers are sources; writers
+ * drain a source.
+ *
+ * Ownership: an *_open reader takes ownership of the stream it is given (even
+ * on failure) and closes it when the source is freed.  Writers borrow both the
+ * source and the stream; the caller commits or closes the stream.
+ */
+#ifndef LUMX_FORMATS_H
+#define LUMX_FORMATS_H
+
+#include "lumx_source.h"
+#include "lumx_stream.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum lumx_format {
+    LUMX_FMT_AUTO = 0,
+    LUMX_FMT_LMX,
+    LUMX_FMT_RAD_ASCII,
+    LUMX_FMT_RAD_FLOAT,
+    LUMX_FMT_RAD_DOUBLE,
+    LUMX_FMT_RAD_RGBE, /* Radiance picture read as a matrix (rows = scanlines) */
+    LUMX_FMT_RAD_XYZE
+} lumx_format;
+
+const char *lumx_format_name(lumx_format f);
+/* Parse "lmx", "ascii", "float", "double" (and "a", "f", "d"). */
+int lumx_format_parse(const char *s, lumx_format *out);
+/* Output format from a file name's extension (.lmx = LMX, anything else =
+ * Radiance float, "-" = LUMX_FMT_AUTO). */
+lumx_format lumx_format_from_name(const char *path);
+
+/* ---- LMX ------------------------------------------------------------------ */
+
+/* Statistics of an LMX file (from its index when seekable, else by a scan). */
+typedef struct lumx_lmx_info {
+    uint16_t version_major, version_minor;
+    uint64_t ntiles;
+    uint64_t tiles_zero, tiles_raw, tiles_zstd;
+    uint64_t stored_bytes; /* payload bytes on disk */
+    uint64_t raw_bytes;    /* uncompressed element bytes */
+    uint64_t file_bytes;
+    int indexed;
+} lumx_lmx_info;
+
+LUMX_NODISCARD int lumx_lmx_open(lumx_source **out, lumx_stream *s, const lumx_opts *o);
+/* Tile statistics of an open LMX reader (LUMX_EARG if not an LMX source).
+ * For a non-seekable input this is only complete after the data was read. */
+LUMX_NODISCARD int lumx_lmx_info_get(lumx_source *s, lumx_lmx_info *info);
+
+/* Drain src into s as LMX.  The output grid is src's grid (use
+ * lumx_retile_new to change it).  Appends nothing to the header: callers add
+ * history before. */
+LUMX_NODISCARD int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
+                                  const lumx_opts *o);
+
+/* ---- Radiance matrices ----------------------------------------------------- */
+
+/* Open a Radiance matrix (header + ascii/float/double data, or an RGBE/XYZE
+ * picture as a matrix).  A missing NROWS is inferred from the file size, or
+ * from the stream's end. */
+LUMX_NODISCARD int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o);
+
+/* Write src as a Radiance matrix in format f (ascii, float or double), with
+ * the header h (history, preserved lines). */
+LUMX_NODISCARD int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
+                                  lumx_format f, const lumx_opts *o);
+
+/* ---- any format ----------------------------------------------------------- */
+
+/* Open an input by content: LMX magic, or a Radiance header.  `path` may be
+ * "-" (stdin), or "!cmd" when flags has LUMX_STREAM_ALLOW_CMD. */
+LUMX_NODISCARD int lumx_open(lumx_source **out, const char *path, unsigned flags,
+                             const lumx_opts *o);
+LUMX_NODISCARD int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o);
+
+/* Which format is this open source read from (LUMX_FMT_AUTO for operators). */
+lumx_format lumx_source_format(const lumx_source *s);
+
+/* Write src to an open stream in format f (not AUTO) with header h. */
+LUMX_NODISCARD int lumx_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
+                              lumx_format f, const lumx_opts *o);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

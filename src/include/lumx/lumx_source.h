@@ -1,0 +1,142 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Sources: everything that yields matrix data.  A file reader, an operator
+ * and the tracer are all sources.
+ *
+ * A source's header (dimensions, axes, units, components, tile grid) is
+ * complete when it is created, so a consumer can check compatibility before
+ * any work; only nrows may be LUMX_UNKNOWN for a stream, and is then set when
+ * lumx_source_next() returns 0.
+ *
+ * Sequential access: lumx_source_next() yields the tiles of the header's grid
+ * (tile_rows x tile_cols, the last row/column of tiles possibly smaller) in
+ * canonical order: row-block by row-block, left to right within a row-block.
+ * It returns 1 with a chunk, 0 at the end, <0 on error.  The chunk is
+ * borrowed: valid until the next call on the same source.
+ *
+ * Random access (optional, lumx_source_can_read()): lumx_source_read() copies
+ * any rectangle into a caller buffer.  Sources that support it: seekable LMX
+ * and Radiance binary files, in-memory matrices, most operators over
+ * random-access inputs.
+ *
+ * Errors stick to the source.  lumx_source_free() is NULL-safe.
+ */
+#ifndef LUMX_SOURCE_H
+#define LUMX_SOURCE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "lumx_types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct lumx_chunk {
+    uint64_t row0, col0;
+    uint32_t nrows, ncols;
+    uint32_t ncomp;
+    lumx_dtype dtype;
+    int zero;   /* 1 when every element is known to be 0 (data still valid) */
+    void *data; /* nrows*ncols*ncomp elements, row-major, components interleaved */
+} lumx_chunk;
+
+typedef void (*lumx_progress_fn)(void *ud, uint64_t done, uint64_t total);
+
+/* Options shared by readers, writers and operators.  Zero-initialise and set
+ * what you need (lumx_opts_init gives the defaults). */
+typedef struct lumx_opts {
+    unsigned threads;        /* worker threads, 0 = all cores */
+    size_t mem;              /* memory budget in bytes, 0 = default */
+    const char *tmpdir;      /* spill directory, NULL = $TMPDIR or /tmp */
+    int level;               /* zstd level for LMX output */
+    uint32_t tile_rows;      /* requested tile grid, 0 = the default */
+    uint32_t tile_cols;
+    unsigned stream_flags;   /* LUMX_STREAM_* for outputs */
+    int allow_nonfinite;     /* pass NaN/Inf through instead of failing */
+    lumx_dtype dtype;        /* requested element type, 0 = keep */
+    lumx_progress_fn progress;
+    void *progress_ud;
+} lumx_opts;
+
+void lumx_opts_init(lumx_opts *o);
+/* Threads to use (resolving 0 to the number of online CPUs). */
+unsigned lumx_opts_threads(const lumx_opts *o);
+/* Memory budget in bytes (resolving 0 to the default: 1/8 of RAM, at least
+ * 256 MiB, at most 4 GiB). */
+size_t lumx_opts_mem(const lumx_opts *o);
+
+typedef struct lumx_source lumx_source;
+
+typedef struct lumx_source_ops {
+    const char *kind;
+    int (*next)(lumx_source *s, const lumx_chunk **out);
+    /* NULL when the source has no random access */
+    int (*read)(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc, void *dst,
+                int *zero);
+    void (*destroy)(lumx_source *s);
+} lumx_source_ops;
+
+/* Implementations embed this as their first member. */
+struct lumx_source {
+    const lumx_source_ops *ops;
+    lumx_header hdr;
+    char *name; /* file name or operator description, for messages */
+    int err;    /* sticky error */
+};
+
+LUMX_NODISCARD int lumx_source_next(lumx_source *s, const lumx_chunk **out);
+LUMX_NODISCARD int lumx_source_read(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr,
+                                    uint64_t nc, void *dst, int *zero);
+int lumx_source_can_read(const lumx_source *s);
+const lumx_header *lumx_source_header(const lumx_source *s);
+const char *lumx_source_name(const lumx_source *s);
+void lumx_source_free(lumx_source *s);
+
+/* For implementations: initialise the base (copies name), free it. */
+LUMX_NODISCARD int lumx_source_base_init(lumx_source *s, const lumx_source_ops *ops,
+                                         const char *name);
+void lumx_source_base_free(lumx_source *s);
+
+/* An in-memory matrix as a source.  `data` holds nrows*ncols*ncomp elements
+ * of h->dtype; with `own` the source frees it.  The header is copied. */
+LUMX_NODISCARD int lumx_mem_source_new(lumx_source **out, const lumx_header *h, void *data,
+                                       int own, const char *name);
+
+/* Re-tile a source into another grid (buffers one input row-block and one
+ * output row-block).  Takes ownership of `in`. */
+LUMX_NODISCARD int lumx_retile_new(lumx_source **out, lumx_source *in, uint32_t tile_rows,
+                                   uint32_t tile_cols, const lumx_opts *o);
+
+/* Convert a source's elements to another type (float64 -> float32 fails on
+ * overflow, with the position).  Takes ownership of `in`. */
+LUMX_NODISCARD int lumx_cast_new(lumx_source **out, lumx_source *in, lumx_dtype t);
+
+/* Row-blocks: whole rows gathered from the tiles of one row of the grid. */
+typedef struct lumx_rowblocks lumx_rowblocks;
+typedef struct lumx_rowblock {
+    uint64_t row0;
+    uint32_t nrows;
+    uint64_t ncols;
+    uint32_t ncomp;
+    lumx_dtype dtype;
+    int zero;   /* every tile in the block was zero */
+    void *data; /* nrows*ncols*ncomp elements */
+} lumx_rowblock;
+
+/* Borrows `src` (it must outlive the iterator). */
+LUMX_NODISCARD int lumx_rowblocks_new(lumx_rowblocks **out, lumx_source *src, const lumx_opts *o);
+/* 1 with a block (borrowed until the next call), 0 at end, <0 error. */
+LUMX_NODISCARD int lumx_rowblocks_next(lumx_rowblocks *it, const lumx_rowblock **out);
+void lumx_rowblocks_free(lumx_rowblocks *it);
+
+/* Read a whole source into memory as `dtype` (checking the budget).  *data is
+ * malloc'd, owned by the caller.  nrows becomes known. */
+LUMX_NODISCARD int lumx_source_slurp(lumx_source *s, lumx_dtype dtype, const lumx_opts *o,
+                                     void **data);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

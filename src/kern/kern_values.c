@@ -1,0 +1,88 @@
+/* SPDX-License-Identifier: MIT */
+/* Element-type conversion, byte swapping and value scans.  Pure kernels. */
+#include <float.h>
+#include <math.h>
+
+#include "../common/lumx_internal.h"
+
+void lumx_bswap_words(void *p, size_t n, size_t size)
+{
+    if (size == 4) {
+        uint32_t *w = p;
+        for (size_t i = 0; i < n; i++)
+            w[i] = __builtin_bswap32(w[i]);
+    } else {
+        uint64_t *w = p;
+        for (size_t i = 0; i < n; i++)
+            w[i] = __builtin_bswap64(w[i]);
+    }
+}
+
+int lumx_convert_values(void *dst, lumx_dtype dt, const void *src, lumx_dtype st, size_t n,
+                        size_t *bad)
+{
+    if (dt == st) {
+        if (dst != src)
+            memmove(dst, src, n * lumx_dtype_size(dt));
+        return 0;
+    }
+    if (dt == LUMX_F64) {
+        /* widening: exact; go backwards so that dst may alias src */
+        const float *s = src;
+        double *d = dst;
+        for (size_t i = n; i-- > 0;)
+            d[i] = s[i];
+        return 0;
+    }
+    const double *s = src;
+    float *d = dst;
+    for (size_t i = 0; i < n; i++) {
+        double v = s[i];
+        /* Round to nearest; a finite double that rounds beyond FLT_MAX would
+         * become Inf: that is an overflow error, not a value. */
+        if (fabs(v) > FLT_MAX && isfinite(v)) {
+            float f = (float)v;
+            if (isinf(f)) {
+                if (bad)
+                    *bad = i;
+                return LUMX_ERANGE;
+            }
+        }
+        d[i] = (float)v;
+    }
+    return 0;
+}
+
+size_t lumx_find_nonfinite(const void *p, lumx_dtype t, size_t n)
+{
+    if (t == LUMX_F32) {
+        const uint32_t *w = p;
+        for (size_t i = 0; i < n; i++)
+            if ((w[i] & 0x7f800000u) == 0x7f800000u)
+                return i;
+    } else {
+        const uint64_t *w = p;
+        for (size_t i = 0; i < n; i++)
+            if ((w[i] & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000))
+                return i;
+    }
+    return n;
+}
+
+int lumx_all_zero(const void *p, lumx_dtype t, size_t n)
+{
+    /* Bitwise: -0 is not zero here, so that a zero tile (stored without
+     * data) reads back bit-exact. */
+    if (t == LUMX_F32) {
+        const uint32_t *w = p;
+        uint32_t acc = 0;
+        for (size_t i = 0; i < n; i++)
+            acc |= w[i];
+        return acc == 0;
+    }
+    const uint64_t *w = p;
+    uint64_t acc = 0;
+    for (size_t i = 0; i < n; i++)
+        acc |= w[i];
+    return acc == 0;
+}
