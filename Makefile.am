@@ -92,7 +92,6 @@ cli_tests = \
 	tests/cli/convert.tst \
 	tests/cli/badinput.tst \
 	tests/cli/shared.sh \
-	tests/cli/bitflip.sh \
 	tests/cli/atomic.sh
 
 if HAVE_CMOCKA

@@ -145,7 +145,7 @@ int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
     w.nslots = threads * 2 + 1;
     size_t es = lumx_dtype_size(h->dtype);
     w.maxS = (size_t)h->tile_rows * h->tile_cols * h->ncomp * es;
-    int level = o && o->level ? o->level : 3;
+    int level = o && o->level ? o->level : 1;
     rc = lumx_pool_new(&w.pool, threads > 1 ? threads : 0);
     if (rc == 0) {
         w.slots = lumx_calloc(w.nslots, sizeof *w.slots);

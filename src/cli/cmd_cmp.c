@@ -19,16 +19,18 @@ void usage_cmp(FILE *f)
             "Options:\n"
             "  --rtol R   relative tolerance per value [1e-6]\n"
             "  --atol A   absolute tolerance per value [0]\n"
-            "  --rms X    bound on the relative RMS difference [off]\n\n" CLI_GLOBAL_HELP);
+            "  --rms X    bound on the relative RMS difference [off]\n"
+            "  --exact    values must be bit-identical (-0 differs from +0)\n\n" CLI_GLOBAL_HELP);
 }
 
-enum { OPT_RTOL = 1, OPT_ATOL, OPT_RMS };
+enum { OPT_RTOL = 1, OPT_ATOL, OPT_RMS, OPT_EXACT };
 
 int cmd_cmp(int argc, char **argv)
 {
     static const struct option lopts[] = {{"rtol", required_argument, NULL, OPT_RTOL},
                                           {"atol", required_argument, NULL, OPT_ATOL},
                                           {"rms", required_argument, NULL, OPT_RMS},
+                                          {"exact", no_argument, NULL, OPT_EXACT},
                                           CLI_GLOBAL_LONGOPTS,
                                           {NULL, 0, NULL, 0}};
     cli_state st;
@@ -56,6 +58,7 @@ int cmd_cmp(int argc, char **argv)
             }
             *(c == OPT_RTOL ? &co.rtol : c == OPT_ATOL ? &co.atol : &co.rms) = v;
             break;
+        case OPT_EXACT: co.exact = 1; break;
         case OPT_HELP: usage_cmp(stdout); goto out;
         default: ret = cli_usage_error(&st, usage_cmp, "bad option"); goto out;
         }

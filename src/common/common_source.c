@@ -7,7 +7,7 @@
 void lumx_opts_init(lumx_opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->level = 3;
+    o->level = 1;
 }
 
 unsigned lumx_opts_threads(const lumx_opts *o)
@@ -448,7 +448,6 @@ int lumx_source_slurp(lumx_source *s, lumx_dtype dtype, const lumx_opts *o, void
 {
     *data = NULL;
     const lumx_header *h = &s->hdr;
-    size_t es_in = h->ncomp * lumx_dtype_size(h->dtype);
     size_t es_out = h->ncomp * lumx_dtype_size(dtype);
     size_t budget = lumx_opts_mem(o);
     uint64_t rows_cap = h->nrows != LUMX_UNKNOWN ? h->nrows : 0, have = 0, t;
@@ -500,7 +499,7 @@ int lumx_source_slurp(lumx_source *s, lumx_dtype dtype, const lumx_opts *o, void
         size_t n = (size_t)b->nrows * h->ncols * h->ncomp;
         size_t bad = 0;
         if (dtype == h->dtype) {
-            memcpy(buf + have * h->ncols * es_out, b->data, n * es_in);
+            memcpy(buf + have * h->ncols * es_out, b->data, n * lumx_dtype_size(h->dtype));
         } else if ((rc = lumx_convert_values(buf + have * h->ncols * es_out, dtype, b->data,
                                              h->dtype, n, &bad)) < 0) {
             uint64_t e = bad / h->ncomp;

@@ -37,6 +37,7 @@ struct lumx_stream {
     uint64_t pos; /* logical position */
     uint8_t *buf;
     size_t cap, beg, end; /* read: valid bytes [beg,end); write: [0,end) pending */
+    int is_mem;
     const uint8_t *mem;   /* memory stream */
     size_t memlen;
     char *line; /* getline buffer */
@@ -214,11 +215,18 @@ int lumx_stream_open_read(lumx_stream **out, const char *path, unsigned flags)
     return 0;
 }
 
+void lumx_stream_mem_unseekable(lumx_stream *s)
+{
+    s->seekable = 0;
+    s->size = -1;
+}
+
 int lumx_stream_open_mem(lumx_stream **out, const void *buf, size_t len, const char *name)
 {
     lumx_stream *s = stream_new(name ? name : "memory", MODE_READ);
     if (!s)
         return LUMX_ENOMEM;
+    s->is_mem = 1;
     s->mem = buf;
     s->memlen = len;
     s->seekable = 1;
@@ -344,7 +352,7 @@ int lumx_stream_read(lumx_stream *s, void *buf, size_t n, size_t *got)
     if (s->err)
         return s->err;
     uint8_t *d = buf;
-    if (s->mem) {
+    if (s->is_mem) {
         size_t k = LUMX_MIN(n, s->memlen - (size_t)s->pos);
         memcpy(d, s->mem + s->pos, k);
         s->pos += k;
@@ -407,7 +415,7 @@ int lumx_stream_peek(lumx_stream *s, size_t n, const uint8_t **p, size_t *avail)
         return s->err;
     if (n > PEEK_MAX)
         n = PEEK_MAX;
-    if (s->mem) {
+    if (s->is_mem) {
         *p = s->mem + s->pos;
         *avail = LUMX_MIN(n, s->memlen - (size_t)s->pos);
         return 0;
@@ -455,7 +463,7 @@ int lumx_stream_getline(lumx_stream *s, size_t max, const char **line, size_t *l
         memcpy(s->line + n, p, take);
         n += take;
         size_t consume = take + (nl ? 1 : 0);
-        if (s->mem)
+        if (s->is_mem)
             s->pos += consume;
         else {
             s->beg += consume;
@@ -474,7 +482,7 @@ int lumx_stream_skip(lumx_stream *s, uint64_t n)
 {
     if (s->err)
         return s->err;
-    if (s->mem || s->seekable) {
+    if (s->seekable) {
         uint64_t target = s->pos + n;
         if (s->size >= 0 && target > (uint64_t)s->size)
             return sfail(s, LUMX_ETRUNC, "cannot skip to byte %llu: the file has %lld bytes",
@@ -497,14 +505,14 @@ int lumx_stream_seek(lumx_stream *s, uint64_t off)
 {
     if (s->err)
         return s->err;
-    if (s->mem) {
+    if (!s->seekable)
+        return sfail(s, LUMX_ENOTSUP, "cannot seek: not a regular file");
+    if (s->is_mem) {
         if (off > s->memlen)
             return sfail(s, LUMX_ETRUNC, "seek beyond the end");
         s->pos = off;
         return 0;
     }
-    if (!s->seekable)
-        return sfail(s, LUMX_ENOTSUP, "cannot seek: not a regular file");
     /* Within the buffer? */
     uint64_t bufstart = s->pos - s->beg;
     if (off >= bufstart && off <= bufstart + s->end) {
@@ -523,15 +531,13 @@ int lumx_stream_seek(lumx_stream *s, uint64_t off)
 
 int lumx_stream_pread(lumx_stream *s, void *buf, size_t n, uint64_t off, const char *what)
 {
-    if (s->mem) {
+    if (s->is_mem) {
         if (off > s->memlen || n > s->memlen - off)
             return lumx_fail(LUMX_ETRUNC, "%s: truncated: %s at byte %llu needs %zu bytes",
                              s->name, what, (unsigned long long)off, n);
         memcpy(buf, s->mem + off, n);
         return 0;
     }
-    if (!s->seekable)
-        return lumx_fail(LUMX_ENOTSUP, "%s: not seekable", s->name);
     uint8_t *d = buf;
     size_t done = 0;
     while (done < n) {

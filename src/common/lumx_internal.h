@@ -14,6 +14,7 @@
 
 #include "lumx/lumx_err.h"
 #include "lumx/lumx_source.h"
+#include "lumx/lumx_stream.h"
 #include "lumx/lumx_types.h"
 
 #define LUMX_HIDDEN __attribute__((visibility("hidden")))
@@ -141,6 +142,9 @@ int lumx_pool_for(lumx_pool *p, size_t n, int (*fn)(void *arg, size_t i), void *
 unsigned lumx_ncpu(void);
 /* Total physical memory in bytes (0 if unknown). */
 uint64_t lumx_physmem(void);
+
+/* Test hook: make a memory stream behave like a pipe (no seek, no size). */
+void lumx_stream_mem_unseekable(lumx_stream *s);
 
 /* ---- numbers --------------------------------------------------------------- */
 /* Convert n values between element types; f64->f32 fails with LUMX_ERANGE on

@@ -69,7 +69,14 @@ int lumx_cmp(lumx_source *a, lumx_source *b, const lumx_cmp_opts *co, const lumx
             double x = val(ca.b, ia + k), y = val(cb.b, ib + k);
             res->nvalues++;
             double d, tol, excess;
-            if (isnan(x) || isnan(y) || isinf(x) || isinf(y)) {
+            if (co->exact) {
+                int same = memcmp(&x, &y, sizeof x) == 0;
+                d = same ? 0 : isnan(x) || isnan(y) ? INFINITY : fabs(x - y);
+                excess = same ? 0 : INFINITY;
+                if (same && isfinite(x)) {
+                    sval2 += x * x;
+                }
+            } else if (isnan(x) || isnan(y) || isinf(x) || isinf(y)) {
                 int same = (isnan(x) && isnan(y)) || (isinf(x) && x == y);
                 d = same ? 0 : INFINITY;
                 excess = same ? 0 : INFINITY;

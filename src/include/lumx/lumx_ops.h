@@ -19,6 +19,8 @@ typedef struct lumx_cmp_opts {
     double rtol; /* per value: |a-b| <= atol + rtol * max(|a|,|b|) */
     double atol;
     double rms;  /* whole matrix: sqrt(sum (a-b)^2 / sum (a^2+b^2)/2) <= rms; <0 = off */
+    int exact;   /* values must be bit-identical (as float64): -0 != +0, NaN == NaN only
+                    with the same payload */
 } lumx_cmp_opts;
 
 typedef struct lumx_cmp_result {

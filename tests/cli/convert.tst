@@ -1,0 +1,35 @@
+# Conversions, round trips, info and cmp on the shipped fixtures.
+0 | dimensions:  2 x 3 x 3 | $LUMX info $FIX/ok-ascii-2x3.mtx
+0 | format:      Radiance float | $LUMX info $FIX/ok-float-bigendian-norows.mtx
+0 | 24 tiles (12 zero, 12 raw, 0 zstd), indexed | $LUMX info $FIX/ok-night.lmx
+0 | 24 tiles (12 zero | cat $FIX/ok-night.lmx | $LUMX info -
+0 | same: 18 values | $LUMX cmp $FIX/ok-ascii-2x3.mtx $FIX/ok-float-bigendian-norows.mtx
+# Radiance -> LMX -> Radiance float keeps the data bit for bit and the header lines
+0 | same | $LUMX convert $FIX/ok-ascii-2x3.mtx a.lmx && $LUMX convert a.lmx b.mtx && $LUMX cmp --rtol 0 b.mtx $FIX/ok-ascii-2x3.mtx
+0 | lumx convert a.lmx b.mtx | $LUMX convert $FIX/ok-ascii-2x3.mtx a.lmx && $LUMX convert a.lmx b.mtx && head -c 300 b.mtx
+0 | history: | $LUMX gen --shape 4x5 g.lmx && $LUMX convert g.lmx g.mtx && $LUMX convert g.mtx g2.lmx && $LUMX info g2.lmx
+# pipes between lumx commands just work, in both directions
+0 | same | $LUMX convert $FIX/ok-small.lmx - | $LUMX convert - - | $LUMX cmp --rtol 0 - $FIX/ok-small.lmx
+0 | same | $LUMX convert --to ascii $FIX/ok-small.lmx - | $LUMX cmp - $FIX/ok-small.lmx
+0 | same | $LUMX convert --to double $FIX/ok-small.lmx d.mtx && $LUMX cmp --rtol 0 d.mtx $FIX/ok-small.lmx
+0 | same | $LUMX convert '!cat '$FIX/ok-small.lmx x.mtx && $LUMX cmp --rtol 0 x.mtx $FIX/ok-small.lmx
+# re-tiling and element types
+0 | 3 x 2 grid | $LUMX convert --tile 3x2 $FIX/ok-small.lmx t.lmx && $LUMX info t.lmx && $LUMX cmp --rtol 0 t.lmx $FIX/ok-small.lmx
+0 | float64 | $LUMX convert --dtype float64 $FIX/ok-small.lmx t.lmx && $LUMX info t.lmx && $LUMX cmp --rtol 0 t.lmx $FIX/ok-small.lmx
+# axes, units, metadata set on conversion survive LMX and Radiance round trips
+0 | sky tregenza mf=1 (146 patches, ground first) | $LUMX gen --shape 146x3 s.lmx && $LUMX convert --rows 'sky mf=1 ground=first' --units radiance --meta site=oakland s.lmx s2.lmx && $LUMX convert s2.lmx s.mtx && $LUMX convert s.mtx s3.lmx && $LUMX info s3.lmx
+0 | meta.site    oakland | $LUMX gen --shape 146x3 s.lmx && $LUMX convert --meta site=oakland s.lmx s.mtx && $LUMX info s.mtx
+2 | describes 146 entries, the dimension is 5 | $LUMX convert --rows 'sky mf=1 ground=first' $FIX/ok-small.lmx x.lmx
+# cmp reports differences and tolerances
+1 | differ | $LUMX gen --shape 4x4 --seed 1 a.lmx && $LUMX gen --shape 4x4 --seed 2 b.lmx && $LUMX cmp a.lmx b.lmx
+0 | same | $LUMX gen --shape 4x4 --seed 1 --range 1:2 a.lmx && $LUMX gen --shape 4x4 --seed 2 --range 1:2 b.lmx && $LUMX cmp --rtol 1 a.lmx b.lmx
+1 | shapes differ | $LUMX cmp $FIX/ok-small.lmx $FIX/ok-ascii-2x3.mtx
+0 | rel rms | $LUMX gen --shape 4x4 --seed 1 a.lmx && $LUMX cmp --rms 0 a.lmx a.lmx
+# non-finite values are refused with their position, or passed on request
+1 | row 0 column 1 component 1 | $LUMX convert $FIX/nan.mtx x.lmx
+0 | NaN | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX info --stats x.lmx
+0 | same | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX cmp x.lmx $FIX/nan.mtx
+# stats
+0 | zeros | $LUMX info --stats $FIX/ok-night.lmx
+# binary is not written to a terminal (script gives a tty when available)
+0 | . | command -v script >/dev/null || exit 0; script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null | grep -q 'refusing to write binary'

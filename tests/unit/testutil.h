@@ -1,0 +1,95 @@
+/* SPDX-License-Identifier: MIT */
+/* Helpers for the cmocka unit tests. */
+#ifndef LUMX_TESTUTIL_H
+#define LUMX_TESTUTIL_H
+
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "lumx/lumx.h"
+
+/* cmocka 1.1.5's assert_float_equal casts to float: compare doubles here. */
+#define assert_near(a, b, rtol, atol)                                                        \
+    do {                                                                                     \
+        double an_a = (a), an_b = (b);                                                       \
+        double an_tol = (atol) + (rtol)*fmax(fabs(an_a), fabs(an_b));                        \
+        if (!(fabs(an_a - an_b) <= an_tol))                                                  \
+            fail_msg("%s = %.17g vs %s = %.17g (tol %.3g)", #a, an_a, #b, an_b, an_tol);     \
+    } while (0)
+
+#define assert_ok(expr)                                                                      \
+    do {                                                                                     \
+        int ao_rc = (expr);                                                                  \
+        if (ao_rc < 0)                                                                       \
+            fail_msg("%s failed: %d %s", #expr, ao_rc, lumx_errmsg());                       \
+    } while (0)
+
+#define assert_fails(expr, code)                                                             \
+    do {                                                                                     \
+        int af_rc = (expr);                                                                  \
+        if (af_rc != (code))                                                                 \
+            fail_msg("%s returned %d, expected %d (%s)", #expr, af_rc, (int)(code),          \
+                     lumx_errmsg());                                                         \
+    } while (0)
+
+/* A fresh temporary directory per test run; returns a path inside it. */
+static inline const char *tmp_path(const char *name)
+{
+    static char dir[256];
+    static char buf[512];
+    if (!dir[0]) {
+        const char *t = getenv("TMPDIR");
+        snprintf(dir, sizeof dir, "%s/lumx-test.XXXXXX", t && *t ? t : "/tmp");
+        if (!mkdtemp(dir))
+            fail_msg("mkdtemp failed");
+    }
+    snprintf(buf, sizeof buf, "%s/%s", dir, name);
+    return buf;
+}
+
+static inline uint64_t test_rand(uint64_t *s)
+{
+    uint64_t x = (*s += UINT64_C(0x9E3779B97F4A7C15));
+    x = (x ^ (x >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
+    x = (x ^ (x >> 27)) * UINT64_C(0x94D049BB133111EB);
+    return x ^ (x >> 31);
+}
+
+/* Read a whole file into memory. */
+static inline void *slurp_file(const char *path, size_t *len)
+{
+    *len = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    void *p = malloc((size_t)n + 1);
+    if (p && fread(p, 1, (size_t)n, f) != (size_t)n) {
+        free(p);
+        p = NULL;
+    }
+    fclose(f);
+    *len = (size_t)n;
+    return p;
+}
+
+static inline void write_file(const char *path, const void *p, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(p, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+}
+
+#endif
