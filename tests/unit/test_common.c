@@ -232,5 +232,7 @@ int main(void)
         cmocka_unit_test(test_calendar),      cmocka_unit_test(test_values),
         cmocka_unit_test(test_shuffle),       cmocka_unit_test(test_alloc_failure),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
 }

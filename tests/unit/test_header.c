@@ -206,5 +206,7 @@ int main(void)
         cmocka_unit_test(test_chain),
         cmocka_unit_test(test_header_check),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
 }

@@ -306,5 +306,7 @@ int main(void)
         cmocka_unit_test(test_threads_identical), cmocka_unit_test(test_every_bit_flip),
         cmocka_unit_test(test_lies),              cmocka_unit_test(test_unknown_rows),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
 }

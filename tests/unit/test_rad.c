@@ -258,5 +258,7 @@ int main(void)
         cmocka_unit_test(test_exposure),      cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_writer_layout),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
 }

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <ftw.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -41,14 +42,31 @@
                      lumx_errmsg());                                                         \
     } while (0)
 
+static char tmp_dir_[256];
+
+static int tmp_rm_(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(p);
+}
+
+/* Remove the temporary directory (call at the end of main). */
+static inline void tmp_cleanup(void)
+{
+    if (tmp_dir_[0])
+        nftw(tmp_dir_, tmp_rm_, 16, FTW_DEPTH | FTW_PHYS);
+}
+
 /* A fresh temporary directory per test run; returns a path inside it. */
 static inline const char *tmp_path(const char *name)
 {
-    static char dir[256];
+    char *dir = tmp_dir_;
     static char buf[512];
     if (!dir[0]) {
         const char *t = getenv("TMPDIR");
-        snprintf(dir, sizeof dir, "%s/lumx-test.XXXXXX", t && *t ? t : "/tmp");
+        snprintf(dir, sizeof tmp_dir_, "%s/lumx-test.XXXXXX", t && *t ? t : "/tmp");
         if (!mkdtemp(dir))
             fail_msg("mkdtemp failed");
     }
