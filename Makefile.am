@@ -27,6 +27,8 @@ liblumx_core_la_SOURCES = \
 	src/common/common_header.c \
 	src/common/common_source.c \
 	src/kern/kern_values.c \
+	src/basis/basis_sky.c \
+	src/basis/basis_klems.c \
 	formats/fmt_lmx.h \
 	formats/fmt_lmx_codec.c \
 	formats/fmt_lmx_writer.c \
@@ -54,7 +56,8 @@ lumxinclude_HEADERS = \
 	src/include/lumx/lumx_stream.h \
 	src/include/lumx/lumx_source.h \
 	src/include/lumx/lumx_formats.h \
-	src/include/lumx/lumx_ops.h
+	src/include/lumx/lumx_ops.h \
+	src/include/lumx/lumx_basis.h
 
 pkgconfig_DATA = lumx.pc
 
@@ -85,7 +88,8 @@ unit_tests = \
 	tests/unit/test_common \
 	tests/unit/test_header \
 	tests/unit/test_lmx \
-	tests/unit/test_rad
+	tests/unit/test_rad \
+	tests/unit/test_basis
 
 cli_tests = \
 	tests/cli/usage.tst \
@@ -115,6 +119,9 @@ tests_unit_test_lmx_LDADD = $(UNIT_LDADD)
 tests_unit_test_rad_SOURCES = tests/unit/test_rad.c tests/unit/testutil.h
 tests_unit_test_rad_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_rad_LDADD = $(UNIT_LDADD)
+tests_unit_test_basis_SOURCES = tests/unit/test_basis.c tests/unit/testutil.h
+tests_unit_test_basis_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_basis_LDADD = $(UNIT_LDADD)
 
 EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh \
 	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run

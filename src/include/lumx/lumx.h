@@ -3,6 +3,7 @@
 #ifndef LUMX_H
 #define LUMX_H
 
+#include "lumx_basis.h"
 #include "lumx_err.h"
 #include "lumx_formats.h"
 #include "lumx_ops.h"

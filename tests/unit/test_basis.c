@@ -1,0 +1,170 @@
+/* SPDX-License-Identifier: MIT */
+/* Sky patches and Klems bins against the tables of radiance-formats §3-4. */
+#include "testutil.h"
+
+static void test_tregenza_table(void **state)
+{
+    (void)state;
+    /* first index (ground = 0) and solid angle of each Tregenza row */
+    const uint64_t first[] = {1, 31, 61, 85, 109, 127, 139, 145};
+    const double omega[] = {0.04354492, 0.04164180, 0.04739842, 0.04067304,
+                            0.04289341, 0.04452219, 0.04551684, 0.03441995};
+    assert_int_equal(lumx_sky_count(1), 146);
+    assert_int_equal(lumx_sky_count(2), 578);
+    assert_int_equal(lumx_sky_count(4), 2306);
+    assert_int_equal(lumx_sky_count(6), 5186);
+    for (int r = 0; r < 8; r++)
+        assert_near(lumx_sky_patch_omega(1, first[r]), omega[r], 0, 5e-9);
+    /* row starts: the patch centred on north at 6 deg altitude is index 1 */
+    double d[3] = {0, 1, tan(6 * M_PI / 180)};
+    assert_int_equal(lumx_sky_patch(1, d), 1);
+    /* the second patch is east of north (a morning sun), not west */
+    double e[3] = {sin(12 * M_PI / 180), cos(12 * M_PI / 180), 0.1};
+    assert_int_equal(lumx_sky_patch(1, e), 2);
+    double w[3] = {-sin(12 * M_PI / 180), cos(12 * M_PI / 180), 0.1};
+    assert_int_equal(lumx_sky_patch(1, w), 30);
+    double z[3] = {0, 0, 1};
+    assert_int_equal(lumx_sky_patch(1, z), 145);
+    assert_int_equal(lumx_sky_patch(4, z), 2305);
+    double g[3] = {0.3, 0.2, -0.1};
+    assert_int_equal(lumx_sky_patch(4, g), 0);
+}
+
+static void test_sky_consistency(void **state)
+{
+    (void)state;
+    for (int mf = 1; mf <= 6; mf++) {
+        uint64_t n = lumx_sky_count(mf);
+        double sum = 0;
+        for (uint64_t p = 1; p < n; p++) {
+            sum += lumx_sky_patch_omega(mf, p);
+            double d[3];
+            lumx_sky_patch_dir(mf, p, d);
+            assert_int_equal(lumx_sky_patch(mf, d), p);
+            double a0, a1, z0, z1;
+            assert_ok(lumx_sky_patch_bounds(mf, p, &a0, &a1, &z0, &z1));
+            /* a point just inside each corner is in the patch */
+            for (int c = 0; c < 4; c++) {
+                double alt = c & 1 ? a1 - 1e-7 : a0 + 1e-7;
+                double az = c & 2 ? z1 - 1e-7 : z0 + 1e-7;
+                if (p == n - 1)
+                    az = 1.0;
+                double q[3] = {cos(alt) * sin(az), cos(alt) * cos(az), sin(alt)};
+                assert_int_equal(lumx_sky_patch(mf, q), p);
+            }
+        }
+        assert_near(sum, 2 * M_PI, 1e-12, 0);
+        assert_near(lumx_sky_patch_omega(mf, 0), 2 * M_PI, 0, 0);
+    }
+}
+
+static void test_klems_tables(void **state)
+{
+    (void)state;
+    const lumx_klems_basis *f = lumx_klems_std(LUMX_KLEMS_FULL);
+    const lumx_klems_basis *h = lumx_klems_std(LUMX_KLEMS_HALF);
+    const lumx_klems_basis *q = lumx_klems_std(LUMX_KLEMS_QUARTER);
+    assert_int_equal(f->n, 145);
+    assert_int_equal(h->n, 77);
+    assert_int_equal(q->n, 41);
+    const int ff[] = {0, 1, 9, 25, 45, 69, 93, 117, 133};
+    const double fl[] = {0.02386393, 0.02332286, 0.02191632, 0.02362222, 0.02238517,
+                         0.02238517, 0.01968518, 0.02191632, 0.01753723};
+    for (int b = 0; b < 9; b++) {
+        assert_int_equal(f->first[b], ff[b]);
+        assert_near(lumx_klems_lambda(f, ff[b]), fl[b], 0, 5e-9);
+    }
+    const int hf[] = {0, 1, 9, 21, 37, 57, 69};
+    const double hl[] = {0.04025941, 0.03872486, 0.04640757, 0.04320384,
+                         0.03428562, 0.04511393, 0.03953783};
+    for (int b = 0; b < 7; b++) {
+        assert_int_equal(h->first[b], hf[b]);
+        assert_near(lumx_klems_lambda(h, hf[b]), hl[b], 0, 5e-9);
+    }
+    const double ql[] = {0.07688024, 0.07132815, 0.07694091, 0.07694091, 0.08093818};
+    const int qf[] = {0, 1, 9, 21, 33};
+    for (int b = 0; b < 5; b++)
+        assert_near(lumx_klems_lambda(q, qf[b]), ql[b], 0, 5e-9);
+    const lumx_klems_basis *all[] = {f, h, q};
+    for (int k = 0; k < 3; k++) {
+        double s = 0;
+        for (int i = 0; i < all[k]->n; i++) {
+            s += lumx_klems_lambda(all[k], i);
+            /* rotating twice is the identity; once moves by half a band */
+            int r = lumx_klems_rotate180(all[k], i);
+            assert_int_equal(lumx_klems_rotate180(all[k], r), i);
+        }
+        assert_near(s, M_PI, 1e-12, 0);
+    }
+    assert_int_equal(lumx_klems_rotate180(f, 1), 5);
+    assert_int_equal(lumx_klems_rotate180(f, 0), 0);
+}
+
+static void test_frame_and_sampling(void **state)
+{
+    (void)state;
+    const lumx_klems_basis *f = lumx_klems_std(LUMX_KLEMS_FULL);
+    lumx_frame fr;
+    /* kbinS: normal into the room +Y (south wall), up +Z: X = up x N = -X (west) */
+    double n[3] = {0, 1, 0}, up[3] = {0, 0, 1};
+    assert_ok(lumx_frame_make(&fr, n, up));
+    assert_near(fr.x[0], -1, 0, 1e-15);
+    assert_near(fr.y[2], 1, 0, 1e-15);
+    /* light going straight into the room is bin 0; light going in and
+     * downward (from a high sun) is phi = -90 deg, from the X axis towards -Y */
+    double in[3] = {0, 1, 0};
+    assert_int_equal(lumx_klems_bin_of_dir(f, &fr, in), 0);
+    double down[3] = {0, 1, -0.2};
+    int b = lumx_klems_bin_of_dir(f, &fr, down);
+    double t0, t1, pc, pw;
+    lumx_klems_bin_range(f, b, &t0, &t1, &pc, &pw);
+    assert_near(pc, 1.5 * M_PI, 0, 1e-12);
+    double out[3] = {0, -1, 0};
+    assert_int_equal(lumx_klems_bin_of_dir(f, &fr, out), -1);
+    double par[3] = {0, 2, 0};
+    assert_true(lumx_frame_make(&fr, n, par) < 0);
+    /* samples fall in their bins, at any orientation */
+    double n2[3] = {0.3, -0.8, 0.52}, u2[3];
+    lumx_frame_default_up(n2, u2);
+    assert_ok(lumx_frame_make(&fr, n2, u2));
+    uint64_t seed = 1;
+    for (int bin = 0; bin < 145; bin++) {
+        double c[3];
+        lumx_klems_center(f, &fr, bin, c);
+        assert_int_equal(lumx_klems_bin_of_dir(f, &fr, c), bin);
+        for (int s = 0; s < 50; s++) {
+            double u = (double)(test_rand(&seed) >> 11) * 0x1p-53;
+            double v = (double)(test_rand(&seed) >> 11) * 0x1p-53;
+            double d[3];
+            lumx_klems_sample(f, &fr, bin, u * 0.999999 + 5e-7, v * 0.999999 + 5e-7, d);
+            assert_int_equal(lumx_klems_bin_of_dir(f, &fr, d), bin);
+        }
+    }
+    /* cosine weighting: the mean of cos(theta) over the hemisphere is 2/3 */
+    double sum = 0;
+    int cnt = 0;
+    for (int bin = 0; bin < 145; bin++)
+        for (int s = 0; s < 200; s++) {
+            double d[3];
+            double u = (double)(test_rand(&seed) >> 11) * 0x1p-53;
+            double v = (double)(test_rand(&seed) >> 11) * 0x1p-53;
+            lumx_klems_sample(f, &fr, bin, u, v, d);
+            double w = lumx_klems_lambda(f, bin);
+            sum += w * (d[0] * n2[0] + d[1] * n2[1] + d[2] * n2[2]) / sqrt(0.09 + 0.64 + 0.2704);
+            cnt++;
+        }
+    assert_near(sum / (cnt / 145.0) / M_PI, 2.0 / 3.0, 2e-3, 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_tregenza_table),
+        cmocka_unit_test(test_sky_consistency),
+        cmocka_unit_test(test_klems_tables),
+        cmocka_unit_test(test_frame_and_sampling),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
+}
