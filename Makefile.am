@@ -128,7 +128,7 @@ EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh \
 
 # ---- fuzz targets (./configure --enable-fuzzing CC=clang) -------------------------
 if ENABLE_FUZZING
-FUZZ_CFLAGS_ = $(AM_CFLAGS) $(DEP_CFLAGS) -fsanitize=fuzzer,address,undefined -g
+FUZZ_CFLAGS_ = $(AM_CFLAGS) $(DEP_CFLAGS)
 FUZZ_LDFLAGS_ = -fsanitize=fuzzer,address,undefined
 noinst_PROGRAMS = tests/fuzz/fuzz_lmx tests/fuzz/fuzz_radhdr
 tests_fuzz_fuzz_lmx_SOURCES = tests/fuzz/fuzz_lmx.c

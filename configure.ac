@@ -72,6 +72,11 @@ AC_ARG_ENABLE([fuzzing],
   [AS_HELP_STRING([--enable-fuzzing], [build libFuzzer targets (needs CC=clang)])],
   [], [enable_fuzzing=no])
 AM_CONDITIONAL([ENABLE_FUZZING], [test "x$enable_fuzzing" = xyes])
+# Fuzzing instruments the whole library for coverage (and ASan/UBSan); only
+# the fuzz targets themselves link libFuzzer's main.
+AS_IF([test "x$enable_fuzzing" = xyes],
+  [SAN_CFLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g"
+   SAN_LDFLAGS="-fsanitize=address,undefined"])
 
 AC_ARG_ENABLE([gcov],
   [AS_HELP_STRING([--enable-gcov], [build with coverage instrumentation])],

@@ -250,6 +250,10 @@ int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lum
         }
         rc = lumx_header_check(h);
     }
+    if (rc == 0)
+        rc = lumx_budget_check((uint64_t)h->ncols * 4 + (uint64_t)h->tile_rows * h->ncols * 12 +
+                                   (uint64_t)h->tile_rows * h->tile_cols * 12,
+                               o, r->base.name, "a row of tiles");
     if (rc == 0) {
         r->line = lumx_malloc_array(h->ncols, 4);
         r->block = lumx_malloc_array((size_t)h->tile_rows * h->ncols, 3 * sizeof(float));

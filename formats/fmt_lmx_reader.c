@@ -576,8 +576,15 @@ int lumx_lmx_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
             rc = load_index(r);
     }
     if (rc == 0) {
+        /* each slot may hold a payload, a scratch and an output tile */
         unsigned threads = lumx_opts_threads(o);
         r->nslots = threads * 2 + 1;
+        const lumx_header *h = &r->base.hdr;
+        uint64_t S = (uint64_t)h->tile_rows * h->tile_cols * h->ncomp * r->es;
+        rc = lumx_budget_check(S * 3 * r->nslots, o, nm(r), "tiles in flight");
+    }
+    if (rc == 0) {
+        unsigned threads = lumx_opts_threads(o);
         rc = lumx_pool_new(&r->pool, threads > 1 ? threads : 0);
     }
     if (rc == 0) {

@@ -474,6 +474,12 @@ int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
             lumx_fail_prefix(rc, "%s", nm(r));
     }
     if (rc == 0) {
+        uint64_t el = h->ncomp * lumx_dtype_size(h->dtype);
+        rc = lumx_budget_check((uint64_t)h->tile_rows * h->ncols * (el + h->ncomp * r->fes) +
+                                   (uint64_t)h->tile_rows * h->tile_cols * el,
+                               o, nm(r), "a row of tiles");
+    }
+    if (rc == 0) {
         size_t el = h->ncomp * lumx_dtype_size(h->dtype);
         r->block = lumx_malloc_array((size_t)h->tile_rows * h->ncols, el);
         r->tile = lumx_malloc_array((size_t)h->tile_rows * h->tile_cols, el);

@@ -29,6 +29,16 @@ size_t lumx_opts_mem(const lumx_opts *o)
     return (size_t)m;
 }
 
+int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, const char *what)
+{
+    size_t budget = lumx_opts_mem(o);
+    if (bytes > budget)
+        return lumx_fail(LUMX_ELIMIT, "%s: %s needs %llu MiB, over the memory budget of %zu MiB "
+                                      "(--mem)",
+                         name, what, (unsigned long long)(bytes >> 20), budget >> 20);
+    return 0;
+}
+
 /* ---- protocol ----------------------------------------------------------------- */
 
 int lumx_source_base_init(lumx_source *s, const lumx_source_ops *ops, const char *name)

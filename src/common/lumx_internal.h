@@ -32,6 +32,10 @@ char *lumx_strndup(const char *s, size_t n);
 /* a*b without overflow; 0 and *r set, or LUMX_ELIMIT */
 int lumx_mul_ok(uint64_t a, uint64_t b, uint64_t *r);
 
+/* Refuse an allocation derived from input sizes that exceeds the memory
+ * budget: LUMX_ELIMIT naming `name` and `what`. */
+int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, const char *what);
+
 /* Test hook: fail the n-th allocation from now (0 = never).  Used by the
  * fault-injection tests through LUMX_FAIL_ALLOC in the environment. */
 void lumx_alloc_fail_after(uint64_t n);

@@ -46,7 +46,7 @@ enum lumx_status {
 /* Set the thread's message from a format, return `code` (so callers can write
  * `return lumx_fail(LUMX_EFORMAT, "...")`). */
 int lumx_fail(int code, const char *fmt, ...) LUMX_PRINTF(2, 3);
-int lumx_failv(int code, const char *fmt, va_list ap);
+int lumx_failv(int code, const char *fmt, va_list ap) LUMX_PRINTF(2, 0);
 
 /* Prefix the current message with "<prefix>: " and return `code`.  Used to add
  * a file name or operand name on the way up. */

@@ -1,0 +1,33 @@
+/* SPDX-License-Identifier: MIT */
+/* libFuzzer target: Radiance matrix headers and data (ascii, float, double,
+ * RGBE pictures), from a pipe and from a file. */
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "../../src/common/lumx_internal.h"
+#include "lumx/lumx.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    lumx_opts o;
+    lumx_opts_init(&o);
+    o.threads = 1;
+    o.mem = 64u << 20;
+    for (int seekable = 0; seekable < 2; seekable++) {
+        lumx_stream *s;
+        if (lumx_stream_open_mem(&s, data, size, "fuzz.mtx") < 0)
+            return 0;
+        if (!seekable)
+            lumx_stream_mem_unseekable(s);
+        lumx_source *src;
+        if (lumx_rad_open(&src, s, &o) < 0)
+            continue;
+        const lumx_chunk *c;
+        while (lumx_source_next(src, &c) > 0)
+            ;
+        lumx_source_free(src);
+    }
+    return 0;
+}
