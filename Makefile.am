@@ -145,3 +145,18 @@ endif
 demo: lumx
 	@$(SHELL) $(srcdir)/examples/demo.sh '$(abs_builddir)/lumx' '$(abs_srcdir)'
 .PHONY: demo
+
+# =====================================================================================
+# Per-area sections.  Each area appends its files here, in its own block, with +=
+# (library sources, front-end sources, unit tests, CLI tests, fuzz targets).
+# =====================================================================================
+
+# ---- matrix algebra: filters, matmul, timestep (src/ops, src/kern) ------------------
+
+# ---- sky, weather files, BSDF (src/sky, src/bsdf) -----------------------------------
+
+# ---- images: HDR, EXR, views, image assembly (src/image) ----------------------------
+
+# ---- the tracer (src/trace) ----------------------------------------------------------
+
+# ---- hardening: sanitizers, fault injection (tests/fault) ---------------------------
