@@ -156,6 +156,14 @@ demo: lumx
 # ---- sky, weather files, BSDF (src/sky, src/bsdf) -----------------------------------
 
 # ---- images: HDR, EXR, views, image assembly (src/image) ----------------------------
+liblumx_core_la_SOURCES += \
+	src/image/image_view.c
+lumxinclude_HEADERS += \
+	src/include/lumx/lumx_view.h
+unit_tests += tests/unit/test_view
+tests_unit_test_view_SOURCES = tests/unit/test_view.c tests/unit/testutil.h
+tests_unit_test_view_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_view_LDADD = $(UNIT_LDADD)
 
 # ---- the tracer (src/trace) ----------------------------------------------------------
 

@@ -10,6 +10,7 @@
 #include "lumx_source.h"
 #include "lumx_stream.h"
 #include "lumx_types.h"
+#include "lumx_view.h"
 
 #ifdef __cplusplus
 extern "C" {
