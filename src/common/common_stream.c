@@ -226,8 +226,11 @@ int lumx_stream_open_mem(lumx_stream **out, const void *buf, size_t len, const c
     lumx_stream *s = stream_new(name ? name : "memory", MODE_READ);
     if (!s)
         return LUMX_ENOMEM;
+    static const uint8_t empty[1];
     s->is_mem = 1;
-    s->mem = buf;
+    /* an empty buffer may come as NULL: point at something, so that offsets
+     * from it stay defined */
+    s->mem = buf ? buf : empty;
     s->memlen = len;
     s->seekable = 1;
     s->size = (int64_t)len;

@@ -106,6 +106,8 @@ void lumx_xxh64_init(lumx_xxh64_state *st, uint64_t seed)
 void lumx_xxh64_update(lumx_xxh64_state *st, const void *data, size_t n)
 {
     const uint8_t *p = data;
+    if (n == 0)
+        return; /* data may be NULL (an empty payload): no pointer arithmetic on it */
     st->total += n;
     if (st->nbuf) {
         size_t take = LUMX_MIN(n, 32 - st->nbuf);
