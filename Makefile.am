@@ -152,6 +152,15 @@ demo: lumx
 # =====================================================================================
 
 # ---- matrix algebra: filters, matmul, timestep (src/ops, src/kern) ------------------
+liblumx_core_la_SOURCES += \
+	src/kern/kern.h \
+	src/kern/kern_gemm.c \
+	src/ops/op_matmul.c
+lumx_SOURCES += src/cli/cmd_matmul.c
+unit_tests += tests/unit/test_matmul
+tests_unit_test_matmul_SOURCES = tests/unit/test_matmul.c tests/unit/testutil.h
+tests_unit_test_matmul_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_matmul_LDADD = $(UNIT_LDADD)
 
 # ---- sky, weather files, BSDF (src/sky, src/bsdf) -----------------------------------
 

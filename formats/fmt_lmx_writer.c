@@ -177,7 +177,7 @@ int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
                            (unsigned long long)r0, (unsigned long long)c0);
             break;
         }
-        if (!(o && o->allow_nonfinite)) {
+        if (!(o && o->allow_nonfinite) && !c->finite && !c->zero) {
             size_t n = (size_t)c->nrows * c->ncols * c->ncomp;
             size_t bad = lumx_find_nonfinite(c->data, c->dtype, n);
             if (bad < n) {

@@ -585,7 +585,7 @@ int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_
     while ((rc = lumx_rowblocks_next(it, &b)) > 0) {
         size_t n = (size_t)b->nrows * b->ncols * b->ncomp;
         rows += b->nrows;
-        if (!(o && o->allow_nonfinite)) {
+        if (!(o && o->allow_nonfinite) && !b->finite) {
             size_t bad = lumx_find_nonfinite(b->data, b->dtype, n);
             if (bad < n) {
                 rc = nonfinite_fail(src, b, bad);

@@ -109,9 +109,13 @@ int cmd_info(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
 int cmd_cmp(int argc, char **argv);
 int cmd_gen(int argc, char **argv);
+int cmd_matmul(int argc, char **argv);
 void usage_info(FILE *f);
 void usage_convert(FILE *f);
 void usage_cmp(FILE *f);
 void usage_gen(FILE *f);
+int cmd_sky(int argc, char **argv);
+void usage_sky(FILE *f);
+void usage_matmul(FILE *f);
 
 #endif

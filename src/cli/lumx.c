@@ -12,6 +12,8 @@ const cli_cmd cli_commands[] = {
     {"convert", cmd_convert, usage_convert, "convert between LMX and Radiance matrix formats"},
     {"cmp", cmd_cmp, usage_cmp, "compare two matrices within a tolerance"},
     {"gen", cmd_gen, usage_gen, "make a deterministic random matrix (tests, benchmarks)"},
+    {"sky", cmd_sky, usage_sky, "annual sky matrix from EPW/WEA (Perez), or a sky vector"},
+    {"matmul", cmd_matmul, usage_matmul, "multiply a chain of matrices in the cheapest order"},
 };
 const size_t cli_ncommands = sizeof cli_commands / sizeof *cli_commands;
 

@@ -265,6 +265,7 @@ int lumx_rowblocks_next(lumx_rowblocks *it, const lumx_rowblock **out)
     if (c->ncols == h->ncols) {
         b->data = c->data; /* one tile spans the row: no copy */
         b->zero = c->zero;
+        b->finite = c->finite || c->zero;
         *out = b;
         return 1;
     }
@@ -278,6 +279,7 @@ int lumx_rowblocks_next(lumx_rowblocks *it, const lumx_rowblock **out)
     }
     b->data = it->buf;
     b->zero = 1;
+    b->finite = 1;
     uint64_t col = 0;
     for (;;) {
         if (c->col0 != col || c->row0 != b->row0 || c->nrows != b->nrows)
@@ -286,6 +288,7 @@ int lumx_rowblocks_next(lumx_rowblocks *it, const lumx_rowblock **out)
         copy_rect((uint8_t *)it->buf + col * es, h->ncols * es, c->data, c->ncols * es, c->nrows,
                   c->ncols * es);
         b->zero &= c->zero;
+        b->finite &= c->finite || c->zero;
         col += c->ncols;
         if (col >= h->ncols)
             break;

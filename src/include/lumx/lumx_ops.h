@@ -53,6 +53,40 @@ typedef struct lumx_stats {
 /* Per-component statistics; `out` has hdr.ncomp entries. */
 LUMX_NODISCARD int lumx_stats_compute(lumx_source *s, const lumx_opts *o, lumx_stats *out);
 
+/* ---- matrix chain products -------------------------------------------------- */
+
+typedef enum lumx_precision {
+    LUMX_PREC_AUTO = 0, /* float32 GEMM where no factor is negative, float64 otherwise;
+                           sums across calls in float64 */
+    LUMX_PREC_FLOAT,    /* float32 GEMM everywhere */
+    LUMX_PREC_EXACT     /* float64 throughout */
+} lumx_precision;
+
+typedef struct lumx_matmul_opts {
+    lumx_precision precision;
+    int force; /* multiply even when the axis descriptors do not chain */
+} lumx_matmul_opts;
+
+typedef struct lumx_matmul_info {
+    char order[256];           /* the association chosen, e.g. "(A.((B.C).D))" */
+    double macs_planned;       /* multiply-adds per component of that order */
+    double macs_left_to_right; /* ... and of plain left-to-right evaluation */
+    double macs_done;          /* multiply-adds actually issued (all components) */
+    uint64_t calls_f64;        /* GEMM calls done in float64 */
+    uint64_t cols_skipped;     /* output columns known zero (night) */
+    uint64_t rows_skipped;     /* streamed rows that were all zero */
+    uint64_t blocks_skipped;   /* all-zero row blocks of accumulated operands */
+} lumx_matmul_info;
+
+/* A1 · A2 · ... · An (n >= 2) as a source.  Takes ownership of the n sources
+ * (even on failure).  Checks shapes, components (n x n per channel, 1
+ * broadcasts) and that the axis descriptors chain (unless mo->force). Only
+ * the first operand may have an unknown row count (it is streamed). */
+LUMX_NODISCARD int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n,
+                                   const lumx_matmul_opts *mo, const lumx_opts *o);
+/* What the product did (complete after the source has ended). */
+LUMX_NODISCARD int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info);
+
 /* ---- deterministic random matrices (tests and benchmarks) ------------------- */
 
 typedef struct lumx_random_opts {

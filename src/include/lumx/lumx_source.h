@@ -39,6 +39,7 @@ typedef struct lumx_chunk {
     uint32_t ncomp;
     lumx_dtype dtype;
     int zero;   /* 1 when every element is known to be 0 (data still valid) */
+    int finite; /* 1 when every element is known to be finite (no NaN/Inf) */
     void *data; /* nrows*ncols*ncomp elements, row-major, components interleaved */
 } lumx_chunk;
 
@@ -122,6 +123,7 @@ typedef struct lumx_rowblock {
     uint32_t ncomp;
     lumx_dtype dtype;
     int zero;   /* every tile in the block was zero */
+    int finite; /* every tile in the block is known finite */
     void *data; /* nrows*ncols*ncomp elements */
 } lumx_rowblock;
 

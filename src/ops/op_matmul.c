@@ -1,0 +1,1057 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * Matrix chain products A1 · A2 · … · An as a source.
+ *
+ * Class: global.  The association order is chosen by dynamic programming on
+ * the dimensions (V·T·D·S costs ~13x less as V·((T·D)·S) than left to
+ * right).  When the root of that order is A1 · (rest), A1 is streamed: its
+ * rows are read once, in order, in blocks of BLOCK_ROWS, and each output row
+ * block is one GEMM per component against the rest, held in memory.
+ * Otherwise (or when A1's rows do not dominate) the product is materialised.
+ * A materialised product whose right factor is a single operand consumes
+ * that operand by row blocks and accumulates, so a 2306 x 8760 sky matrix is
+ * read once and never held whole.  Memory: the materialised matrices
+ * (checked against --mem before they are made) plus nslots output blocks.
+ *
+ * Components: n x n multiplies per channel; a 1-component operand
+ * broadcasts.  Work that cannot contribute is skipped, not done: all-zero
+ * columns of the right factor (night time steps) and all-zero rows of a
+ * streamed block (sensors that see no window) drop out of the GEMMs; all-zero
+ * row blocks of an accumulated operand are skipped.
+ *
+ * Numerics:
+ *  - auto (default): float32 GEMM for a call whose two factors are both
+ *    non-negative — no cancellation, so each result has a relative error of
+ *    at most k·2^-24 for inner size k (k <= 145 for the final V product,
+ *    <= ACC_K for one accumulation call) — and float64 for a call with a
+ *    negative factor; sums across calls are accumulated in float64 and
+ *    rounded once.
+ *  - float: float32 GEMM everywhere (error grows with k and with cancellation).
+ *  - exact: float64 throughout, one rounding to the output type.
+ * Parallelism: output row blocks (and accumulation column chunks) of fixed
+ * size are dealt to threads; each is one single-threaded GEMM, so the output
+ * bytes are the same for any --threads.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "../common/lumx_internal.h"
+#include "../kern/kern.h"
+#include "lumx/lumx_ops.h"
+
+#define MAXOPS 64
+#define BLOCK_ROWS 256u /* rows of the streamed operand per output block */
+#define ACC_K 256u      /* rows of an accumulated operand gathered per GEMM call */
+#define ACC_COLS 512u   /* columns per accumulation task */
+
+/* An in-memory matrix, planar: component k occupies rows*cols elements. */
+typedef struct mat {
+    uint64_t rows, cols;
+    uint32_t ncomp;
+    lumx_dtype t;
+    void *d;
+    int nonneg;
+    uint64_t *nzcol; /* after compact_cols: the columns kept, nnz = cols of them */
+    uint64_t nnz;
+    uint64_t full_cols; /* columns before compact_cols */
+} mat;
+
+typedef struct mslot {
+    lumx_job job;
+    int busy;
+    struct matmul *mm;
+    uint64_t row0;
+    uint32_t nrows;
+    void *in; /* planar block of the streamed operand: in_comp x BLOCK_ROWS x K */
+    int in_nonneg;
+    uint8_t *out; /* interleaved output block: nrows x N x ncomp */
+    int out_zero;
+    void *tmp;    /* GEMM result for one component: nrows x nnz, of type tmp_t */
+    float *tmp32; /* scratch for split float32 calls */
+    double *tmp64; /* scratch for float64 staging */
+    uint64_t *nzrow;
+    double macs;
+    uint64_t calls64, rows_skipped;
+} mslot;
+
+typedef struct matmul {
+    lumx_source base;
+    lumx_source *ops[MAXOPS];
+    size_t nops;
+    lumx_matmul_opts mo;
+    lumx_opts o;
+    lumx_dtype ct; /* compute type */
+    int split[MAXOPS][MAXOPS];
+    int planned, stream_left;
+    mat R; /* stream_left: the product of ops[1..n-1], columns compacted */
+    mat P; /* otherwise: the whole product */
+    lumx_dtype tmp_t; /* type of a block's GEMM result */
+    lumx_pool *pool;
+    /* streaming ops[0] */
+    lumx_rowblocks *rb;
+    const lumx_rowblock *rbcur;
+    uint64_t rboff;
+    uint32_t in_comp;
+    uint64_t K;
+    mslot *slots;
+    unsigned nslots, head, count;
+    int in_done;
+    mslot *cur;
+    uint64_t cur_col, emit_row;
+    uint8_t *tile;
+    lumx_chunk chunk;
+    lumx_matmul_info info;
+} matmul;
+
+static const char *nm(const matmul *m) { return m->base.name; }
+static size_t ts(lumx_dtype t) { return lumx_dtype_size(t); }
+
+/* ---- planning -------------------------------------------------------------------- */
+
+static void plan_order(matmul *m)
+{
+    size_t n = m->nops;
+    double cost[MAXOPS][MAXOPS];
+    double d[MAXOPS + 1];
+    for (size_t i = 0; i < n; i++)
+        d[i] = m->ops[i]->hdr.nrows == LUMX_UNKNOWN ? 1e15 : (double)m->ops[i]->hdr.nrows;
+    d[n] = (double)m->ops[n - 1]->hdr.ncols;
+    for (size_t i = 0; i < n; i++)
+        cost[i][i] = 0;
+    for (size_t len = 2; len <= n; len++)
+        for (size_t i = 0; i + len <= n; i++) {
+            size_t j = i + len - 1;
+            cost[i][j] = INFINITY;
+            for (size_t k = i; k < j; k++) {
+                double c = cost[i][k] + cost[k + 1][j] + d[i] * d[k + 1] * d[j + 1];
+                if (c < cost[i][j]) {
+                    cost[i][j] = c;
+                    m->split[i][j] = (int)k;
+                }
+            }
+        }
+    double ltr = 0;
+    for (size_t k = 1; k < n; k++)
+        ltr += d[0] * d[k] * d[k + 1];
+    m->info.macs_planned = cost[0][n - 1];
+    m->info.macs_left_to_right = ltr;
+}
+
+static void order_string(const matmul *m, size_t i, size_t j, lumx_sbuf *b)
+{
+    if (i == j) {
+        lumx_sbuf_printf(b, "%c", (char)('A' + (int)(i % 26)));
+        return;
+    }
+    int k = m->split[i][j];
+    lumx_sbuf_putc(b, '(');
+    order_string(m, i, (size_t)k, b);
+    lumx_sbuf_putc(b, '.');
+    order_string(m, (size_t)k + 1, j, b);
+    lumx_sbuf_putc(b, ')');
+}
+
+/* ---- matrices and layout kernels --------------------------------------------------- */
+
+static void mat_free(mat *x)
+{
+    free(x->d);
+    free(x->nzcol);
+    memset(x, 0, sizeof *x);
+}
+
+static int mat_alloc(matmul *m, mat *x, uint64_t rows, uint64_t cols, uint32_t ncomp,
+                     lumx_dtype t, const char *what)
+{
+    uint64_t bytes;
+    if (lumx_mul_ok(rows * cols, (uint64_t)ncomp * ts(t), &bytes) < 0)
+        return LUMX_ELIMIT;
+    LUMX_TRY(lumx_budget_check(bytes, &m->o, nm(m), what));
+    memset(x, 0, sizeof *x);
+    x->rows = rows;
+    x->cols = cols;
+    x->ncomp = ncomp;
+    x->t = t;
+    x->nonneg = 1;
+    x->d = lumx_calloc(bytes ? (size_t)bytes : 1, 1);
+    return x->d ? 0 : LUMX_ENOMEM;
+}
+
+static inline void *plane(const mat *x, uint32_t k)
+{
+    uint32_t kk = x->ncomp == 1 ? 0 : k;
+    return (uint8_t *)x->d + (size_t)kk * x->rows * x->cols * ts(x->t);
+}
+
+static int check_finite(const matmul *m, const lumx_source *s, const void *data, lumx_dtype t,
+                        size_t n, uint64_t row0, uint64_t ncols, uint32_t ncomp)
+{
+    if (m->o.allow_nonfinite)
+        return 0;
+    size_t bad = lumx_find_nonfinite(data, t, n);
+    if (bad == n)
+        return 0;
+    uint64_t e = bad / ncomp;
+    return lumx_fail(LUMX_ERANGE,
+                     "%s: non-finite value at row %llu column %llu component %u (use "
+                     "--allow-nonfinite to pass it through)",
+                     s->name, (unsigned long long)(row0 + e / ncols),
+                     (unsigned long long)(e % ncols), (unsigned)(bad % ncomp));
+}
+
+/* n elements of ncomp interleaved values (type st) -> ncomp planes of type
+ * dt, plane k at dst + k * pstride elements.  Returns 1 if none is negative. */
+static int deinterleave(void *dst, lumx_dtype dt, uint64_t pstride, const void *src,
+                        lumx_dtype st, size_t n, uint32_t ncomp)
+{
+    int neg = 0;
+    if (dt == LUMX_F32 && st == LUMX_F32) {
+        const float *s = src;
+        for (uint32_t k = 0; k < ncomp; k++) {
+            float *d = (float *)dst + k * pstride;
+            for (size_t i = 0; i < n; i++) {
+                float v = s[i * ncomp + k];
+                neg |= v < 0;
+                d[i] = v;
+            }
+        }
+        return !neg;
+    }
+    for (uint32_t k = 0; k < ncomp; k++)
+        for (size_t i = 0; i < n; i++) {
+            double v = st == LUMX_F32 ? (double)((const float *)src)[i * ncomp + k]
+                                      : ((const double *)src)[i * ncomp + k];
+            neg |= v < 0;
+            if (dt == LUMX_F32)
+                ((float *)dst)[k * pstride + i] = (float)v;
+            else
+                ((double *)dst)[k * pstride + i] = v;
+        }
+    return !neg;
+}
+
+static int any_negative(const void *p, lumx_dtype t, size_t n)
+{
+    if (t == LUMX_F32) {
+        const float *f = p;
+        for (size_t i = 0; i < n; i++)
+            if (f[i] < 0)
+                return 1;
+        return 0;
+    }
+    const double *d = p;
+    for (size_t i = 0; i < n; i++)
+        if (d[i] < 0)
+            return 1;
+    return 0;
+}
+
+/* C (m x n) = A (m x k) · B (k x n), or C += A·B into a float64
+ * accumulator (acc).  A and B have their own types; a non-accumulated C has
+ * type ot.  float32 is used when both factors are float32 and the mode
+ * allows it (float; or auto with both factors non-negative); in auto mode a
+ * float32 call is cut into pieces of at most ACC_K along k whose sums are
+ * added in float64, so that the float32 error bound is ACC_K·2^-24 whatever
+ * k.  Otherwise float64 (factors widened for the call).  tmp32 and tmp64 are
+ * scratch of m x n elements. */
+typedef struct gemm_ctx {
+    lumx_precision prec;
+    double *macs;
+    uint64_t *calls64;
+} gemm_ctx;
+
+static int gemm(const gemm_ctx *g, size_t mr, size_t n, size_t k, const void *a, lumx_dtype at,
+                size_t lda, int a_nn, const void *b, lumx_dtype bt, size_t ldb, int b_nn, void *c,
+                lumx_dtype ot, size_t ldc, int acc, float *tmp32, double *tmp64)
+{
+    *g->macs += (double)mr * n * k;
+    if (!mr || !n)
+        return 0;
+    int f32 = at == LUMX_F32 && bt == LUMX_F32 &&
+              (g->prec == LUMX_PREC_FLOAT || (g->prec == LUMX_PREC_AUTO && a_nn && b_nn));
+    if (f32) {
+        const float *af = a, *bf = b;
+        if (g->prec == LUMX_PREC_AUTO && k > ACC_K) {
+            double *d = acc ? c : tmp64;
+            size_t ldd = acc ? ldc : n;
+            if (!acc)
+                for (size_t i = 0; i < mr; i++)
+                    for (size_t j = 0; j < n; j++)
+                        d[i * ldd + j] = 0;
+            for (size_t k0 = 0; k0 < k; k0 += ACC_K) {
+                size_t kc = LUMX_MIN(ACC_K, k - k0);
+                lumx_kern_sgemm(mr, n, kc, af + k0, lda, bf + k0 * ldb, ldb, 0.0f, tmp32, n);
+                for (size_t i = 0; i < mr; i++)
+                    for (size_t j = 0; j < n; j++)
+                        d[i * ldd + j] += tmp32[i * n + j];
+            }
+            if (!acc)
+                for (size_t i = 0; i < mr; i++)
+                    for (size_t j = 0; j < n; j++) {
+                        if (ot == LUMX_F32)
+                            ((float *)c)[i * ldc + j] = (float)d[i * ldd + j];
+                        else
+                            ((double *)c)[i * ldc + j] = d[i * ldd + j];
+                    }
+            return 0;
+        }
+        if (!acc && ot == LUMX_F32) {
+            lumx_kern_sgemm(mr, n, k, af, lda, bf, ldb, 0.0f, c, ldc);
+            return 0;
+        }
+        lumx_kern_sgemm(mr, n, k, af, lda, bf, ldb, 0.0f, tmp32, n);
+        for (size_t i = 0; i < mr; i++)
+            for (size_t j = 0; j < n; j++) {
+                if (acc)
+                    ((double *)c)[i * ldc + j] += tmp32[i * n + j];
+                else
+                    ((double *)c)[i * ldc + j] = tmp32[i * n + j];
+            }
+        return 0;
+    }
+    (*g->calls64)++;
+    const double *a64 = a, *b64 = b;
+    double *wa = NULL, *wb = NULL;
+    size_t la = lda, lb = ldb;
+    if (at == LUMX_F32) {
+        wa = lumx_malloc_array(mr * (k ? k : 1), 8);
+        if (!wa)
+            return LUMX_ENOMEM;
+        for (size_t i = 0; i < mr; i++)
+            for (size_t j = 0; j < k; j++)
+                wa[i * k + j] = ((const float *)a)[i * lda + j];
+        a64 = wa;
+        la = k;
+    }
+    if (bt == LUMX_F32) {
+        wb = lumx_malloc_array((k ? k : 1) * n, 8);
+        if (!wb) {
+            free(wa);
+            return LUMX_ENOMEM;
+        }
+        for (size_t i = 0; i < k; i++)
+            for (size_t j = 0; j < n; j++)
+                wb[i * n + j] = ((const float *)b)[i * ldb + j];
+        b64 = wb;
+        lb = n;
+    }
+    if (acc) {
+        lumx_kern_dgemm(mr, n, k, a64, la, b64, lb, 1.0, c, ldc);
+    } else if (ot == LUMX_F64) {
+        lumx_kern_dgemm(mr, n, k, a64, la, b64, lb, 0.0, c, ldc);
+    } else {
+        lumx_kern_dgemm(mr, n, k, a64, la, b64, lb, 0.0, tmp64, n);
+        for (size_t i = 0; i < mr; i++)
+            for (size_t j = 0; j < n; j++)
+                ((float *)c)[i * ldc + j] = (float)tmp64[i * n + j];
+    }
+    free(wa);
+    free(wb);
+    return 0;
+}
+
+/* The storage type of a product: float64 in exact mode, or when auto finds
+ * negative values (cancellation is coming), else the compute type. */
+static lumx_dtype product_type(const matmul *m, int nonneg)
+{
+    if (m->ct == LUMX_F64)
+        return LUMX_F64;
+    return m->mo.precision == LUMX_PREC_AUTO && !nonneg ? LUMX_F64 : LUMX_F32;
+}
+
+/* Columns of x that are non-zero somewhere; then drop the others in place. */
+static int compact_cols(mat *x)
+{
+    free(x->nzcol);
+    x->nzcol = lumx_malloc_array(x->cols ? x->cols : 1, sizeof *x->nzcol);
+    uint8_t *nz = lumx_calloc(x->cols ? x->cols : 1, 1);
+    if (!x->nzcol || !nz) {
+        free(nz);
+        return LUMX_ENOMEM;
+    }
+    size_t e = ts(x->t);
+    for (uint32_t k = 0; k < x->ncomp; k++) {
+        const uint8_t *p = plane(x, k);
+        for (uint64_t r = 0; r < x->rows; r++)
+            for (uint64_t c = 0; c < x->cols; c++) {
+                const uint8_t *q = p + (size_t)(r * x->cols + c) * e;
+                if (x->t == LUMX_F32 ? *(const float *)q != 0 : *(const double *)q != 0)
+                    nz[c] = 1;
+            }
+    }
+    x->nnz = 0;
+    for (uint64_t c = 0; c < x->cols; c++)
+        if (nz[c])
+            x->nzcol[x->nnz++] = c;
+    free(nz);
+    x->full_cols = x->cols;
+    if (x->nnz == x->cols)
+        return 0;
+    uint8_t *base = x->d;
+    for (uint64_t k = 0; k < x->ncomp; k++) {
+        const uint8_t *src = base + (size_t)(k * x->rows * x->cols) * e;
+        uint8_t *dst = base + (size_t)(k * x->rows * x->nnz) * e;
+        for (uint64_t r = 0; r < x->rows; r++)
+            for (uint64_t j = 0; j < x->nnz; j++)
+                memmove(dst + (size_t)(r * x->nnz + j) * e,
+                        src + (size_t)(r * x->cols + x->nzcol[j]) * e, e);
+    }
+    x->cols = x->nnz; /* planes are now rows x nnz */
+    return 0;
+}
+
+static int out_ncomp(uint32_t a, uint32_t b, uint32_t *out)
+{
+    if (a != b && a != 1 && b != 1)
+        return LUMX_EDIM;
+    *out = a > b ? a : b;
+    return 0;
+}
+
+/* ---- materialising ------------------------------------------------------------------- */
+
+static int load_leaf(matmul *m, size_t i, mat *x)
+{
+    lumx_source *s = m->ops[i];
+    const lumx_header *h = &s->hdr;
+    LUMX_TRY(mat_alloc(m, x, h->nrows, h->ncols, h->ncomp, m->ct, "an operand in memory"));
+    lumx_rowblocks *it;
+    LUMX_TRY(lumx_rowblocks_new(&it, s, &m->o));
+    const lumx_rowblock *b;
+    int rc;
+    uint64_t done = 0;
+    while ((rc = lumx_rowblocks_next(it, &b)) > 0) {
+        size_t n = (size_t)b->nrows * b->ncols;
+        if ((rc = check_finite(m, s, b->data, b->dtype, n * h->ncomp, b->row0, h->ncols,
+                               h->ncomp)) < 0)
+            break;
+        x->nonneg &= deinterleave((uint8_t *)x->d + (size_t)(b->row0 * h->ncols) * ts(m->ct),
+                                  m->ct, h->nrows * h->ncols, b->data, b->dtype, n, h->ncomp);
+        done += b->nrows;
+    }
+    lumx_rowblocks_free(it);
+    if (rc == 0 && done != h->nrows)
+        rc = lumx_fail(LUMX_ETRUNC, "%s: %llu of %llu rows", s->name, (unsigned long long)done,
+                       (unsigned long long)h->nrows);
+    return rc;
+}
+
+/* One accumulation call over a column chunk (run on the pool). */
+typedef struct acc_task {
+    matmul *m;
+    const mat *L;
+    mat *acc;             /* float64 */
+    const uint8_t *blk;   /* planar gathered rows: plane stride kcap*N */
+    uint64_t kcap, have, row0, N;
+    uint32_t nc, bcomp;
+    int blk_nn;
+    float *tmp32; /* scratch: M x ACC_COLS for each chunk */
+    uint64_t calls64;
+} acc_task;
+
+static int acc_chunk(void *arg, size_t q)
+{
+    acc_task *t = arg;
+    matmul *m = t->m;
+    uint64_t c0 = q * ACC_COLS, cn = LUMX_MIN(ACC_COLS, t->N - c0);
+    size_t e = ts(m->ct), le = ts(t->L->t);
+    double macs = 0;
+    uint64_t c64 = 0;
+    gemm_ctx g = {m->mo.precision, &macs, &c64};
+    float *tmp = t->tmp32 + q * t->L->rows * ACC_COLS;
+    for (uint32_t k = 0; k < t->nc; k++) {
+        const uint8_t *lk = (const uint8_t *)plane(t->L, k) + t->row0 * le;
+        uint32_t kb = t->bcomp == 1 ? 0 : k;
+        const uint8_t *bk = t->blk + (size_t)(kb * t->kcap * t->N + c0) * e;
+        double *ak = (double *)plane(t->acc, k) + c0;
+        LUMX_TRY(gemm(&g, t->L->rows, cn, t->have, lk, t->L->t, t->L->cols, t->L->nonneg, bk,
+                      m->ct, t->N, t->blk_nn, ak, LUMX_F64, t->N, 1, tmp, NULL));
+    }
+    /* multiply-adds are counted by the caller; calls in float64 here */
+    __atomic_fetch_add(&t->calls64, c64, __ATOMIC_RELAXED);
+    return 0;
+}
+
+/* x = L · ops[j], reading ops[j] by row blocks; sums in float64. */
+static int accumulate(matmul *m, const mat *L, size_t j, mat *x)
+{
+    lumx_source *s = m->ops[j];
+    const lumx_header *h = &s->hdr;
+    uint32_t nc;
+    if (out_ncomp(L->ncomp, h->ncomp, &nc) < 0)
+        return lumx_fail(LUMX_EDIM, "%s: %u components against %u", s->name, L->ncomp, h->ncomp);
+    uint64_t M = L->rows, N = h->ncols;
+    size_t e = ts(m->ct);
+    mat acc = {0};
+    LUMX_TRY(mat_alloc(m, &acc, M, N, nc, LUMX_F64, "a product in memory"));
+    uint64_t kcap = (uint64_t)ACC_K + h->tile_rows;
+    uint64_t nchunks = (N + ACC_COLS - 1) / ACC_COLS;
+    int rc = lumx_budget_check(kcap * N * h->ncomp * e + nchunks * M * ACC_COLS * 4, &m->o,
+                               s->name, "accumulating a product");
+    lumx_rowblocks *it = NULL;
+    uint8_t *blk = NULL;
+    float *tmp = NULL;
+    if (rc == 0)
+        rc = lumx_rowblocks_new(&it, s, &m->o);
+    if (rc == 0) {
+        blk = lumx_malloc_array((size_t)(kcap * N * h->ncomp), e);
+        tmp = lumx_malloc_array((size_t)(nchunks * M * ACC_COLS + 1), 4);
+        if (!blk || !tmp)
+            rc = LUMX_ENOMEM;
+    }
+    acc_task t = {.m = m, .L = L, .acc = &acc, .blk = blk, .kcap = kcap, .N = N, .nc = nc,
+                  .bcomp = h->ncomp, .blk_nn = 1, .tmp32 = tmp};
+    uint64_t rows = 0;
+    while (rc == 0) {
+        const lumx_rowblock *b = NULL;
+        int more = lumx_rowblocks_next(it, &b);
+        if (more < 0) {
+            rc = more;
+            break;
+        }
+        int zero = 0;
+        if (more) {
+            size_t n = (size_t)b->nrows * N * h->ncomp;
+            rows += b->nrows;
+            if ((rc = check_finite(m, s, b->data, b->dtype, n, b->row0, N, h->ncomp)) < 0)
+                break;
+            zero = b->zero || lumx_all_zero(b->data, b->dtype, n);
+            if (zero)
+                m->info.blocks_skipped++;
+        }
+        /* a gathered run ends at the end, at a skipped block, or when full */
+        if (t.have && (!more || zero || t.have + b->nrows > kcap)) {
+            double before = m->info.macs_done;
+            rc = lumx_pool_for(m->pool, (size_t)nchunks, acc_chunk, &t);
+            m->info.macs_done = before + (double)M * N * t.have * nc;
+            t.have = 0;
+            t.blk_nn = 1;
+            if (rc < 0)
+                break;
+        }
+        if (!more)
+            break;
+        if (zero)
+            continue;
+        if (!t.have)
+            t.row0 = b->row0;
+        t.blk_nn &= deinterleave(blk + (size_t)(t.have * N) * e, m->ct, kcap * N, b->data,
+                                 b->dtype, (size_t)b->nrows * N, h->ncomp);
+        t.have += b->nrows;
+        if (t.have >= ACC_K) {
+            double before = m->info.macs_done;
+            rc = lumx_pool_for(m->pool, (size_t)nchunks, acc_chunk, &t);
+            m->info.macs_done = before + (double)M * N * t.have * nc;
+            t.have = 0;
+            t.blk_nn = 1;
+        }
+    }
+    m->info.calls_f64 += t.calls64;
+    lumx_rowblocks_free(it);
+    free(blk);
+    free(tmp);
+    if (rc == 0 && rows != h->nrows)
+        rc = lumx_fail(LUMX_ETRUNC, "%s: %llu of %llu rows", s->name, (unsigned long long)rows,
+                       (unsigned long long)h->nrows);
+    if (rc < 0) {
+        mat_free(&acc);
+        return rc;
+    }
+    int nonneg = !any_negative(acc.d, LUMX_F64, (size_t)(M * N * nc));
+    if (product_type(m, nonneg) == LUMX_F64) {
+        *x = acc;
+    } else {
+        /* round once into float32 */
+        rc = mat_alloc(m, x, M, N, nc, LUMX_F32, "a product in memory");
+        size_t n = (size_t)(M * N * nc);
+        for (size_t q = 0; rc == 0 && q < n; q++) {
+            double v = ((double *)acc.d)[q];
+            if (fabs(v) > FLT_MAX && isfinite(v))
+                rc = lumx_fail(LUMX_ERANGE, "%s: an intermediate product overflows float32 (use "
+                                            "--exact)",
+                               nm(m));
+            ((float *)x->d)[q] = (float)v;
+        }
+        mat_free(&acc);
+        if (rc < 0)
+            return rc;
+    }
+    x->nonneg = nonneg;
+    return 0;
+}
+
+/* x = L · R, both in memory. */
+static int multiply(matmul *m, const mat *L, const mat *R, mat *x)
+{
+    uint32_t nc;
+    if (out_ncomp(L->ncomp, R->ncomp, &nc) < 0)
+        return lumx_fail(LUMX_EDIM, "%s: %u components against %u", nm(m), L->ncomp, R->ncomp);
+    int nonneg = L->nonneg && R->nonneg;
+    LUMX_TRY(mat_alloc(m, x, L->rows, R->cols, nc, product_type(m, nonneg), "a product in memory"));
+    double *tmp64 = lumx_malloc_array((size_t)(L->rows * R->cols + 1), 8);
+    float *tmp32 = lumx_malloc_array((size_t)(L->rows * R->cols + 1), 4);
+    if (!tmp64 || !tmp32) {
+        free(tmp64);
+        free(tmp32);
+        return LUMX_ENOMEM;
+    }
+    gemm_ctx g = {m->mo.precision, &m->info.macs_done, &m->info.calls_f64};
+    int rc = 0;
+    for (uint32_t k = 0; k < nc && rc == 0; k++)
+        rc = gemm(&g, L->rows, R->cols, L->cols, plane(L, k), L->t, L->cols, L->nonneg,
+                  plane(R, k), R->t, R->cols, R->nonneg, plane(x, k), x->t, R->cols, 0, tmp32,
+                  tmp64);
+    free(tmp64);
+    free(tmp32);
+    size_t n = (size_t)(x->rows * x->cols * nc);
+    if (rc == 0 && lumx_find_nonfinite(x->d, x->t, n) < n)
+        rc = lumx_fail(LUMX_ERANGE, "%s: an intermediate product overflows (use --exact)", nm(m));
+    x->nonneg = nonneg;
+    return rc;
+}
+
+static int materialize(matmul *m, size_t i, size_t j, mat *x)
+{
+    if (i == j)
+        return load_leaf(m, i, x);
+    size_t k = (size_t)m->split[i][j];
+    mat L = {0};
+    LUMX_TRY(materialize(m, i, k, &L));
+    int rc;
+    if (k + 1 == j) {
+        rc = accumulate(m, &L, j, x);
+    } else {
+        mat R = {0};
+        rc = materialize(m, k + 1, j, &R);
+        if (rc == 0)
+            rc = multiply(m, &L, &R, x);
+        mat_free(&R);
+    }
+    mat_free(&L);
+    return rc;
+}
+
+/* ---- streaming: output row block = ops[0] rows · R ------------------------------------ */
+
+static int block_job(void *arg)
+{
+    mslot *sl = arg;
+    matmul *m = sl->mm;
+    const mat *R = &m->R;
+    const lumx_header *h = &m->base.hdr;
+    const uint32_t nc = h->ncomp;
+    const uint64_t N = h->ncols, K = m->K, nnz = R->nnz;
+    const size_t e = ts(m->ct), oe = lumx_dtype_size(h->dtype);
+    const uint64_t pstride = (uint64_t)BLOCK_ROWS * K;
+    const lumx_dtype tt = m->tmp_t;
+    gemm_ctx g = {m->mo.precision, &sl->macs, &sl->calls64};
+    sl->macs = 0;
+    sl->calls64 = 0;
+    /* rows of the block that are not all zero */
+    uint64_t nzr = 0;
+    for (uint64_t r = 0; r < sl->nrows; r++) {
+        int nz = 0;
+        for (uint32_t k = 0; k < m->in_comp && !nz; k++)
+            nz = !lumx_all_zero((const uint8_t *)sl->in + (size_t)(k * pstride + r * K) * e,
+                                m->ct, (size_t)K);
+        if (nz)
+            sl->nzrow[nzr++] = r;
+    }
+    sl->rows_skipped = sl->nrows - nzr;
+    sl->out_zero = nzr == 0 || nnz == 0;
+    if (nzr < sl->nrows || nnz < N || sl->out_zero)
+        memset(sl->out, 0, (size_t)sl->nrows * N * nc * oe);
+    if (sl->out_zero)
+        return 0;
+    if (nzr < sl->nrows) /* compact the rows, ascending so nothing is overwritten early */
+        for (uint32_t k = 0; k < m->in_comp; k++)
+            for (uint64_t q = 0; q < nzr; q++)
+                if (sl->nzrow[q] != q)
+                    memmove((uint8_t *)sl->in + (size_t)(k * pstride + q * K) * e,
+                            (uint8_t *)sl->in + (size_t)(k * pstride + sl->nzrow[q] * K) * e,
+                            (size_t)K * e);
+    for (uint32_t k = 0; k < nc; k++) {
+        uint32_t ka = m->in_comp == 1 ? 0 : k;
+        const uint8_t *a = (const uint8_t *)sl->in + (size_t)(ka * pstride) * e;
+        LUMX_TRY(gemm(&g, nzr, nnz, K, a, m->ct, K, sl->in_nonneg, plane(R, k), R->t, nnz,
+                      R->nonneg, sl->tmp, tt, nnz, 0, sl->tmp32, sl->tmp64));
+        /* scatter into the interleaved output */
+        for (uint64_t q = 0; q < nzr; q++) {
+            uint64_t r = sl->nzrow[q];
+            if (tt == LUMX_F32 && h->dtype == LUMX_F32) {
+                const float *t = (const float *)sl->tmp + q * nnz;
+                float *o = (float *)sl->out + r * N * nc + k;
+                if (nnz == N)
+                    for (uint64_t j = 0; j < N; j++)
+                        o[j * nc] = t[j];
+                else
+                    for (uint64_t j = 0; j < nnz; j++)
+                        o[R->nzcol[j] * nc] = t[j];
+            } else {
+                for (uint64_t j = 0; j < nnz; j++) {
+                    double v = tt == LUMX_F32 ? (double)((const float *)sl->tmp)[q * nnz + j]
+                                              : ((const double *)sl->tmp)[q * nnz + j];
+                    size_t o = (size_t)((r * N + R->nzcol[j]) * nc + k);
+                    if (h->dtype == LUMX_F32) {
+                        if (fabs(v) > FLT_MAX && isfinite(v))
+                            v = INFINITY; /* caught below as an overflow */
+                        ((float *)sl->out)[o] = (float)v;
+                    } else {
+                        ((double *)sl->out)[o] = v;
+                    }
+                }
+            }
+        }
+    }
+    if (!m->o.allow_nonfinite) {
+        size_t n = (size_t)sl->nrows * N * nc;
+        size_t bad = lumx_find_nonfinite(sl->out, h->dtype, n);
+        if (bad < n) {
+            uint64_t el = bad / nc;
+            return lumx_fail(LUMX_ERANGE,
+                             "%s: the product overflows %s at row %llu column %llu (use --exact "
+                             "--dtype float64)",
+                             nm(m), lumx_dtype_name(h->dtype),
+                             (unsigned long long)(sl->row0 + el / N), (unsigned long long)(el % N));
+        }
+    }
+    return 0;
+}
+
+/* Fill a slot with the next BLOCK_ROWS rows of ops[0] (gathered across its
+ * row blocks) and queue its GEMMs.  Returns 1, or 0 at the end. */
+static int submit_next(matmul *m)
+{
+    lumx_source *a = m->ops[0];
+    mslot *sl = &m->slots[(m->head + m->count) % m->nslots];
+    const size_t e = ts(m->ct);
+    const uint64_t pstride = (uint64_t)BLOCK_ROWS * m->K;
+    uint32_t got = 0;
+    int nn = 1;
+    while (got < BLOCK_ROWS) {
+        if (!m->rbcur || m->rboff == m->rbcur->nrows) {
+            int rc = lumx_rowblocks_next(m->rb, &m->rbcur);
+            if (rc < 0)
+                return rc;
+            if (rc == 0) {
+                m->rbcur = NULL;
+                m->in_done = 1;
+                break;
+            }
+            m->rboff = 0;
+            size_t n = (size_t)m->rbcur->nrows * m->K * m->in_comp;
+            LUMX_TRY(check_finite(m, a, m->rbcur->data, m->rbcur->dtype, n, m->rbcur->row0, m->K,
+                                  m->in_comp));
+        }
+        uint64_t take = LUMX_MIN(BLOCK_ROWS - got, m->rbcur->nrows - m->rboff);
+        const uint8_t *src = (const uint8_t *)m->rbcur->data +
+                             (size_t)(m->rboff * m->K * m->in_comp) * ts(m->rbcur->dtype);
+        if (got == 0)
+            sl->row0 = m->rbcur->row0 + m->rboff;
+        nn &= deinterleave((uint8_t *)sl->in + (size_t)(got * m->K) * e, m->ct, pstride, src,
+                           m->rbcur->dtype, (size_t)(take * m->K), m->in_comp);
+        got += (uint32_t)take;
+        m->rboff += take;
+    }
+    if (got == 0)
+        return 0;
+    sl->nrows = got;
+    sl->in_nonneg = nn;
+    sl->busy = 1;
+    m->count++;
+    lumx_pool_submit(m->pool, &sl->job, block_job, sl);
+    return 1;
+}
+
+static int yield_tile(matmul *m, const uint8_t *block, uint64_t row0, uint32_t nrows, int zero,
+                      const lumx_chunk **out)
+{
+    const lumx_header *h = &m->base.hdr;
+    size_t el = h->ncomp * lumx_dtype_size(h->dtype);
+    uint64_t c0 = m->cur_col, nc = LUMX_MIN(h->tile_cols, h->ncols - c0);
+    lumx_chunk *c = &m->chunk;
+    /* block_job checked every value (unless non-finite values are allowed) */
+    *c = (lumx_chunk){.row0 = row0, .col0 = c0, .nrows = nrows, .ncols = (uint32_t)nc,
+                      .ncomp = h->ncomp, .dtype = h->dtype, .zero = zero,
+                      .finite = !m->o.allow_nonfinite};
+    if (nc == h->ncols) {
+        c->data = (void *)block;
+    } else {
+        for (uint32_t r = 0; r < nrows; r++)
+            memcpy(m->tile + r * nc * el, block + (r * h->ncols + c0) * el, nc * el);
+        c->data = m->tile;
+    }
+    m->cur_col += nc;
+    *out = c;
+    return 1;
+}
+
+/* The whole product in memory: emit it tile by tile, interleaving. */
+static int emit_memory(matmul *m, const lumx_chunk **out)
+{
+    const lumx_header *h = &m->base.hdr;
+    if (m->cur_col >= h->ncols) {
+        m->emit_row += h->tile_rows;
+        m->cur_col = 0;
+    }
+    if (m->emit_row >= h->nrows)
+        return 0;
+    uint32_t nr = (uint32_t)LUMX_MIN(h->tile_rows, h->nrows - m->emit_row);
+    uint64_t c0 = m->cur_col, ncl = LUMX_MIN(h->tile_cols, h->ncols - c0);
+    for (uint32_t r = 0; r < nr; r++)
+        for (uint64_t c = 0; c < ncl; c++)
+            for (uint32_t k = 0; k < h->ncomp; k++) {
+                size_t src = (size_t)((m->emit_row + r) * h->ncols + c0 + c);
+                double v = m->P.t == LUMX_F32 ? (double)((const float *)plane(&m->P, k))[src]
+                                              : ((const double *)plane(&m->P, k))[src];
+                size_t o = (size_t)((r * ncl + c) * h->ncomp + k);
+                if (h->dtype == LUMX_F32) {
+                    if (fabs(v) > FLT_MAX && isfinite(v))
+                        return lumx_fail(LUMX_ERANGE, "%s: the product overflows float32 at row "
+                                                      "%llu (use --dtype float64)",
+                                         nm(m), (unsigned long long)(m->emit_row + r));
+                    ((float *)m->tile)[o] = (float)v;
+                } else {
+                    ((double *)m->tile)[o] = v;
+                }
+            }
+    m->chunk = (lumx_chunk){.row0 = m->emit_row, .col0 = c0, .nrows = nr, .ncols = (uint32_t)ncl,
+                            .ncomp = h->ncomp, .dtype = h->dtype, .data = m->tile,
+                            .finite = !m->o.allow_nonfinite &&
+                                      lumx_find_nonfinite(m->tile, h->dtype,
+                                                          (size_t)nr * ncl * h->ncomp) ==
+                                          (size_t)nr * ncl * h->ncomp};
+    m->cur_col += ncl;
+    *out = &m->chunk;
+    return 1;
+}
+
+static int start(matmul *m);
+
+static int mm_next(lumx_source *s, const lumx_chunk **out)
+{
+    matmul *m = (matmul *)s;
+    const lumx_header *h = &s->hdr;
+    if (!m->planned)
+        LUMX_TRY(start(m));
+    if (!m->stream_left)
+        return emit_memory(m, out);
+    if (m->cur && m->cur_col < h->ncols)
+        return yield_tile(m, m->cur->out, m->cur->row0, m->cur->nrows, m->cur->out_zero, out);
+    if (m->cur) {
+        m->cur->busy = 0;
+        m->head = (m->head + 1) % m->nslots;
+        m->count--;
+        m->cur = NULL;
+    }
+    while (m->count < m->nslots && !m->in_done) {
+        int rc = submit_next(m);
+        if (rc < 0)
+            return rc;
+        if (rc == 0)
+            break;
+    }
+    if (m->count == 0) {
+        m->base.hdr.nrows = m->ops[0]->hdr.nrows;
+        return 0;
+    }
+    mslot *sl = &m->slots[m->head];
+    int rc = lumx_pool_wait(m->pool, &sl->job);
+    m->info.macs_done += sl->macs;
+    m->info.calls_f64 += sl->calls64;
+    m->info.rows_skipped += sl->rows_skipped;
+    if (rc < 0) {
+        sl->busy = 0;
+        return rc;
+    }
+    m->cur = sl;
+    m->cur_col = 0;
+    return yield_tile(m, sl->out, sl->row0, sl->nrows, sl->out_zero, out);
+}
+
+/* Choose how to run the root; materialise what must be in memory. */
+static int start(matmul *m)
+{
+    m->planned = 1;
+    lumx_kern_blas_init();
+    const lumx_header *h = &m->base.hdr;
+    size_t n = m->nops;
+    unsigned threads = lumx_opts_threads(&m->o);
+    LUMX_TRY(lumx_pool_new(&m->pool, threads > 1 ? threads : 0));
+    /* Stream ops[0] when the cheapest order starts with it, and also when the
+     * output is too big to hold (then A1 · (rest) is the only way). */
+    uint64_t rows = h->nrows == LUMX_UNKNOWN ? UINT64_MAX / 64 : h->nrows;
+    double out_bytes = (double)rows * (double)h->ncols * h->ncomp * (double)ts(m->ct);
+    m->stream_left = m->split[0][n - 1] == 0 || out_bytes > (double)lumx_opts_mem(&m->o) / 2;
+    if (m->stream_left)
+        m->split[0][n - 1] = 0;
+    lumx_sbuf b;
+    lumx_sbuf_init(&b);
+    order_string(m, 0, n - 1, &b);
+    char *ord = lumx_sbuf_take(&b, NULL);
+    if (ord) {
+        snprintf(m->info.order, sizeof m->info.order, "%s", ord);
+        free(ord);
+    }
+    if (!m->stream_left)
+        return materialize(m, 0, n - 1, &m->P);
+    LUMX_TRY(materialize(m, 1, n - 1, &m->R));
+    LUMX_TRY(compact_cols(&m->R));
+    m->info.cols_skipped = m->R.full_cols - m->R.nnz;
+    m->in_comp = m->ops[0]->hdr.ncomp;
+    m->K = m->ops[0]->hdr.ncols;
+    m->tmp_t = m->ct == LUMX_F64 || h->dtype == LUMX_F64 ? LUMX_F64 : LUMX_F32;
+    LUMX_TRY(lumx_rowblocks_new(&m->rb, m->ops[0], &m->o));
+    m->nslots = threads + 2;
+    uint64_t per = (uint64_t)BLOCK_ROWS * (m->K * m->in_comp * ts(m->ct) +
+                                           h->ncols * h->ncomp * lumx_dtype_size(h->dtype) +
+                                           m->R.nnz * (ts(m->tmp_t) + 4 + 8) + 8);
+    LUMX_TRY(lumx_budget_check(per * m->nslots, &m->o, nm(m), "the product's row blocks"));
+    m->slots = lumx_calloc(m->nslots, sizeof *m->slots);
+    if (!m->slots)
+        return LUMX_ENOMEM;
+    for (unsigned q = 0; q < m->nslots; q++) {
+        mslot *sl = &m->slots[q];
+        sl->mm = m;
+        sl->in = lumx_malloc_array((size_t)BLOCK_ROWS * m->K * m->in_comp + 1, ts(m->ct));
+        sl->out = lumx_malloc_array((size_t)BLOCK_ROWS * h->ncols * h->ncomp + 1,
+                                    lumx_dtype_size(h->dtype));
+        sl->tmp = lumx_malloc_array((size_t)BLOCK_ROWS * m->R.nnz + 1, ts(m->tmp_t));
+        sl->tmp32 = lumx_malloc_array((size_t)BLOCK_ROWS * m->R.nnz + 1, 4);
+        sl->tmp64 = lumx_malloc_array((size_t)BLOCK_ROWS * m->R.nnz + 1, 8);
+        sl->nzrow = lumx_malloc_array(BLOCK_ROWS, sizeof *sl->nzrow);
+        if (!sl->in || !sl->out || !sl->tmp || !sl->tmp32 || !sl->tmp64 || !sl->nzrow)
+            return LUMX_ENOMEM;
+    }
+    return 0;
+}
+
+static void mm_destroy(lumx_source *s)
+{
+    matmul *m = (matmul *)s;
+    for (unsigned q = 0; m->slots && q < m->nslots; q++)
+        if (m->slots[q].busy)
+            (void)lumx_pool_wait(m->pool, &m->slots[q].job);
+    lumx_pool_free(m->pool);
+    for (unsigned q = 0; m->slots && q < m->nslots; q++) {
+        free(m->slots[q].in);
+        free(m->slots[q].out);
+        free(m->slots[q].tmp);
+        free(m->slots[q].tmp32);
+        free(m->slots[q].tmp64);
+        free(m->slots[q].nzrow);
+    }
+    free(m->slots);
+    lumx_rowblocks_free(m->rb);
+    mat_free(&m->R);
+    mat_free(&m->P);
+    free(m->tile);
+    for (size_t i = 0; i < m->nops; i++)
+        lumx_source_free(m->ops[i]);
+    lumx_source_base_free(s);
+    free(m);
+}
+
+static const lumx_source_ops mm_ops = {"matmul", mm_next, NULL, mm_destroy};
+
+int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n, const lumx_matmul_opts *mo,
+                    const lumx_opts *o)
+{
+    *out = NULL;
+    matmul *m = n >= 2 && n <= MAXOPS ? lumx_calloc(1, sizeof *m) : NULL;
+    if (!m) {
+        for (size_t i = 0; i < n; i++)
+            lumx_source_free(ops[i]);
+        return n >= 2 && n <= MAXOPS ? LUMX_ENOMEM
+                                     : lumx_fail(LUMX_EARG, "matmul needs 2..%d operands, got %zu",
+                                                 MAXOPS, n);
+    }
+    for (size_t i = 0; i < n; i++)
+        m->ops[i] = ops[i];
+    m->nops = n;
+    if (mo)
+        m->mo = *mo;
+    if (o)
+        m->o = *o;
+    else
+        lumx_opts_init(&m->o);
+    int rc = lumx_source_base_init(&m->base, &mm_ops, "matmul");
+    lumx_header *h = &m->base.hdr;
+    uint32_t nc = 1;
+    int any64 = 0;
+    for (size_t i = 0; rc == 0 && i < n; i++) {
+        const lumx_header *hi = &ops[i]->hdr;
+        any64 |= hi->dtype == LUMX_F64;
+        if (i > 0 && hi->nrows == LUMX_UNKNOWN)
+            rc = lumx_fail(LUMX_EARG, "%s: operand %zu needs a known row count (only the first "
+                                      "operand may be a stream of unknown length)",
+                           ops[i]->name, i + 1);
+        else if (out_ncomp(nc, hi->ncomp, &nc) < 0)
+            rc = lumx_fail(LUMX_EDIM, "%s: operand %zu has %u components where the others have "
+                                      "%u (n x n multiplies per channel; 1 broadcasts)",
+                           ops[i]->name, i + 1, hi->ncomp, nc);
+        if (rc == 0 && i > 0) {
+            const lumx_header *hp = &ops[i - 1]->hdr;
+            if (hp->ncols != hi->nrows)
+                rc = lumx_fail(LUMX_EDIM, "operand %zu (%s) has %llu columns but operand %zu (%s) "
+                                          "has %llu rows",
+                               i, ops[i - 1]->name, (unsigned long long)hp->ncols, i + 1,
+                               ops[i]->name, (unsigned long long)hi->nrows);
+            else if (!m->mo.force &&
+                     lumx_axis_chain(&hp->cols, hp->ncols, &hi->rows, hi->nrows) < 0)
+                rc = lumx_fail_prefix(LUMX_EDIM, "%s . %s (use --force to multiply anyway)",
+                                      ops[i - 1]->name, ops[i]->name);
+        }
+    }
+    if (rc == 0) {
+        m->ct = m->mo.precision == LUMX_PREC_EXACT || any64 ? LUMX_F64 : LUMX_F32;
+        const lumx_header *h0 = &ops[0]->hdr, *hl = &ops[n - 1]->hdr;
+        h->nrows = h0->nrows;
+        h->ncols = hl->ncols;
+        h->ncomp = nc;
+        h->dtype = m->o.dtype ? m->o.dtype : any64 ? LUMX_F64 : LUMX_F32;
+        rc = lumx_axis_copy(&h->rows, &h0->rows);
+        if (rc == 0)
+            rc = lumx_axis_copy(&h->cols, &hl->cols);
+        /* units: coefficient matrices carry the units of what they multiply */
+        lumx_units u = LUMX_UNITS_COEFF;
+        for (size_t i = 0; i < n; i++) {
+            lumx_units ui = ops[i]->hdr.units;
+            if (ui == LUMX_UNITS_COEFF)
+                continue;
+            u = u == LUMX_UNITS_COEFF ? ui : LUMX_UNITS_UNKNOWN;
+        }
+        h->units = u;
+        h->comps = LUMX_COMPS_UNKNOWN;
+        for (size_t i = 0; i < n; i++)
+            if (ops[i]->hdr.ncomp == nc && ops[i]->hdr.comps != LUMX_COMPS_UNKNOWN)
+                h->comps = ops[i]->hdr.comps;
+        h->tile_rows = BLOCK_ROWS;
+        h->tile_cols = (uint32_t)LUMX_MIN(m->o.tile_cols ? m->o.tile_cols : 1024, h->ncols);
+        if (rc == 0 && (rc = lumx_header_check(h)) < 0)
+            lumx_fail_prefix(rc, "matmul output");
+    }
+    if (rc == 0) {
+        plan_order(m);
+        m->tile = lumx_malloc_array((size_t)h->tile_rows * h->tile_cols * h->ncomp,
+                                    lumx_dtype_size(h->dtype));
+        if (!m->tile)
+            rc = LUMX_ENOMEM;
+    }
+    if (rc < 0) {
+        mm_destroy(&m->base);
+        return rc;
+    }
+    *out = &m->base;
+    return 0;
+}
+
+int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info)
+{
+    if (s->ops != &mm_ops)
+        return lumx_fail(LUMX_EARG, "%s: not a matmul", s->name);
+    *info = ((const matmul *)s)->info;
+    return 0;
+}
