@@ -165,14 +165,28 @@ tests_unit_test_matmul_LDADD = $(UNIT_LDADD)
 # ---- sky, weather files, BSDF (src/sky, src/bsdf) -----------------------------------
 
 # ---- images: HDR, EXR, views, image assembly (src/image) ----------------------------
+DEP_CFLAGS += $(ZLIB_CFLAGS)
+DEP_LIBS += $(ZLIB_LIBS)
 liblumx_core_la_SOURCES += \
-	src/image/image_view.c
+	src/image/image_view.c \
+	src/image/image_core.c \
+	src/image/image_png.c \
+	src/image/image_set.c \
+	src/image/image_rays.c \
+	formats/fmt_hdr_write.c \
+	formats/fmt_exr.c
 lumxinclude_HEADERS += \
-	src/include/lumx/lumx_view.h
+	src/include/lumx/lumx_view.h \
+	src/include/lumx/lumx_image.h
+lumx_SOURCES += src/cli/cmd_view.c src/cli/cmd_image.c
 unit_tests += tests/unit/test_view
 tests_unit_test_view_SOURCES = tests/unit/test_view.c tests/unit/testutil.h
 tests_unit_test_view_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_view_LDADD = $(UNIT_LDADD)
+unit_tests += tests/unit/test_image
+tests_unit_test_image_SOURCES = tests/unit/test_image.c tests/unit/testutil.h
+tests_unit_test_image_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_image_LDADD = $(UNIT_LDADD)
 
 # ---- the tracer (src/trace) ----------------------------------------------------------
 

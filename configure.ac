@@ -40,6 +40,9 @@ LIBS=$exr_save_LIBS
 CFLAGS=$exr_save_CFLAGS
 AC_SUBST([OPENEXR_LIBS])
 
+# zlib: deflate for the PNG previews (images area)
+PKG_CHECK_MODULES([ZLIB], [zlib])
+
 PKG_CHECK_MODULES([BLAS], [openblas], [],
   [PKG_CHECK_MODULES([BLAS], [cblas], [],
     [AC_MSG_ERROR([a CBLAS is required: install libopenblas-dev])])])

@@ -9,10 +9,13 @@
  * Class: chunk-local; memory: one row of tiles.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "fmt_rad.h"
 #include "lumx/lumx_formats.h"
+#include "lumx/lumx_image.h"
+#include "lumx/lumx_view.h"
 
 typedef struct pic_reader {
     lumx_source base;
@@ -60,7 +63,9 @@ int lumx_hdr_read_scanline(lumx_stream *s, uint8_t *line, uint64_t w, const char
     const scan_ctx x = {s, name, row}, *r = &x;
     uint8_t p[4];
     LUMX_TRY(lumx_stream_read_full(s, p, 4, "scanline"));
-    if (w >= 8 && w <= 0x7fff && p[0] == 2 && p[1] == 2 && !(p[2] & 0x80)) {
+    /* Radiance's freadcolrs: only scanlines of 17 .. 32767 pixels may be
+     * run-length encoded; shorter or longer ones are always flat. */
+    if (w >= 17 && w <= 0x7fff && p[0] == 2 && p[1] == 2 && !(p[2] & 0x80)) {
         if (((uint64_t)p[2] << 8 | p[3]) != w)
             return pfail(r, "run-length scanline of the wrong length");
         for (int plane = 0; plane < 4; plane++) {
@@ -267,5 +272,178 @@ int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lum
         return rc;
     }
     *out = &r->base;
+    return 0;
+}
+
+/* ---- whole pictures: the internal picture reader (fmt_rad.h) ---------------- */
+
+/* Take VIEW=, PIXASPECT= and PRIMARIES= out of the kept lines (Radiance
+ * applies VIEW= lines in order and multiplies PIXASPECT). */
+static int take_picture_vars(hdr_pic *pic, lumx_meta *keep, const char *name)
+{
+    lumx_view v;
+    lumx_view_init(&v);
+    int nview = 0;
+    double aspect = 1;
+    int have_aspect = 0;
+    size_t out = 0;
+    int rc = 0;
+    for (size_t i = 0; i < keep->n; i++) {
+        lumx_kv *kv = &keep->v[i];
+        const char *l = kv->val;
+        int drop = 1;
+        if (rc < 0) {
+            drop = 0;
+        } else if (!strncmp(l, "VIEW=", 5)) {
+            char where[300];
+            snprintf(where, sizeof where, "%s: VIEW= line", name);
+            int n = lumx_view_parse(&v, l, 0, where);
+            if (n < 0)
+                rc = n;
+            nview += n > 0;
+        } else if (!strncmp(l, "PIXASPECT=", 10)) {
+            double a;
+            if (lumx_parse_double(l + 10, &a) < 0 || !(a > 0) || !isfinite(a))
+                rc = lumx_fail(LUMX_EFORMAT, "%s: bad PIXASPECT line \"%.60s\"", name, l);
+            aspect *= a;
+            have_aspect = 1;
+        } else if (!strncmp(l, "PRIMARIES=", 10)) {
+            double p[8];
+            if (sscanf(l + 10, "%lf %lf %lf %lf %lf %lf %lf %lf", &p[0], &p[1], &p[2], &p[3],
+                       &p[4], &p[5], &p[6], &p[7]) != 8)
+                rc = lumx_fail(LUMX_EFORMAT, "%s: bad PRIMARIES line \"%.60s\"", name, l);
+            memcpy(pic->primaries, p, sizeof p);
+            pic->has_primaries = 1;
+        } else {
+            drop = 0;
+        }
+        if (drop) {
+            free(kv->key);
+            free(kv->val);
+        } else {
+            keep->v[out++] = *kv;
+        }
+    }
+    keep->n = out;
+    if (rc < 0)
+        return rc;
+    if (have_aspect)
+        pic->pixaspect = aspect;
+    if (nview) {
+        char buf[512];
+        lumx_view_format(&v, buf, sizeof buf);
+        if (!(pic->view = lumx_strdup(buf)))
+            return LUMX_ENOMEM;
+    }
+    return 0;
+}
+
+void hdr_pic_close(hdr_pic *p)
+{
+    if (!p)
+        return;
+    lumx_stream_close(p->s);
+    free(p->line);
+    free(p->view);
+    lumx_meta_free(&p->meta);
+    memset(p, 0, sizeof *p);
+}
+
+int hdr_pic_open(hdr_pic *p, lumx_stream *s)
+{
+    memset(p, 0, sizeof *p);
+    p->s = s;
+    rad_hdr rh;
+    const char *name = lumx_stream_name(s);
+    int rc = rad_hdr_read(&rh, s);
+    if (rc == 0 && !(rh.have_format && (!strcmp(rh.format, "32-bit_rle_rgbe") ||
+                                        !strcmp(rh.format, "32-bit_rle_xyze"))))
+        rc = lumx_fail(LUMX_EFORMAT, "%s: not a Radiance picture (FORMAT=%s, expected "
+                                     "32-bit_rle_rgbe or 32-bit_rle_xyze)",
+                       name, rh.have_format ? rh.format : "(none)");
+    if (rc == 0 && !rh.have_res)
+        rc = lumx_fail(LUMX_EFORMAT, "%s: picture without a resolution string", name);
+    if (rc == 0 && rh.have_ncomp && rh.ncomp != 3)
+        rc = lumx_fail(LUMX_EFORMAT, "%s: %s with NCOMP=%u", name, rh.format, rh.ncomp);
+    if (rc == 0) {
+        p->width = (uint32_t)rh.res_x;
+        p->height = (uint32_t)rh.res_y;
+        p->xyz = !strcmp(rh.format, "32-bit_rle_xyze");
+        for (int k = 0; k < 3; k++)
+            p->inv[k] = 1.0 / rh.exposure[k];
+        p->scaled = rh.exposure[0] != 1 || rh.exposure[1] != 1 || rh.exposure[2] != 1;
+        const char *u = lumx_meta_get(&rh.lumx, "units");
+        if (!u || lumx_units_parse(u, &p->units) < 0)
+            p->units = LUMX_UNITS_UNKNOWN;
+        rc = take_picture_vars(p, &rh.keep, name);
+    }
+    if (rc == 0) {
+        p->meta = rh.keep;
+        memset(&rh.keep, 0, sizeof rh.keep);
+        if (!(p->line = lumx_malloc_array(p->width, 4)))
+            rc = LUMX_ENOMEM;
+    }
+    rad_hdr_free(&rh);
+    if (rc < 0) {
+        p->s = NULL; /* still the caller's on failure */
+        hdr_pic_close(p);
+        return rc;
+    }
+    return 0;
+}
+
+int hdr_pic_read_row(hdr_pic *p, float *out, uint32_t stride)
+{
+    const char *name = lumx_stream_name(p->s);
+    if (p->row >= p->height)
+        return lumx_fail(LUMX_EARG, "%s: read past the last scanline", name);
+    int rc = lumx_hdr_read_scanline(p->s, p->line, p->width, name, p->row);
+    if (rc == LUMX_ETRUNC)
+        return lumx_fail(LUMX_ETRUNC, "%s: truncated in scanline %llu of %u", name,
+                         (unsigned long long)p->row, p->height);
+    LUMX_TRY(rc);
+    for (uint32_t x = 0; x < p->width; x++) {
+        float *o = out + (size_t)x * stride;
+        lumx_rgbe_decode(p->line + 4 * (size_t)x, o);
+        if (p->scaled)
+            for (int k = 0; k < 3; k++)
+                o[k] = (float)(o[k] * p->inv[k]);
+    }
+    p->row++;
+    return 0;
+}
+
+int lumx_hdr_read(lumx_image **out, lumx_stream *s, const lumx_opts *o)
+{
+    *out = NULL;
+    hdr_pic p;
+    LUMX_TRY(hdr_pic_open(&p, s));
+    lumx_image *im;
+    int rc = lumx_image_new(&im, p.width, p.height, 3, o);
+    if (rc < 0) {
+        if (!strstr(lumx_errmsg(), lumx_stream_name(s)))
+            lumx_fail_prefix(rc, "%s", lumx_stream_name(s));
+        p.s = NULL; /* the caller's */
+        hdr_pic_close(&p);
+        return rc;
+    }
+    im->comps = p.xyz ? LUMX_COMPS_XYZ : LUMX_COMPS_RGB;
+    im->units = p.units;
+    im->pixaspect = p.pixaspect;
+    im->has_primaries = p.has_primaries;
+    memcpy(im->primaries, p.primaries, sizeof im->primaries);
+    im->view = p.view;
+    p.view = NULL;
+    im->meta = p.meta;
+    memset(&p.meta, 0, sizeof p.meta);
+    for (uint32_t y = 0; y < im->height && rc == 0; y++)
+        rc = hdr_pic_read_row(&p, im->data + (size_t)y * im->width * 3, 3);
+    p.s = NULL; /* the caller closes its stream */
+    hdr_pic_close(&p);
+    if (rc < 0) {
+        lumx_image_free(im);
+        return rc;
+    }
+    *out = im;
     return 0;
 }

@@ -46,4 +46,33 @@ int rad_hdr_write(lumx_stream *s, const lumx_header *h, const char *vars, const 
 /* Quote an argument the way Radiance's printargs does (§1.7). */
 void rad_quote_arg(lumx_sbuf *b, const char *arg);
 
+/* A Radiance picture read scanline by scanline (fmt_hdr_read.c).  VIEW=,
+ * PIXASPECT=, PRIMARIES= are taken out of the kept lines; EXPOSURE and
+ * COLORCORR are divided out of the values. */
+typedef struct hdr_pic {
+    lumx_stream *s; /* owned: closed by hdr_pic_close (unless set to NULL) */
+    uint32_t width, height;
+    int xyz;
+    double inv[3];
+    int scaled;
+    char *view; /* formatted view options, or NULL */
+    double pixaspect;
+    double primaries[8];
+    int has_primaries;
+    lumx_units units;
+    lumx_meta meta; /* other header lines ("radiance") */
+    uint64_t row;   /* next scanline */
+    uint8_t *line;
+} hdr_pic;
+
+/* Read the header; takes ownership of s on success (on failure the caller
+ * still owns it). */
+int hdr_pic_open(hdr_pic *p, lumx_stream *s);
+/* Decode the next scanline into out (3 floats per pixel, `stride` floats
+ * from one pixel to the next). */
+int hdr_pic_read_row(hdr_pic *p, float *out, uint32_t stride);
+void hdr_pic_close(hdr_pic *p);
+int lumx_hdr_read_scanline(lumx_stream *s, uint8_t *line, uint64_t w, const char *name,
+                           uint64_t row);
+
 #endif

@@ -118,4 +118,9 @@ int cmd_sky(int argc, char **argv);
 void usage_sky(FILE *f);
 void usage_matmul(FILE *f);
 
+int cmd_view(int argc, char **argv);
+void usage_view(FILE *f);
+int cmd_image(int argc, char **argv);
+void usage_image(FILE *f);
+
 #endif

@@ -6,6 +6,7 @@
 #include "lumx_basis.h"
 #include "lumx_err.h"
 #include "lumx_formats.h"
+#include "lumx_image.h"
 #include "lumx_ops.h"
 #include "lumx_source.h"
 #include "lumx_stream.h"

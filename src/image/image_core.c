@@ -1,0 +1,135 @@
+/* SPDX-License-Identifier: MIT */
+/* The in-memory picture, and reading/writing pictures by format. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <strings.h>
+
+#include "../common/lumx_internal.h"
+#include "lumx/lumx_image.h"
+
+int lumx_image_new(lumx_image **out, uint32_t w, uint32_t h, uint32_t ncomp, const lumx_opts *o)
+{
+    *out = NULL;
+    if (!w || !h || w > LUMX_IMAGE_MAX_DIM || h > LUMX_IMAGE_MAX_DIM)
+        return lumx_fail(LUMX_ELIMIT, "picture size %u x %u (each side must be 1 .. %u)", w, h,
+                         LUMX_IMAGE_MAX_DIM);
+    if (ncomp != 1 && ncomp != 3)
+        return lumx_fail(LUMX_EARG, "a picture has 1 or 3 components, not %u", ncomp);
+    uint64_t bytes = (uint64_t)w * h * ncomp * sizeof(float);
+    char what[64];
+    snprintf(what, sizeof what, "a %u x %u picture", w, h);
+    LUMX_TRY(lumx_budget_check(bytes, o, "picture", what));
+    lumx_image *im = lumx_calloc(1, sizeof *im);
+    if (!im)
+        return LUMX_ENOMEM;
+    im->data = lumx_calloc((size_t)w * h * ncomp, sizeof(float));
+    if (!im->data) {
+        free(im);
+        return LUMX_ENOMEM;
+    }
+    im->width = w;
+    im->height = h;
+    im->ncomp = ncomp;
+    im->comps = ncomp == 1 ? LUMX_COMPS_Y : LUMX_COMPS_RGB;
+    *out = im;
+    return 0;
+}
+
+void lumx_image_free(lumx_image *im)
+{
+    if (!im)
+        return;
+    free(im->data);
+    free(im->view);
+    lumx_meta_free(&im->meta);
+    free(im);
+}
+
+int lumx_image_set_view(lumx_image *im, const char *view)
+{
+    char *v = NULL;
+    if (view && !(v = lumx_strdup(view)))
+        return LUMX_ENOMEM;
+    free(im->view);
+    im->view = v;
+    return 0;
+}
+
+int lumx_image_copy_info(lumx_image *dst, const lumx_image *src)
+{
+    LUMX_TRY(lumx_image_set_view(dst, src->view));
+    lumx_meta m;
+    LUMX_TRY(lumx_meta_copy(&m, &src->meta));
+    lumx_meta_free(&dst->meta);
+    dst->meta = m;
+    dst->units = src->units;
+    dst->pixaspect = src->pixaspect;
+    dst->has_primaries = src->has_primaries;
+    memcpy(dst->primaries, src->primaries, sizeof dst->primaries);
+    if (dst->ncomp == src->ncomp)
+        dst->comps = src->comps;
+    return 0;
+}
+
+lumx_image_format lumx_image_format_from_name(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    const char *slash = strrchr(path, '/');
+    if (!dot || (slash && dot < slash))
+        return LUMX_IMG_AUTO;
+    if (!strcasecmp(dot, ".hdr") || !strcasecmp(dot, ".pic") || !strcasecmp(dot, ".rgbe") ||
+        !strcasecmp(dot, ".xyze") || !strcasecmp(dot, ".unf"))
+        return LUMX_IMG_HDR;
+    if (!strcasecmp(dot, ".exr"))
+        return LUMX_IMG_EXR;
+    if (!strcasecmp(dot, ".png"))
+        return LUMX_IMG_PNG;
+    return LUMX_IMG_AUTO;
+}
+
+const char *lumx_image_format_name(lumx_image_format f)
+{
+    switch (f) {
+    case LUMX_IMG_HDR: return "hdr";
+    case LUMX_IMG_EXR: return "exr";
+    case LUMX_IMG_PNG: return "png";
+    default: return "auto";
+    }
+}
+
+int lumx_image_read(lumx_image **out, const char *path, const lumx_opts *o)
+{
+    *out = NULL;
+    lumx_stream *s;
+    LUMX_TRY(lumx_stream_open_read(&s, path, 0));
+    const uint8_t *p;
+    size_t n;
+    int rc = lumx_stream_peek(s, 4, &p, &n);
+    if (rc == 0) {
+        if (n == 4 && p[0] == 0x76 && p[1] == 0x2f && p[2] == 0x31 && p[3] == 0x01)
+            rc = lumx_exr_read(out, s, o);
+        else if (n >= 2 && p[0] == '#' && p[1] == '?')
+            rc = lumx_hdr_read(out, s, o);
+        else if (n == 0)
+            rc = lumx_fail(LUMX_ETRUNC, "%s: empty file", lumx_stream_name(s));
+        else
+            rc = lumx_fail(LUMX_EFORMAT, "%s: not a picture (neither a Radiance picture starting "
+                                         "\"#?\" nor OpenEXR)",
+                           lumx_stream_name(s));
+    }
+    lumx_stream_close(s);
+    return rc;
+}
+
+int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
+                     const lumx_image_wopts *wo, const lumx_opts *o)
+{
+    switch (f) {
+    case LUMX_IMG_HDR: return lumx_hdr_write(s, im, wo);
+    case LUMX_IMG_EXR: return lumx_exr_write(s, im, wo, o);
+    case LUMX_IMG_PNG: return lumx_png_write(s, im, NULL, o);
+    default:
+        return lumx_fail(LUMX_EARG, "%s: no picture format (name it .hdr, .exr or .png)",
+                         lumx_stream_name(s));
+    }
+}
