@@ -1,0 +1,37 @@
+# lumx sky: annual matrices from EPW/WEA, sky vectors, bad input.
+0 | Usage: lumx sky | $LUMX sky --help
+2 | expected WEATHER and OUT | $LUMX sky $FIX/ok-day.epw
+2 | -m: expected an integer 1..30 | $LUMX sky -m 0 $FIX/ok-day.epw x.lmx
+2 | -g: expected R or R,G,B | $LUMX sky -g .1,.2 $FIX/ok-day.epw x.lmx
+2 | --cie, --perez, --lat/--lon/--tz need --at | $LUMX sky --cie overcast $FIX/ok-day.epw x.lmx
+2 | --cie: unknown sky | $LUMX sky --at "6 21 12:00" --cie cloudy x.lmx
+2 | --perez: expected DIR,DIF | $LUMX sky --at "6 21 12:00" --perez 100 x.lmx
+2 | --at: bad time | $LUMX sky --at "13 21 12:00" x.lmx
+2 | a CIE sky has one ground reflectance | $LUMX sky --at "6 21 12:00" -g .1,.2,.3 x.lmx
+# an EPW read directly: the site and the time axis (hour 1 is stamped 00:30)
+0 | time 24 of 24 steps from 06-21T00:30 every 60 min (tz -8 h, lat 37.72, lon -122.22) | $LUMX sky $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+0 | sky tregenza mf=1 (146 patches, ground first) | $LUMX sky $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+0 | dimensions:  2306 x 24 x 3 | $LUMX sky -m 4 $FIX/ok-day.wea s.smx && $LUMX info s.smx
+0 | LATLONG= 37.72000000 -122.22000000 | $LUMX sky $FIX/ok-day.wea - | $LUMX convert - s.smx && sed -n "1,/^$/p" s.smx
+# EPW and WEA of the same day give the same sky (the EPW with the WEA's dew point)
+0 | same | $LUMX sky --dew-point 11 $FIX/ok-day.epw a.lmx && $LUMX sky $FIX/ok-day.wea b.lmx && $LUMX cmp --exact a.lmx b.lmx
+# daylight only: the night columns go, the time axis keeps them (unselected)
+0 | time 15 of 24 steps from 06-21T00:30 | $LUMX sky -u $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+# the thread count does not change a bit
+0 | same | $LUMX sky --threads 1 -m 2 $FIX/ok-day.epw a.lmx && $LUMX sky --threads 2 -m 2 $FIX/ok-day.epw b.lmx && $LUMX cmp --exact a.lmx b.lmx
+0 | same | $LUMX sky --tile 100x5 -m 2 $FIX/ok-day.epw a.lmx && $LUMX sky -m 2 $FIX/ok-day.epw b.lmx && $LUMX cmp --exact a.lmx b.lmx
+# bad weather files: file, line, exit 1
+1 | ok-day-bad.epw: line 20: expected 35 fields (at least 32), got 13 | cp $FIX/epw-wrong-columns.epw ok-day-bad.epw && $LUMX sky ok-day-bad.epw x.lmx
+1 | epw-missing-dni.epw: line 18: direct normal irradiance is missing (9999) | $LUMX sky $FIX/epw-missing-dni.epw x.lmx
+0 | warning: 1 missing values made 0 (first at line 18 | $LUMX sky --fill-missing $FIX/epw-missing-dni.epw x.lmx
+1 | wea-negative.wea: line 19: direct normal value of -5 W/m2 is impossible (negative) | $LUMX sky $FIX/wea-negative.wea x.lmx
+0 | warning: 1 impossible values clamped | $LUMX sky --clamp $FIX/wea-negative.wea x.lmx
+1 | wea-bad-header.wea: line 4: expected "time_zone <value>" | $LUMX sky $FIX/wea-bad-header.wea x.lmx
+1 | line 1: expected "LOCATION," (EPW) or "place " (WEA) | $LUMX sky $FIX/ok-small.lmx x.lmx
+1 | no-such.epw | $LUMX sky no-such.epw x.lmx
+# nothing is left under the output name after a failure
+1 | . | $LUMX sky $FIX/wea-negative.wea x.lmx; test ! -e x.lmx
+# sky vectors
+0 | dimensions:  2306 x 1 x 3 | $LUMX sky --at "12 21 15:00" v.lmx && $LUMX info v.lmx
+0 | dimensions:  146 x 1 x 3 | $LUMX sky --at "3 21 10:15" --cie overcast -m 1 v.vec && $LUMX info v.vec
+0 | meta.sky     perez | $LUMX sky --at "6 21 12:30" --perez 700,100 --lat 37.72 --lon -122.22 --tz -8 v.lmx && $LUMX info v.lmx
