@@ -189,5 +189,18 @@ tests_unit_test_image_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_image_LDADD = $(UNIT_LDADD)
 
 # ---- the tracer (src/trace) ----------------------------------------------------------
+liblumx_core_la_SOURCES += \
+	formats/fmt_scene.h \
+	formats/fmt_scene.c \
+	src/trace/trace_internal.h \
+	src/trace/trace_sample.c \
+	src/trace/trace_geom.c \
+	src/trace/trace_run.c
+lumxinclude_HEADERS += src/include/lumx/lumx_trace.h
+lumx_SOURCES += src/cli/cmd_trace.c
+unit_tests += tests/unit/test_trace
+tests_unit_test_trace_SOURCES = tests/unit/test_trace.c tests/unit/testutil.h
+tests_unit_test_trace_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_trace_LDADD = $(UNIT_LDADD)
 
 # ---- hardening: sanitizers, fault injection (tests/fault) ---------------------------

@@ -117,6 +117,8 @@ void usage_gen(FILE *f);
 int cmd_sky(int argc, char **argv);
 void usage_sky(FILE *f);
 void usage_matmul(FILE *f);
+int cmd_trace(int argc, char **argv);
+void usage_trace(FILE *f);
 
 int cmd_view(int argc, char **argv);
 void usage_view(FILE *f);

@@ -14,6 +14,7 @@ const cli_cmd cli_commands[] = {
     {"gen", cmd_gen, usage_gen, "make a deterministic random matrix (tests, benchmarks)"},
     {"sky", cmd_sky, usage_sky, "annual sky matrix from EPW/WEA (Perez), or a sky vector"},
     {"matmul", cmd_matmul, usage_matmul, "multiply a chain of matrices in the cheapest order"},
+    {"trace", cmd_trace, usage_trace, "trace D and V matrices from a Radiance scene"},
     {"view", cmd_view, usage_view, "Radiance views: show a view, make its rays (as vwrays)"},
     {"image", cmd_image, usage_image, "pictures <-> matrices, contact sheets, PNG previews"},
 };

@@ -10,6 +10,7 @@
 #include "lumx_ops.h"
 #include "lumx_source.h"
 #include "lumx_stream.h"
+#include "lumx_trace.h"
 #include "lumx_types.h"
 #include "lumx_view.h"
 

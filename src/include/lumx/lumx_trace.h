@@ -1,0 +1,184 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * The bundled ray tracer: Radiance scenes in, daylight (D) and view (V)
+ * matrices out, each with a Monte Carlo error estimate.
+ *
+ *   D (window -> sky):   rows = Klems bins of a window group (the bin of the
+ *                        propagation direction into the room), columns = sky
+ *                        patches MF:n with the ground patch first.
+ *   V (window -> room):  rows = sensors or pixels, columns = Klems bins of a
+ *                        window group; irradiance (sensors) or radiance
+ *                        (pixels) per unit window radiance.
+ *
+ * A scene is parsed once (lumx_scene_load*), then traced any number of times.
+ * Work is cut into items (one matrix row and one batch of samples), each with
+ * its own random stream derived from (seed, row, batch): the result does not
+ * depend on the number of threads.  The error estimate comes from the spread
+ * of independent batches.
+ *
+ * Ownership: `T **out` belongs to the caller and is freed with the matching
+ * *_free (NULL-safe).  Inputs are borrowed for the call; a lumx_trace_result
+ * keeps no pointer to the scene or the options.  A scene may be traced from
+ * several threads at once (it is read-only after loading); other objects are
+ * not thread safe.  Nothing read from a scene file is ever executed: the
+ * generator lines `!genbox` and `!xform` are interpreted natively, every other
+ * `!command` is refused.
+ */
+#ifndef LUMX_TRACE_H
+#define LUMX_TRACE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "lumx_source.h"
+#include "lumx_types.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- scenes ---------------------------------------------------------------- */
+
+typedef struct lumx_scene lumx_scene;
+
+/* An empty scene. */
+LUMX_NODISCARD int lumx_scene_new(lumx_scene **out);
+/* Add the objects of a Radiance scene file ("-" = stdin).  Errors name the
+ * file and line: unknown types, bad argument counts, undefined modifiers,
+ * degenerate or non-planar polygons, unsupported commands.  `o` gives the
+ * memory budget (NULL = default). */
+LUMX_NODISCARD int lumx_scene_load(lumx_scene *s, const char *path, const lumx_opts *o);
+/* The same from a buffer (borrowed); `name` appears in messages.  Relative
+ * file names in `!xform` lines are resolved against the current directory. */
+LUMX_NODISCARD int lumx_scene_load_mem(lumx_scene *s, const char *text, size_t len,
+                                       const char *name, const lumx_opts *o);
+void lumx_scene_free(lumx_scene *s);
+
+/* Counts of what was loaded (for reports and tests). */
+typedef struct lumx_scene_info {
+    size_t nsurfaces;  /* polygons, spheres, cylinders, cones, rings (and inverses) */
+    size_t nmaterials; /* modifiers defined */
+    size_t nsources;   /* distant `source` primitives */
+    double bbox[6];    /* min xyz, max xyz of the surfaces (zeros when none) */
+} lumx_scene_info;
+void lumx_scene_get_info(const lumx_scene *s, lumx_scene_info *info);
+
+/* One surface as parsed, after genbox/xform expansion: type word ("polygon",
+ * "sphere", ...), modifier and identifier names, real arguments.  Borrowed,
+ * valid while the scene lives.  Returns LUMX_EARG past the end. */
+typedef struct lumx_scene_object {
+    const char *type, *modifier, *name;
+    const double *args;
+    size_t nargs;
+    const char *file;
+    uint64_t line;
+} lumx_scene_object;
+LUMX_NODISCARD int lumx_scene_object_get(const lumx_scene *s, size_t i, lumx_scene_object *obj);
+
+/* Read a sensor file: one sensor per line, "x y z dx dy dz" (more numbers on
+ * a line are ignored, as rtrace does; blank lines and # comments skipped).
+ * *pts gets 6 doubles per sensor (malloc'd, the caller frees). */
+LUMX_NODISCARD int lumx_points_read(const char *path, double **pts, uint64_t *n,
+                                    const lumx_opts *o);
+LUMX_NODISCARD int lumx_points_parse(const char *text, size_t len, const char *name,
+                                     double **pts, uint64_t *n, const lumx_opts *o);
+
+/* ---- windows ----------------------------------------------------------------- */
+
+/* A window group: the polygons whose modifier or identifier matches one of
+ * the comma-separated shell patterns (fnmatch), e.g. "windowglow" or
+ * "south_*,east_1".  Normal = area-weighted mean of the polygon normals (it
+ * must point into the room); up = given, else the `#@rfluxmtx u=` directive
+ * of the polygons, else +Z (+Y when |N_z| >= 0.7), as rfluxmtx does. */
+typedef struct lumx_window_spec {
+    const char *name;     /* group name for -o %s; NULL = the first pattern */
+    const char *patterns; /* required */
+    lumx_klems basis;     /* 0 = the directive's h=, else full */
+    int has_up;
+    double up[3];
+} lumx_window_spec;
+
+/* ---- tracing ---------------------------------------------------------------- */
+
+typedef enum lumx_klems_sampling {
+    LUMX_KSAMP_UNIFORM = 0, /* theta uniform in angle within the band (genklemsamp) */
+    LUMX_KSAMP_COSINE       /* uniform in cos^2 theta, i.e. projected solid angle (rfluxmtx) */
+} lumx_klems_sampling;
+
+typedef struct lumx_trace_opts {
+    uint64_t seed;        /* same seed, same bytes (any thread count) */
+    uint64_t samples;     /* per row, rounded up to batches x 2^k; 0 = default */
+    unsigned batches;     /* independent batches for the error estimate [16] */
+    double time_limit;    /* seconds; > 0: rounds of batches until the time is used */
+    double target_error;  /* > 0: rounds until every row's relative SE of its sum <= this */
+    int bounces;          /* diffuse/specular bounces [D: 1, V: 12] */
+    int nee;              /* 1: sample windows at every vertex with MIS; 0: blind (--no-nee) */
+    int split;            /* rays per diffuse hit at the first bounce (D) [32] */
+    int mf;               /* D: Reinhart subdivision [1] */
+    lumx_klems_sampling ksamp; /* D: direction sampling within a Klems bin */
+    lumx_progress_fn progress; /* called from the calling thread, done/total rows x rounds */
+    void *progress_ud;
+} lumx_trace_opts;
+
+void lumx_trace_opts_init(lumx_trace_opts *t);
+
+/* Monte Carlo error of one matrix: per row, the RMS over the columns of the
+ * standard error of each element, and the relative standard error of the row
+ * sum (0 when the sum is 0); both for the green component (index 1 of rgb). */
+typedef struct lumx_trace_stats {
+    uint64_t rows, cols;
+    uint64_t samples;       /* per row */
+    uint64_t batches;
+    double seconds;         /* wall time of the tracing */
+    uint64_t rays;          /* rays cast (primary, shadow, bounce) */
+    double rms_error;       /* sqrt(mean over elements of SE^2) */
+    double max_rel_rowsum;  /* largest relative SE of a row sum */
+    double mean_rel_rowsum; /* mean over rows with a non-zero sum */
+    const double *row_rms;  /* rows entries (borrowed) */
+    const double *row_rel;  /* rows entries (borrowed) */
+} lumx_trace_stats;
+
+typedef struct lumx_trace_result lumx_trace_result;
+
+/* D matrices, one per window group (D ignores the window polygons themselves:
+ * rays start on them and go out). */
+LUMX_NODISCARD int lumx_trace_daylight(lumx_trace_result **out, const lumx_scene *sc,
+                                       const lumx_window_spec *win, size_t nwin,
+                                       const lumx_trace_opts *to, const lumx_opts *o);
+
+/* V matrices from sensors (6 doubles each), one per window group. */
+LUMX_NODISCARD int lumx_trace_sensors(lumx_trace_result **out, const lumx_scene *sc,
+                                      const double *pts, uint64_t npts,
+                                      const lumx_window_spec *win, size_t nwin,
+                                      const lumx_trace_opts *to, const lumx_opts *o);
+
+/* V matrices for an image: one primary ray per pixel sample, from a ray
+ * generator (pixel (x, y) with y = 0 the top scanline, sub-pixel u, v in
+ * [0,1)).  The generator returns 0 and an origin and unit direction, or 1
+ * when the pixel has no ray (outside a fisheye); it must be thread safe.
+ * `view` is stored in the row axis (Radiance view options). */
+typedef int (*lumx_pixel_ray_fn)(void *ud, uint32_t x, uint32_t y, double u, double v,
+                                 double org[3], double dir[3]);
+LUMX_NODISCARD int lumx_trace_pixels(lumx_trace_result **out, const lumx_scene *sc,
+                                     uint32_t width, uint32_t height, const char *view,
+                                     lumx_pixel_ray_fn ray, void *ray_ud,
+                                     const lumx_window_spec *win, size_t nwin,
+                                     const lumx_trace_opts *to, const lumx_opts *o);
+
+size_t lumx_trace_ngroups(const lumx_trace_result *r);
+const char *lumx_trace_group_name(const lumx_trace_result *r, size_t g);
+/* Header of group g's matrix (axes, units coefficient, rgb, and the error
+ * estimate in meta.trace.* keys).  Borrowed. */
+const lumx_header *lumx_trace_header(const lumx_trace_result *r, size_t g);
+void lumx_trace_get_stats(const lumx_trace_result *r, size_t g, lumx_trace_stats *st);
+/* The matrix of group g as a source (float32, rgb); the data are copied, so
+ * the source may outlive the result. */
+LUMX_NODISCARD int lumx_trace_source(lumx_source **out, const lumx_trace_result *r, size_t g);
+/* Borrowed float64 data of group g, rows x cols x 3. */
+const double *lumx_trace_data(const lumx_trace_result *r, size_t g);
+void lumx_trace_free(lumx_trace_result *r);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

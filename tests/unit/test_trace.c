@@ -1,0 +1,580 @@
+/* SPDX-License-Identifier: MIT */
+/* The tracer: scene parsing (genbox, xform), geometry, determinism, and
+ * estimators against closed forms. */
+#include "testutil.h"
+
+#include "../../src/trace/trace_internal.h"
+
+static lumx_scene *load(const char *text)
+{
+    lumx_scene *s;
+    assert_ok(lumx_scene_new(&s));
+    int rc = lumx_scene_load_mem(s, text, strlen(text), "t.rad", NULL);
+    if (rc < 0)
+        fail_msg("load failed: %s", lumx_errmsg());
+    return s;
+}
+
+/* Load must fail with a message containing every string of want[]. */
+static void load_fails(const char *text, const char *w1, const char *w2)
+{
+    lumx_scene *s;
+    assert_ok(lumx_scene_new(&s));
+    int rc = lumx_scene_load_mem(s, text, strlen(text), "bad.rad", NULL);
+    if (rc >= 0)
+        fail_msg("loaded, expected an error with \"%s\": %s", w1, text);
+    if (w1 && !strstr(lumx_errmsg(), w1))
+        fail_msg("message \"%s\" lacks \"%s\"", lumx_errmsg(), w1);
+    if (w2 && !strstr(lumx_errmsg(), w2))
+        fail_msg("message \"%s\" lacks \"%s\"", lumx_errmsg(), w2);
+    lumx_scene_free(s);
+}
+
+static void obj(const lumx_scene *s, size_t i, lumx_scene_object *o)
+{
+    assert_ok(lumx_scene_object_get(s, i, o));
+}
+
+static void test_parse_basic(void **state)
+{
+    (void)state;
+    lumx_scene *s = load("# a comment\n"
+                         "void plastic grey 0 0 5 .5 .5 .5 0 0\n"
+                         "void alias wall grey\n"
+                         "wall polygon p1\n0\n0\n12 0 0 0  1 0 0  1 1 0  0 1 0\n"
+                         "grey sphere 's 1' 0 0 4 1 2 3 .5\n"
+                         "void glow sky_glow 0 0 4 1 1 1 0\n"
+                         "sky_glow source sky 0 0 4 0 0 1 180\n"
+                         "grey ring r1 0 0 8 0 0 1 0 0 1 0 2\n"
+                         "grey cone c1 0 0 8 0 0 0 0 0 1 1 0.5\n"
+                         "grey cylinder y1 0 0 7 0 0 0 0 0 1 .2\n"
+                         "void polygon winsample 0 0 9 0 0 0 1 0 0 0 1 0\n");
+    lumx_scene_info in;
+    lumx_scene_get_info(s, &in);
+    assert_int_equal(in.nsurfaces, 6);
+    assert_int_equal(in.nsources, 1);
+    lumx_scene_object o;
+    obj(s, 1, &o);
+    assert_string_equal(o.type, "sphere");
+    assert_string_equal(o.name, "s 1"); /* quoted words, as fgetword */
+    assert_int_equal(o.line, 8);
+    obj(s, 0, &o);
+    assert_string_equal(o.modifier, "wall");
+    assert_int_equal(o.nargs, 12);
+    assert_near(in.bbox[3], 2, 0, 0); /* the ring's outer radius */
+    lumx_scene_free(s);
+}
+
+static void test_parse_errors(void **state)
+{
+    (void)state;
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm mesh x 0 0 0\n", "bad.rad: line 2",
+               "unknown or unsupported type \"mesh\"");
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm mesh x 0 0 0\n", "supported: polygon", NULL);
+    load_fails("void plastic m 0 0 4 1 1 1 0\n", "line 1", "expected 0 string and 5 real");
+    load_fails("nomat polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n", "undefined modifier \"nomat\"",
+               "line 1");
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\n\n\nm polygon p 0 0 9 0 0 0 1 0 0 2 0 0\n",
+               "line 4", "degenerate polygon");
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm polygon p 0 0 12 0 0 0 1 0 0 1 1 0.1 0 1 0\n",
+               "non-planar polygon", "line 2");
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm polygon p 0 0 10 0 0 0 1 0 0 1 1 0 0\n",
+               "3n >= 9", NULL);
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm sphere s 0 0 4 0 0 0 -1\n", "radius", NULL);
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm sphere s 0 0 4 0 0 0 x\n", "expected a number",
+               "line 2");
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm sphere s 0 0 4 0 0 nan 1\n", "expected a number",
+               NULL);
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm sphere s 0 1 4 0 0 0 1\n", "integer", NULL);
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm sphere s 0 0 4 0 0\n", "file ends", NULL);
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\nm plastic m2 0 0 5 1 1 1 0 0\n",
+               "conflicting material", NULL);
+    load_fails("void brightfunc f 2 a b 0 0\n", "unknown or unsupported type", NULL);
+    /* commands: only genbox and xform, nothing runs */
+    load_fails("!cat /etc/passwd\n", "line 1", "never executes");
+    load_fails("\n!genbox m b 1 1 1 | cat\n", "line 2", "only \"| xform\"");
+    load_fails("!xform -t 1 0 0\n", "standard input", NULL);
+    load_fails("!xform -q 1 no.rad\n", "command line error", NULL);
+    load_fails("!xform -t 1 0 0 /nonexistent/file.rad\n", "line 1", NULL);
+    load_fails("!genbox m b 1 0 1\n", "positive", NULL);
+    load_fails("void plastic m 0 0 5 1 1 1 0 0\n!genbox m b 1 1 1 -r .1 -i\n", "tessellated", NULL);
+    load_fails("!genbox nomat b 1 1 1\n", "undefined modifier", "line 1");
+}
+
+/* genbox.c's vertex rule for face (a, b, c, d): bit i of a vertex picks the
+ * far side of axis i (inverted by -i). */
+static void test_genbox(void **state)
+{
+    (void)state;
+    lumx_scene *s = load("void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w room 4 6 2.5 -i\n");
+    lumx_scene_info in;
+    lumx_scene_get_info(s, &in);
+    assert_int_equal(in.nsurfaces, 6);
+    static const char *names[6] = {"room.1540", "room.4620", "room.2310",
+                                   "room.3267", "room.5137", "room.6457"};
+    static const int faces[6][4] = {{1, 5, 4, 0}, {4, 6, 2, 0}, {2, 3, 1, 0},
+                                    {3, 2, 6, 7}, {5, 1, 3, 7}, {6, 4, 5, 7}};
+    const double size[3] = {4, 6, 2.5};
+    for (int f = 0; f < 6; f++) {
+        lumx_scene_object o;
+        obj(s, (size_t)f, &o);
+        assert_string_equal(o.name, names[f]);
+        assert_int_equal(o.nargs, 12);
+        for (int v = 0; v < 4; v++)
+            for (int k = 0; k < 3; k++) {
+                int far = ((faces[f][v] >> k) & 1) ^ 1;
+                assert_near(o.args[3 * v + k], far ? size[k] : 0, 0, 0);
+            }
+        /* -i: normals point into the box */
+        double e1[3], e2[3], n[3], c[3] = {2, 3, 1.25};
+        v_sub(e1, o.args + 3, o.args);
+        v_sub(e2, o.args + 6, o.args);
+        v_cross(n, e1, e2);
+        double r[3];
+        v_sub(r, c, o.args);
+        assert_true(v_dot(n, r) > 0);
+    }
+    lumx_scene_free(s);
+    /* bevels: 6 + 12 + 8 faces; rounded: 6 faces, 12 cylinders, 8 spheres */
+    s = load("void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w b 1 2 3 -b .1\n");
+    lumx_scene_get_info(s, &in);
+    assert_int_equal(in.nsurfaces, 26);
+    lumx_scene_free(s);
+    s = load("void plastic w 0 0 5 .5 .5 .5 0 0\n!genbox w b 1 2 3 -r .1\n");
+    lumx_scene_get_info(s, &in);
+    assert_int_equal(in.nsurfaces, 26);
+    lumx_scene_object o;
+    obj(s, 6, &o);
+    assert_string_equal(o.type, "cylinder");
+    assert_string_equal(o.name, "b.st"); /* let[070], let[071] */
+    assert_near(o.args[6], 0.1, 0, 0);
+    obj(s, 25, &o);
+    assert_string_equal(o.type, "sphere");
+    lumx_scene_free(s);
+}
+
+static void test_xform(void **state)
+{
+    (void)state;
+    const char *sub = "void plastic m 0 0 5 .5 .5 .5 0 0\n"
+                      "m polygon tri 0 0 9 1 0 0  0 1 0  0 0 1\n"
+                      "m sphere ball 0 0 4 1 2 3 .5\n"
+                      "m ring disc 0 0 8 0 0 0 0 0 1 0 1\n";
+    const char *path = tmp_path("sub.rad");
+    write_file(path, sub, strlen(sub));
+    char text[2048];
+    /* order: translate then rotate about z by 90 degrees: (1,0,0) -> (1,1,0)... */
+    snprintf(text, sizeof text, "!xform -n p -t 1 0 0 -rz 90 %s\n", path);
+    lumx_scene *s = load(text);
+    lumx_scene_object o;
+    obj(s, 0, &o);
+    assert_string_equal(o.name, "p.tri");
+    /* (1,0,0) + t = (2,0,0) -> rz 90 -> (0,2,0) */
+    assert_near(o.args[0], 0, 0, 1e-12);
+    assert_near(o.args[1], 2, 0, 1e-12);
+    obj(s, 1, &o);
+    assert_near(o.args[0], -2, 0, 1e-12); /* (2,2,3) -> (-2,2,3) */
+    assert_near(o.args[1], 2, 0, 1e-12);
+    assert_near(o.args[2], 3, 0, 1e-12);
+    lumx_scene_free(s);
+    /* scale scales radii; a mirror reverses the vertex order; -I inverts */
+    snprintf(text, sizeof text, "!xform -s 2 -mx %s\n", path);
+    s = load(text);
+    obj(s, 0, &o);
+    assert_near(o.args[0], 0, 0, 0); /* last vertex (0,0,1) first, scaled */
+    assert_near(o.args[2], 2, 0, 0);
+    assert_near(o.args[6], -2, 0, 0); /* (1,0,0) mirrored and scaled, last */
+    obj(s, 1, &o);
+    assert_near(o.args[3], 1.0, 0, 0);
+    assert_near(o.args[0], -2, 0, 0);
+    lumx_scene_free(s);
+    snprintf(text, sizeof text, "void plastic other 0 0 5 1 1 1 0 0\n!xform -I -m other %s\n", path);
+    s = load(text);
+    obj(s, 1, &o);
+    assert_string_equal(o.type, "bubble");
+    assert_string_equal(o.modifier, "other");
+    obj(s, 2, &o);
+    assert_near(o.args[5], -1, 0, 0); /* the ring's normal flips */
+    lumx_scene_free(s);
+    /* arrays and pipes: -a 3 -t 1 0 0 gives copies at 0, 1, 2; | xform adds */
+    snprintf(text, sizeof text, "!xform -a 3 -t 1 0 0 %s | xform -n q -t 0 0 10\n", path);
+    s = load(text);
+    lumx_scene_info in;
+    lumx_scene_get_info(s, &in);
+    assert_int_equal(in.nsurfaces, 9);
+    obj(s, 3, &o);
+    assert_string_equal(o.name, "q.a1.tri");
+    assert_near(o.args[0], 2, 0, 1e-12);
+    assert_near(o.args[2], 10, 0, 1e-12);
+    lumx_scene_free(s);
+    /* -i N repeats the transforms after it; genbox through a pipe */
+    s = load("void plastic m 0 0 5 1 1 1 0 0\n!genbox m b 1 1 1 | xform -i 2 -t 1 0 0 -rz 90\n");
+    obj(s, 0, &o);
+    /* vertex 1 = (1,0,0): t -> (2,0,0), rz -> (0,2,0), t -> (1,2,0), rz -> (-2,1,0) */
+    assert_near(o.args[0], -2, 0, 1e-12);
+    assert_near(o.args[1], 1, 0, 1e-12);
+    lumx_scene_free(s);
+}
+
+static void test_directive_and_points(void **state)
+{
+    (void)state;
+    lumx_scene *s = load("#@rfluxmtx h=kq u=-Y\nvoid glow g 0 0 4 1 1 1 0\n"
+                         "g polygon w 0 0 12 0 0 1 0 0 2 1 0 2 1 0 1\n");
+    assert_int_equal(s->ndir, 1);
+    assert_int_equal(s->dir[0].basis, LUMX_KLEMS_QUARTER);
+    assert_near(s->dir[0].up[1], -1, 0, 0);
+    assert_int_equal(s->obj[0].directive, 0);
+    lumx_scene_free(s);
+    const char *pts = "# sensors\n1 2 3 0 0 2\n\n4 5 6 0 1 0 extra\n";
+    double *p;
+    uint64_t n;
+    assert_ok(lumx_points_parse(pts, strlen(pts), "p.pts", &p, &n, NULL));
+    assert_int_equal(n, 2);
+    assert_near(p[5], 1, 0, 0); /* normalised */
+    assert_near(p[9], 0, 0, 0);
+    free(p);
+    assert_true(lumx_points_parse("1 2 3 0 0\n", 10, "p.pts", &p, &n, NULL) < 0);
+    assert_non_null(strstr(lumx_errmsg(), "p.pts: line 1"));
+    assert_true(lumx_points_parse("1 2 3 0 0 0\n", 12, "p.pts", &p, &n, NULL) < 0);
+}
+
+/* ---- geometry ------------------------------------------------------------------ */
+
+static int keep_all(const sc_object *o, size_t i, void *ud)
+{
+    (void)o;
+    (void)i;
+    (void)ud;
+    return 1;
+}
+
+static void test_geometry(void **state)
+{
+    (void)state;
+    /* two coplanar unit squares sharing an edge, a huge ground, a tiny box */
+    lumx_scene *s = load("void plastic m 0 0 5 .5 .5 .5 0 0\n"
+                         "m polygon a 0 0 12 0 0 1  1 0 1  1 1 1  0 1 1\n"
+                         "m polygon b 0 0 12 1 0 1  2 0 1  2 1 1  1 1 1\n"
+                         "m polygon g 0 0 12 -1000 -1000 0 1000 -1000 0 1000 1000 0 -1000 1000 0\n"
+                         "!genbox m tiny .001 .001 .001 | xform -t 5 5 0.5\n"
+                         "m sphere sp 0 0 4 10 0 0 1\n"
+                         "m cylinder cy 0 0 7 20 0 0 20 0 2 .5\n"
+                         "m cone co 0 0 8 30 0 0 30 0 2 1 0\n"
+                         "m ring ri 0 0 8 40 0 1 0 0 1 .5 1\n");
+    tr_geom g;
+    assert_ok(tr_geom_build(&g, s, keep_all, NULL, NULL));
+    tr_hit h;
+    double down[3] = {0, 0, -1};
+    /* rays exactly through the shared edge and the shared vertex hit (at z=1) */
+    double o1[3] = {1, 0.5, 2}, o2[3] = {1, 1, 2}, o3[3] = {2, 1, 2};
+    assert_true(tr_intersect(&g, o1, down, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 1, 0, 1e-12);
+    assert_true(tr_intersect(&g, o2, down, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 1, 0, 1e-12);
+    assert_true(tr_intersect(&g, o3, down, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 1, 0, 1e-12);
+    /* a grazing ray in the plane of the squares misses them and the ground too */
+    double og[3] = {-1, 0.5, 1}, dx[3] = {1, 0, 0};
+    int hit = tr_intersect(&g, og, dx, 0, 9.5, UINT32_MAX, &h);
+    assert_false(hit);
+    /* the 1 mm box next to the 2 km ground */
+    double ot[3] = {5.0005, 5.0005, 2};
+    assert_true(tr_intersect(&g, ot, down, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 2 - 0.501, 0, 1e-9);
+    /* leaving the ground upward does not hit it again */
+    double op[3] = {300, 300, 0}, up[3] = {0, 0, 1};
+    assert_false(tr_intersect(&g, op, up, g.eps, INFINITY, UINT32_MAX, &h));
+    /* quadrics: distances from the side */
+    double os[3] = {10, -5, 0}, dy[3] = {0, 1, 0};
+    assert_true(tr_intersect(&g, os, dy, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 4, 0, 1e-9);
+    assert_near(h.n[1], -1, 0, 1e-9);
+    double oc[3] = {20, -5, 1};
+    assert_true(tr_intersect(&g, oc, dy, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 4.5, 0, 1e-9);
+    double ok[3] = {30, -5, 1}; /* cone radius 0.5 at half height */
+    assert_true(tr_intersect(&g, ok, dy, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 4.5, 0, 1e-9);
+    double oh[3] = {40, 0, 2}; /* the ring's hole lets the ray through to the ground */
+    assert_true(tr_intersect(&g, oh, down, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 2, 0, 1e-9);
+    double orr[3] = {40.75, 0, 2};
+    assert_true(tr_intersect(&g, orr, down, 0, INFINITY, UINT32_MAX, &h));
+    assert_near(h.t, 1, 0, 1e-9);
+    /* the BVH agrees with brute force on random rays */
+    uint64_t seed = 7;
+    for (int i = 0; i < 20000; i++) {
+        double o[3], d[3];
+        for (int k = 0; k < 3; k++) {
+            o[k] = ((double)(test_rand(&seed) >> 11) * 0x1p-53) * 50 - 5;
+            d[k] = ((double)(test_rand(&seed) >> 11) * 0x1p-53) - 0.5;
+        }
+        v_norm(d);
+        double bt = INFINITY;
+        for (size_t p = 0; p < g.nprim; p++) {
+            double t;
+            if (tr_prim_hit(&g, &g.prim[p], o, d, 1e-9, bt, &t))
+                bt = t;
+        }
+        int hh = tr_intersect(&g, o, d, 1e-9, INFINITY, UINT32_MAX, &h);
+        assert_int_equal(hh, isfinite(bt));
+        if (hh)
+            assert_near(h.t, bt, 1e-12, 0);
+    }
+    tr_geom_free(&g);
+    lumx_scene_free(s);
+}
+
+/* ---- estimators ------------------------------------------------------------------- */
+
+/* A closed room with a window in the y = 0 wall (normal +y into the room). */
+static const char *ROOM = "void plastic w 0 0 5 .5 .5 .5 0 0\n"
+                          "void glow g 0 0 4 1 1 1 0\n"
+                          "!genbox w room 4 6 2.5 -i\n"
+                          "g polygon win 0 0 12 0.5 0 1  0.5 0 2  3.5 0 2  3.5 0 1\n";
+
+/* Projected solid angle of a polygon from p onto the plane of normal n
+ * (Lambert's formula): the irradiance from a radiance-1 emitter. */
+static double lambert(const double *p, const double *n, const double (*v)[3], int nv)
+{
+    double s = 0;
+    for (int i = 0; i < nv; i++) {
+        double a[3], b[3], c[3];
+        v_sub(a, v[i], p);
+        v_sub(b, v[(i + 1) % nv], p);
+        v_norm(a);
+        v_norm(b);
+        v_cross(c, a, b);
+        double g = acos(fmax(-1, fmin(1, v_dot(a, b))));
+        v_norm(c);
+        s += g * v_dot(n, c);
+    }
+    return fabs(s) / 2;
+}
+
+static double row_sum(const lumx_trace_result *r, size_t g, uint64_t row)
+{
+    lumx_trace_stats st;
+    lumx_trace_get_stats(r, g, &st);
+    const double *d = lumx_trace_data(r, g);
+    double s = 0;
+    for (uint64_t j = 0; j < st.cols; j++)
+        s += d[(row * st.cols + j) * 3 + 1];
+    return s;
+}
+
+static void test_direct_vs_lambert(void **state)
+{
+    (void)state;
+    lumx_scene *s = load(ROOM);
+    /* sensors at odd positions and tilts, one very close to the window */
+    double pts[] = {2, 1, 0.8, 0, 0, 1, 1, 3, 1.5, 0.3, -0.8, 0.2, 3.3, 0.05, 1.5, 0, -1, 0,
+                    0.7, 0.2, 2.2, 0, 0, -1};
+    for (int i = 0; i < 4; i++)
+        v_norm(pts + 6 * i + 3);
+    const double W[4][3] = {{0.5, 0, 1}, {0.5, 0, 2}, {3.5, 0, 2}, {3.5, 0, 1}};
+    lumx_window_spec w = {.patterns = "g"};
+    for (int nee = 1; nee >= 0; nee--) {
+        lumx_trace_opts to;
+        lumx_trace_opts_init(&to);
+        to.bounces = 1; /* direct only: the sensor's own hemisphere */
+        to.samples = nee ? 4096 : 65536;
+        to.nee = nee;
+        lumx_trace_result *r;
+        assert_ok(lumx_trace_sensors(&r, s, pts, 4, &w, 1, &to, NULL));
+        lumx_trace_stats st;
+        lumx_trace_get_stats(r, 0, &st);
+        for (int i = 0; i < 4; i++) {
+            double want = lambert(pts + 6 * i, pts + 6 * i + 3, W, 4);
+            double got = row_sum(r, 0, (uint64_t)i);
+            /* within 5 estimated standard errors (plus float rounding of the
+             * sums); a sensor above the window's top edge looking down still
+             * sees part of it */
+            double se = st.row_rel[i] * got;
+            if (fabs(got - want) > 5 * se + 1e-9)
+                fail_msg("nee=%d sensor %d: %.6f vs Lambert %.6f (se %.2g)", nee, i, got, want, se);
+        }
+        lumx_trace_free(r);
+    }
+    lumx_scene_free(s);
+}
+
+/* The same room rotated about z (a window at no axis orientation) gives the
+ * same V within the combined errors, and the same seed gives the same bytes
+ * for 1 and 2 threads. */
+static void test_rotation_and_determinism(void **state)
+{
+    (void)state;
+    const char *path = tmp_path("room.rad");
+    write_file(path, ROOM, strlen(ROOM));
+    char text[1024];
+    snprintf(text, sizeof text, "!xform -rz 37 -t 1 2 0 %s\n", path);
+    lumx_scene *a = load(ROOM), *b = load(text);
+    double pa[] = {2, 1, 0.8, 0, 0, 1, 2, 4, 0.8, 0, 0, 1, 1, 5, 1.2, 0.5, -0.5, 0.3};
+    for (int i = 0; i < 3; i++)
+        v_norm(pa + 6 * i + 3);
+    double pb[18];
+    double c = cos(37 * M_PI / 180), sn = sin(37 * M_PI / 180);
+    for (int i = 0; i < 3; i++) {
+        const double *p = pa + 6 * i;
+        double *q = pb + 6 * i;
+        q[0] = c * p[0] - sn * p[1] + 1;
+        q[1] = sn * p[0] + c * p[1] + 2;
+        q[2] = p[2];
+        q[3] = c * p[3] - sn * p[4];
+        q[4] = sn * p[3] + c * p[4];
+        q[5] = p[5];
+    }
+    lumx_window_spec w = {.patterns = "win"};
+    lumx_trace_opts to;
+    lumx_trace_opts_init(&to);
+    to.samples = 2048;
+    lumx_opts o1, o2;
+    lumx_opts_init(&o1);
+    lumx_opts_init(&o2);
+    o1.threads = 1;
+    o2.threads = 2;
+    lumx_trace_result *ra, *rb, *ra2;
+    assert_ok(lumx_trace_sensors(&ra, a, pa, 3, &w, 1, &to, &o1));
+    assert_ok(lumx_trace_sensors(&ra2, a, pa, 3, &w, 1, &to, &o2));
+    to.seed = 2;
+    assert_ok(lumx_trace_sensors(&rb, b, pb, 3, &w, 1, &to, &o2));
+    const double *da = lumx_trace_data(ra, 0), *da2 = lumx_trace_data(ra2, 0);
+    assert_memory_equal(da, da2, 3 * 145 * 3 * sizeof(double));
+    lumx_trace_stats sa, sb;
+    lumx_trace_get_stats(ra, 0, &sa);
+    lumx_trace_get_stats(rb, 0, &sb);
+    const lumx_header *hb = lumx_trace_header(rb, 0);
+    assert_near(hb->cols.normal[0], -sn, 0, 1e-9); /* normal +y rotated */
+    assert_near(hb->cols.normal[1], c, 0, 1e-9);
+    for (int i = 0; i < 3; i++) {
+        double x = row_sum(ra, 0, (uint64_t)i), y = row_sum(rb, 0, (uint64_t)i);
+        double se = hypot(sa.row_rel[i] * x, sb.row_rel[i] * y);
+        /* independent seeds: the difference is pure noise, 5 s.e. bound */
+        if (fabs(x - y) > 5 * se)
+            fail_msg("sensor %d: %.5f unrotated vs %.5f rotated (se %.2g)", i, x, y, se);
+        assert_true(se > 0);
+    }
+    /* per element: the Klems bins rotate with the window */
+    double chi = 0;
+    int n = 0;
+    const double *db = lumx_trace_data(rb, 0);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 145; j++) {
+            double v = sa.row_rms[i] * sa.row_rms[i] + sb.row_rms[i] * sb.row_rms[i];
+            double d = da[(i * 145 + j) * 3 + 1] - db[(i * 145 + j) * 3 + 1];
+            chi += d * d / v;
+            n++;
+        }
+    /* chi^2 per element near 1 for pure noise; a mismatch of bins would be
+     * orders of magnitude larger */
+    assert_true(chi / n < 3);
+    lumx_trace_free(ra);
+    lumx_trace_free(ra2);
+    lumx_trace_free(rb);
+    lumx_scene_free(a);
+    lumx_scene_free(b);
+}
+
+static void test_window_checks(void **state)
+{
+    (void)state;
+    /* the window polygon given clockwise from the room: normal points out */
+    lumx_scene *s = load("void plastic w 0 0 5 .5 .5 .5 0 0\n"
+                         "void glow g 0 0 4 1 1 1 0\n"
+                         "!genbox w room 4 6 2.5 -i\n"
+                         "g polygon win 0 0 12 3.5 0 1  3.5 0 2  0.5 0 2  0.5 0 1\n");
+    double p[] = {2, 2, 0.8, 0, 0, 1};
+    lumx_window_spec w = {.patterns = "win"};
+    lumx_trace_opts to;
+    lumx_trace_opts_init(&to);
+    to.samples = 64;
+    lumx_trace_result *r = NULL;
+    assert_true(lumx_trace_sensors(&r, s, p, 1, &w, 1, &to, NULL) < 0);
+    assert_non_null(strstr(lumx_errmsg(), "points out of the room"));
+    lumx_window_spec w2 = {.patterns = "nothing*"};
+    assert_true(lumx_trace_sensors(&r, s, p, 1, &w2, 1, &to, NULL) < 0);
+    assert_non_null(strstr(lumx_errmsg(), "no polygon"));
+    lumx_window_spec w3[2] = {{.patterns = "win"}, {.patterns = "w*"}};
+    assert_true(lumx_trace_sensors(&r, s, p, 1, w3, 2, &to, NULL) < 0);
+    assert_non_null(strstr(lumx_errmsg(), "window groups"));
+    lumx_scene_free(s);
+}
+
+/* D in open space with a ground: rows whose rays all go up sum to exactly 1,
+ * rows whose rays all go down to the ground reflectance, and the ground
+ * patch (column 0) stays 0 with a modelled ground. */
+static void test_daylight_sums(void **state)
+{
+    (void)state;
+    lumx_scene *s = load("void plastic gm 0 0 5 .2 .2 .2 0 0\n"
+                         "gm polygon ground 0 0 12 -1000 -1000 0 1000 -1000 0 1000 1000 0 -1000 1000 0\n"
+                         "void glow sg 0 0 4 1 1 1 0\nsg source sky 0 0 4 0 0 1 180\n"
+                         "void polygon win 0 0 12 0.5 0 1  0.5 0 2  3.5 0 2  3.5 0 1\n");
+    lumx_window_spec w = {.patterns = "win"};
+    lumx_trace_opts to;
+    lumx_trace_opts_init(&to);
+    to.samples = 256;
+    to.mf = 1;
+    lumx_trace_result *r;
+    assert_ok(lumx_trace_daylight(&r, s, &w, 1, &to, NULL));
+    const lumx_header *h = lumx_trace_header(r, 0);
+    assert_int_equal(h->nrows, 145);
+    assert_int_equal(h->ncols, 146);
+    assert_int_equal(h->rows.kind, LUMX_AXIS_KLEMS);
+    assert_int_equal(h->cols.kind, LUMX_AXIS_SKY);
+    assert_near(h->rows.normal[1], 1, 0, 1e-12);
+    const lumx_klems_basis *kb = lumx_klems_std(LUMX_KLEMS_FULL);
+    lumx_frame fr;
+    double n[3] = {0, 1, 0}, up[3] = {0, 0, 1};
+    assert_ok(lumx_frame_make(&fr, n, up));
+    const double *d = lumx_trace_data(r, 0);
+    int nup = 0, ndown = 0;
+    for (int b = 0; b < 145; b++) {
+        double t0, t1, pc, pw;
+        lumx_klems_bin_range(kb, b, &t0, &t1, &pc, &pw);
+        /* the ray goes along -dprop: its z is -sin(theta) sin(phi) */
+        double zmin = 1, zmax = -1;
+        for (int i = 0; i <= 8; i++)
+            for (int j = 0; j <= 8; j++) {
+                double th = t0 + (t1 - t0) * i / 8, ph = pc + pw * (j / 8.0 - 0.5);
+                double z = -sin(th) * sin(ph);
+                zmin = fmin(zmin, z);
+                zmax = fmax(zmax, z);
+            }
+        assert_near(d[(b * 146) * 3 + 1], 0, 0, 0);
+        double sum = row_sum(r, 0, (uint64_t)b);
+        if (zmin > 0.01) {
+            assert_near(sum, 1, 1e-9, 0);
+            nup++;
+        } else if (zmax < -0.05) {
+            /* rays that pass the edge of the 2 km ground are lost: at most
+             * atan(2/1000) of elevation, none for these bins */
+            assert_near(sum, 0.2, 1e-6, 0);
+            ndown++;
+        }
+    }
+    assert_true(nup > 40 && ndown > 40);
+    lumx_trace_free(r);
+    lumx_scene_free(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_parse_basic),
+        cmocka_unit_test(test_parse_errors),
+        cmocka_unit_test(test_genbox),
+        cmocka_unit_test(test_xform),
+        cmocka_unit_test(test_directive_and_points),
+        cmocka_unit_test(test_geometry),
+        cmocka_unit_test(test_direct_vs_lambert),
+        cmocka_unit_test(test_rotation_and_determinism),
+        cmocka_unit_test(test_window_checks),
+        cmocka_unit_test(test_daylight_sums),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
+}
