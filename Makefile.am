@@ -187,6 +187,23 @@ unit_tests += tests/unit/test_image
 tests_unit_test_image_SOURCES = tests/unit/test_image.c tests/unit/testutil.h
 tests_unit_test_image_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_image_LDADD = $(UNIT_LDADD)
+cli_tests += tests/cli/image.tst
+EXTRA_DIST += man/lumx-view.1 man/lumx-image.1
+if ENABLE_FUZZING
+noinst_PROGRAMS += tests/fuzz/fuzz_hdr tests/fuzz/fuzz_exr tests/fuzz/fuzz_view
+tests_fuzz_fuzz_hdr_SOURCES = tests/fuzz/fuzz_hdr.c
+tests_fuzz_fuzz_hdr_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_hdr_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_hdr_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_exr_SOURCES = tests/fuzz/fuzz_exr.c
+tests_fuzz_fuzz_exr_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_exr_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_exr_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_view_SOURCES = tests/fuzz/fuzz_view.c
+tests_fuzz_fuzz_view_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_view_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_view_LDADD = liblumx_core.la $(DEP_LIBS)
+endif
 
 # ---- the tracer (src/trace) ----------------------------------------------------------
 liblumx_core_la_SOURCES += \

@@ -293,6 +293,8 @@ static int write_picture(cli_state *st, const char *outp, const lumx_image *im,
 
 static int do_split(cli_state *st, img_args *a, const char *in, const char *pattern)
 {
+    if (!a->fo.multipart && lumx_pattern_check(pattern) < 0)
+        return cli_usage_error(st, NULL, "%s", lumx_errmsg());
     lumx_source *src;
     int ret = open_random(st, in, &src);
     if (ret)

@@ -82,6 +82,17 @@ int cmd_view(int argc, char **argv)
             i += n - 1;
             continue;
         }
+        /* a view file or picture named plainly applies in its place */
+        if (ends_with(argv[i], ".vf") ||
+            ((ends_with(argv[i], ".hdr") || ends_with(argv[i], ".pic")) &&
+             (!rays || i + 1 < argc))) {
+            int rc = lumx_view_load(&v, argv[i], NULL, NULL, NULL);
+            if (rc < 0) {
+                ret = cli_fail(&st, rc);
+                goto out;
+            }
+            continue;
+        }
         if (!strcmp(argv[i], "-pa")) {
             if (i + 1 >= argc || lumx_parse_double(argv[i + 1], &pa) < 0 || pa < 0) {
                 ret = cli_usage_error(&st, usage_view, "-pa: expected a pixel aspect >= 0");
@@ -124,21 +135,12 @@ int cmd_view(int argc, char **argv)
         default: ret = cli_usage_error(&st, usage_view, "bad option"); goto out;
         }
     }
-    /* plain view files or pictures among the operands */
     const char *outp = NULL;
     for (int i = optind; i < nrest; i++) {
-        const char *a = rest[i];
-        if ((ends_with(a, ".vf") || ends_with(a, ".hdr") || ends_with(a, ".pic")) &&
-            (!rays || i + 1 < nrest)) {
-            int rc = lumx_view_load(&v, a, NULL, NULL, NULL);
-            if (rc < 0) {
-                ret = cli_fail(&st, rc);
-                goto out;
-            }
-        } else if (rays && !outp && i == nrest - 1) {
-            outp = a;
+        if (rays && !outp && i == nrest - 1) {
+            outp = rest[i];
         } else {
-            ret = cli_usage_error(&st, usage_view, "unexpected argument \"%s\"", a);
+            ret = cli_usage_error(&st, usage_view, "unexpected argument \"%s\"", rest[i]);
             goto out;
         }
     }

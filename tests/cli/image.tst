@@ -1,0 +1,46 @@
+# lumx view and lumx image: rays, pictures <-> matrices, previews, bad input.
+# view rays: Radiance's pixel order and aspect rule; -d prints the size as vwrays -d
+0 | -x 20 -y 15 | $LUMX view rays -vts -vh 160 -vv 130 -vd .358 -.8851 1.152 -vu 0 -1 0 -x 20 -y 20 -d
+0 | -x 512 -y 256 | $LUMX view rays -vtl -vh 4 -vv 2 -d
+0 | pixel 8x4 view -vtv | $LUMX view rays -vh 60 -vv 30 -x 8 -y 8 r.lmx && $LUMX info r.lmx
+0 | 32 x 2 x 3 | $LUMX view rays -vh 60 -vv 30 -x 8 -y 8 r.lmx && $LUMX info r.lmx
+# headerless float records, 6 per pixel: 8*4*24 bytes
+0 | 768 | $LUMX view rays -vh 60 -vv 30 -x 8 -y 8 -ff r.flt && wc -c < r.flt
+0 | 0.00000e+00 0.00000e+00 0.00000e+00 0.00000e+00 0.00000e+00 0.00000e+00 | $LUMX view rays -vta -vh 360 -vv 360 -x 4 -y 4 -fa - | head -1
+0 | VIEW= -vth | $LUMX view show -vth -vh 180 -vv 180
+# a view file, and options after it override it
+0 | -vh 40 | printf 'rvu -vtv -vp 1 2 3 -vd 0 1 0 -vh 70 -vv 70\n' > v.vf && $LUMX view show v.vf -vh 40
+# impossible views: exit 1, named, nothing written
+1 | illegal horizontal view size | $LUMX view rays -vtv -vh 180 -x 4 -y 4 x.lmx
+1 | . | $LUMX view rays -vth -vh 200 -x 4 -y 4 x.lmx; r=$?; test ! -e x.lmx && exit $r
+1 | view up | $LUMX view rays -vd 0 0 1 -vu 0 0 1 x.lmx
+1 | no view in file | printf 'nothing here\n' > e.vf && $LUMX view rays -vf e.vf x.lmx
+2 | unknown view type | $LUMX view rays -vtq x.lmx
+2 | expected 3 numbers | $LUMX view rays -vp 1 2 x.lmx
+# matrix -> pictures -> matrix, bit for bit through EXR float
+0 | same | $LUMX gen --shape 60x4 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --float g.lmx 'f_%02d.exr' && $LUMX image join j.lmx 'f_%02d.exr' && $LUMX cmp --rtol 0 g.lmx j.lmx
+0 | 4 files written | $LUMX gen --shape 60x4 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split g.lmx 'f_%02d.hdr'
+# RGBE keeps 8 bits of mantissa: within 1/128 (relative to each pixel's largest component, here values in [0.5,1))
+0 | same | $LUMX gen --shape 60x4 --range 0.5:1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split g.lmx 'f_%02d.hdr' && $LUMX image join j.lmx f_00.hdr f_01.hdr f_02.hdr f_03.hdr && $LUMX cmp --rtol 0.008 g.lmx j.lmx
+0 | pixel 10x6 | $LUMX gen --shape 60x3 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split g.lmx 'f_%02d.hdr' && $LUMX image join j.lmx 'f_%02d.hdr' && $LUMX info j.lmx
+# selections, multipart, sheets, previews
+0 | 2 files written | $LUMX gen --shape 60x9 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --cols 3,7 g.lmx 'f_%d.exr' && test -e f_3.exr && test -e f_7.exr && test ! -e f_0.exr
+0 | 1 file written | $LUMX gen --shape 60x5 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --multipart --float g.lmx all.exr
+0 | same | $LUMX gen --shape 60x5 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --multipart --float g.lmx all.exr && $LUMX image convert --float --part 3 all.exr p.exr && $LUMX image convert --col 3 --float g.lmx q.exr && $LUMX image join a.lmx p.exr && $LUMX image join b.lmx q.exr && $LUMX cmp --rtol 0 a.lmx b.lmx
+0 | PNG | $LUMX gen --shape 60x5 --rows 'pixel width=10 height=6' g.lmx && $LUMX image sheet g.lmx s.png && head -c 4 s.png
+0 | PNG | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' --units illuminance g.lmx && $LUMX image convert --falsecolor --decades 2 g.lmx fc.png && head -c 4 fc.png
+0 | same | $LUMX gen --shape 60x1 --size 1 --rows 'pixel width=10 height=6' g.lmx 2>/dev/null; $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --size 6x10 --float g.lmx 'x_%d.exr' && $LUMX image join j.lmx x_0.exr && $LUMX convert --rows 'pixel width=10 height=6' j.lmx k.lmx && $LUMX cmp --rtol 0 g.lmx k.lmx
+# bad input: a pattern matching nothing, sizes that differ, truncated pictures, DWA on OpenEXR 3.1
+1 | matches no file | $LUMX image join x.lmx 'none_%03d.hdr'; r=$?; test ! -e x.lmx && exit $r
+1 | is 11 x 6, but | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' a.lmx && $LUMX gen --shape 66x1 --rows 'pixel width=11 height=6' b.lmx && $LUMX image split a.lmx 'a_%d.hdr' && $LUMX image split b.lmx 'b_%d.hdr' && $LUMX image join x.lmx a_0.hdr b_0.hdr
+1 | truncated | $LUMX gen --shape 600x1 --rows 'pixel width=30 height=20' a.lmx && $LUMX image split a.lmx 'a_%d.hdr' && head -c 1500 a_0.hdr > t.hdr && $LUMX image join x.lmx t.hdr
+1 | t.exr | $LUMX gen --shape 600x1 --rows 'pixel width=30 height=20' a.lmx && $LUMX image split a.lmx 'a_%d.exr' && head -c 500 a_0.exr > t.exr && $LUMX image convert t.exr x.hdr; r=$?; test ! -e x.hdr && exit $r
+1 | the rows are not pixels | $LUMX gen --shape 60x2 g.lmx && $LUMX image split g.lmx 'f_%d.hdr'
+1 | 60 rows are not a 7 x 7 picture | $LUMX gen --shape 60x2 g.lmx && $LUMX image split --size 7x7 g.lmx 'f_%d.hdr'
+2 | only one %d | $LUMX gen --shape 60x2 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split g.lmx 'f_%s.hdr'
+2 | expected a subcommand | $LUMX image frobnicate a b
+SHARED
+# the picture Radiance's dctimestep made reads, converts and comes back the same
+0 | same | $LUMX image join a.lmx $SHARED/reference/room1/results/dec21_15h.hdr && $LUMX image convert $SHARED/reference/room1/results/dec21_15h.hdr r.hdr && $LUMX image join b.lmx r.hdr && $LUMX cmp --rtol 0 a.lmx b.lmx
+0 | same | $LUMX image convert --float $SHARED/reference/room1/results/dec21_15h.hdr r.exr && $LUMX image join a.lmx r.exr && $LUMX image join b.lmx $SHARED/reference/room1/results/dec21_15h.hdr && $LUMX cmp --rtol 0 a.lmx b.lmx
+0 | -x 256 -y 256 | $LUMX view rays -vf $SHARED/reference/room1/scene/room.vf -x 256 -y 256 -d
