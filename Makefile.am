@@ -155,8 +155,16 @@ demo: lumx
 liblumx_core_la_SOURCES += \
 	src/kern/kern.h \
 	src/kern/kern_gemm.c \
-	src/ops/op_matmul.c
-lumx_SOURCES += src/cli/cmd_matmul.c
+	src/ops/op_matmul.c \
+	src/ops/ops_internal.h \
+	src/ops/op_arith.c \
+	src/ops/op_comp.c \
+	src/ops/op_reduce.c \
+	src/ops/op_slice.c \
+	src/ops/op_transpose.c
+lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
+	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
+cli_tests += tests/cli/algebra.tst
 unit_tests += tests/unit/test_matmul
 tests_unit_test_matmul_SOURCES = tests/unit/test_matmul.c tests/unit/testutil.h
 tests_unit_test_matmul_CFLAGS = $(UNIT_CFLAGS)

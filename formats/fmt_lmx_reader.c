@@ -576,12 +576,14 @@ int lumx_lmx_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
             rc = load_index(r);
     }
     if (rc == 0) {
-        /* each slot may hold a payload, a scratch and an output tile */
+        /* each slot may hold a payload, a scratch and an output tile: as many
+         * slots (tiles read ahead) as the budget allows, at least one */
         unsigned threads = lumx_opts_threads(o);
-        r->nslots = threads * 2 + 1;
         const lumx_header *h = &r->base.hdr;
-        uint64_t S = (uint64_t)h->tile_rows * h->tile_cols * h->ncomp * r->es;
-        rc = lumx_budget_check(S * 3 * r->nslots, o, nm(r), "tiles in flight");
+        uint64_t S3 = (uint64_t)h->tile_rows * h->tile_cols * h->ncomp * r->es * 3;
+        uint64_t fit = lumx_opts_mem(o) / (S3 ? S3 : 1);
+        rc = lumx_budget_check(S3, o, nm(r), "one tile");
+        r->nslots = (unsigned)LUMX_MIN((uint64_t)threads * 2 + 1, fit ? fit : 1);
     }
     if (rc == 0) {
         unsigned threads = lumx_opts_threads(o);

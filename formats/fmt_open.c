@@ -1,7 +1,10 @@
 /* SPDX-License-Identifier: MIT */
 /* Opening inputs by content and writing outputs by format. */
+#include <errno.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <strings.h>
+#include <unistd.h>
 
 #include "fmt_lmx.h"
 #include "fmt_rad.h"
@@ -109,4 +112,57 @@ int lumx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_form
     case LUMX_FMT_RAD_DOUBLE: return lumx_rad_write(src, s, h, f, o);
     default: return lumx_fail(LUMX_EARG, "cannot write format %s", lumx_format_name(f));
     }
+}
+
+int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o)
+{
+    *out = NULL;
+    if (lumx_source_can_read(in)) {
+        *out = in;
+        return 0;
+    }
+    const char *dir = o && o->tmpdir ? o->tmpdir : getenv("TMPDIR");
+    if (!dir || !*dir)
+        dir = "/tmp";
+    char path[4096];
+    snprintf(path, sizeof path, "%s/lumx-spill-XXXXXX", dir);
+    int fd = mkstemp(path);
+    if (fd < 0) {
+        int e = errno;
+        lumx_source_free(in);
+        return lumx_fail(lumx_errno_code(e), "cannot spill %s to %s: %s", in->name, dir,
+                         strerror(e));
+    }
+    close(fd);
+    lumx_stream *ws;
+    int rc = lumx_stream_open_write(&ws, path, 0);
+    if (rc == 0) {
+        lumx_opts so = o ? *o : (lumx_opts){0};
+        so.allow_nonfinite = 1; /* the consumer checks values, not the spill */
+        rc = lumx_lmx_write(in, ws, &in->hdr, &so);
+        if (rc == 0)
+            rc = lumx_stream_commit(ws);
+        lumx_stream_close(ws);
+    }
+    lumx_source *back = NULL;
+    if (rc == 0) {
+        lumx_stream *rs;
+        rc = lumx_stream_open_read(&rs, path, 0);
+        if (rc == 0)
+            rc = lumx_lmx_open(&back, rs, o);
+    }
+    unlink(path); /* the open descriptor keeps the data until the source is freed */
+    if (rc == 0) {
+        free(back->name);
+        back->name = lumx_strdup(in->name);
+        if (!back->name)
+            rc = LUMX_ENOMEM;
+    }
+    lumx_source_free(in);
+    if (rc < 0) {
+        lumx_source_free(back);
+        return rc;
+    }
+    *out = back;
+    return 0;
 }

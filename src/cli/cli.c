@@ -211,3 +211,73 @@ int cli_set_header_key(lumx_header *h, const char *key, const char *val)
     free(t);
     return rc;
 }
+
+int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f)
+{
+    *f = lumx_format_from_name(outp);
+    if (to && lumx_format_parse(to, f) < 0)
+        return cli_usage_error(st, NULL, "%s", lumx_errmsg());
+    if (*f == LUMX_FMT_AUTO)
+        *f = LUMX_FMT_LMX;
+    return 0;
+}
+
+int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
+{
+    lumx_header oh;
+    int ret = cli_output_header(st, &src->hdr, &oh);
+    if (ret) {
+        lumx_source_free(src);
+        return ret;
+    }
+    lumx_stream *os;
+    if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+        ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
+    lumx_header_free(&oh);
+    lumx_source_free(src);
+    return ret;
+}
+
+int cli_parse_ranges(const char *s, lumx_range **out, size_t *n)
+{
+    /* "a-b,c,d-e": ascending, inclusive */
+    *out = NULL;
+    *n = 0;
+    size_t cap = 0;
+    while (*s) {
+        char *e;
+        unsigned long long a = strtoull(s, &e, 10), b;
+        if (e == s)
+            goto bad;
+        s = e;
+        if (*s == '-') {
+            b = strtoull(s + 1, &e, 10);
+            if (e == s + 1 || b < a)
+                goto bad;
+            s = e;
+        } else {
+            b = a;
+        }
+        if (*n && a < (*out)[*n - 1].first + (*out)[*n - 1].count)
+            goto bad;
+        if (*n == cap) {
+            cap = cap ? cap * 2 : 8;
+            lumx_range *r = lumx_realloc(*out, cap * sizeof *r);
+            if (!r)
+                goto bad;
+            *out = r;
+        }
+        (*out)[(*n)++] = (lumx_range){a, b - a + 1};
+        if (*s == ',')
+            s++;
+        else if (*s)
+            goto bad;
+    }
+    if (*n)
+        return 0;
+bad:
+    free(*out);
+    *out = NULL;
+    *n = 0;
+    return -1;
+}

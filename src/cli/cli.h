@@ -100,6 +100,56 @@ int cli_open_input(cli_state *st, const char *path, lumx_source **out);
 /* Header for an output: copy of h with this command appended to history. */
 int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out);
 
+/* Output format from --to or the name (stdout: LMX); 0 or an exit code. */
+int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f);
+/* Write a source to outp in format f with this command in its history.
+ * Takes ownership of src.  Returns an exit code. */
+int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f);
+/* Parse "a-b,c,d-e" (ascending, inclusive, 0-based); malloc'd. */
+int cli_parse_ranges(const char *s, lumx_range **out, size_t *n);
+
+/* Row/column/time selection options, shared by slice and timestep. */
+enum {
+    OPT_SEL_ROWS = 1100,
+    OPT_SEL_COLS,
+    OPT_SEL_HOURS,
+    OPT_SEL_MONTHS,
+    OPT_SEL_DATES,
+    OPT_SEL_DAYLIGHT
+};
+#define CLI_SEL_LONGOPTS                                                                       \
+    {"rows", required_argument, NULL, OPT_SEL_ROWS},                                           \
+        {"cols", required_argument, NULL, OPT_SEL_COLS},                                       \
+        {"hours", required_argument, NULL, OPT_SEL_HOURS},                                     \
+        {"months", required_argument, NULL, OPT_SEL_MONTHS},                                   \
+        {"dates", required_argument, NULL, OPT_SEL_DATES},                                     \
+        {"daylight", no_argument, NULL, OPT_SEL_DAYLIGHT}
+#define CLI_SEL_HELP                                                                           \
+    "  --rows RANGES      keep these rows\n"                                                   \
+    "  --cols RANGES      keep these columns\n"                                                \
+    "  --hours H0-H1      time steps whose hour of day is in [H0, H1)\n"                        \
+    "  --months M0-M1     time steps in these months (1-12, inclusive)\n"                      \
+    "  --dates MM-DD..MM-DD  time steps in this date range (inclusive; may wrap the year)\n"   \
+    "  --daylight         columns that are not all zero (night steps dropped)\n"
+typedef struct cli_sel {
+    lumx_range *rows, *cols;
+    size_t nrows, ncols;
+    int has_hours, has_months, has_dates, daylight;
+    double h0, h1;
+    int m0, m1, d0, d1;
+} cli_sel;
+void cli_sel_init(cli_sel *s);
+void cli_sel_free(cli_sel *s);
+/* 1 if c was a selection option, 0 if not, -1 on a bad value (printed). */
+int cli_sel_opt(cli_state *st, cli_sel *s, int c, const char *arg);
+/* The row and column ranges a selection keeps of *src (NULL = all); *src
+ * may be replaced (spilled).  Returns 0 or an exit code. */
+int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_range **rows,
+                    size_t *nr, lumx_range **cols, size_t *nc);
+/* Replace *src by its selection (pushed into a product when it is one).
+ * Returns 0 or an exit code (then *src is freed or NULL). */
+int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src);
+
 /* Set a structural header key ("rows", "cols", "units", "components") from
  * its LMX metadata text form. */
 int cli_set_header_key(lumx_header *h, const char *key, const char *val);
@@ -110,6 +160,37 @@ int cmd_convert(int argc, char **argv);
 int cmd_cmp(int argc, char **argv);
 int cmd_gen(int argc, char **argv);
 int cmd_matmul(int argc, char **argv);
+int cmd_transpose(int argc, char **argv);
+void usage_transpose(FILE *f);
+int cmd_add(int argc, char **argv);
+void usage_add(FILE *f);
+int cmd_sub(int argc, char **argv);
+void usage_sub(FILE *f);
+int cmd_mul(int argc, char **argv);
+void usage_mul(FILE *f);
+int cmd_div(int argc, char **argv);
+void usage_div(FILE *f);
+int cmd_scale(int argc, char **argv);
+void usage_scale(FILE *f);
+int cmd_lux(int argc, char **argv);
+void usage_lux(FILE *f);
+int cmd_comp(int argc, char **argv);
+void usage_comp(FILE *f);
+int cmd_sum(int argc, char **argv);
+void usage_sum(FILE *f);
+int cmd_mean(int argc, char **argv);
+void usage_mean(FILE *f);
+int cmd_max(int argc, char **argv);
+void usage_max(FILE *f);
+int cmd_min(int argc, char **argv);
+void usage_min(FILE *f);
+int cmd_slice(int argc, char **argv);
+void usage_slice(FILE *f);
+int cmd_concat(int argc, char **argv);
+void usage_concat(FILE *f);
+int cmd_timestep(int argc, char **argv);
+void usage_timestep(FILE *f);
+
 void usage_info(FILE *f);
 void usage_convert(FILE *f);
 void usage_cmp(FILE *f);

@@ -1,11 +1,22 @@
 /* SPDX-License-Identifier: MIT */
-/* lumx matmul: chains of matrix products, in the cheapest order. */
+/* lumx matmul and lumx timestep: chains of products in the cheapest order. */
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "../common/lumx_internal.h"
 #include "cli.h"
+
+#define PRODUCT_OPTS_HELP                                                                      \
+    "  -o FILE     output [- = stdout]; format from the extension or --to\n"                   \
+    "  --to FMT    lmx, ascii, float, double [lmx for stdout]\n"                               \
+    "  --exact     accumulate in float64 throughout\n"                                         \
+    "  --float     float32 GEMM everywhere (fastest, least accurate)\n"                        \
+    "              [default: float32 GEMM for calls whose factors are both\n"                  \
+    "              non-negative, in pieces of at most 256 terms summed in float64;\n"          \
+    "              float64 for calls with a negative factor]\n"                                \
+    "  --force-chain  multiply even when the axis descriptors do not chain\n"                  \
+    "  -v          report the order, the work done and skipped, and the time\n"
 
 void usage_matmul(FILE *f)
 {
@@ -18,27 +29,241 @@ void usage_matmul(FILE *f)
             "sky with sky of the same subdivision); a mismatch prints both descriptors.\n"
             "The association order is chosen from the dimensions by cost; the first\n"
             "operand is streamed when that order allows it (its rows are read once),\n"
-            "the rest is held in memory within --mem.\n\n"
-            "Options:\n"
-            "  -o FILE     output [- = stdout]; format from the extension or --to\n"
-            "  --to FMT    lmx, ascii, float, double [lmx for stdout]\n"
-            "  --exact     accumulate in float64 throughout\n"
-            "  --float     float32 GEMM everywhere (fastest, least accurate)\n"
-            "              [default: float32 where no factor is negative, float64\n"
-            "              otherwise, sums across blocks in float64]\n"
-            "  --force     multiply even when the axis descriptors do not chain\n"
-            "  -v          report the order, the work done and skipped, and the time\n\n"
-            CLI_GLOBAL_HELP);
+            "the rest is held in memory within --mem.  Selections (--rows, --cols and\n"
+            "the time filters) are pushed into the operands: only what is kept is\n"
+            "computed.\n\n"
+            "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
+}
+
+void usage_timestep(FILE *f)
+{
+    fprintf(f,
+            "Usage: lumx timestep [options] V T D S\n"
+            "       lumx timestep [options] DC S\n\n"
+            "The three-phase product V.T.D.S (what Radiance's dctimestep does): V maps\n"
+            "window bins to sensors or pixels, T is the window's BSDF (Klems x Klems),\n"
+            "D maps sky patches to window bins, S is a sky vector or an annual sky\n"
+            "matrix (patches x time steps); or the two-phase DC.S.  The bases must chain.\n"
+            "The result has V's rows and S's columns; with a sensor V its units are\n"
+            "irradiance (lux after `lumx lux`), with an image V radiance.\n"
+            "With -o NAME containing %%d (e.g. step_%%04d.mtx) one file per time step is\n"
+            "written, named by the step's index in S (operands must then be files).\n\n"
+            "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
 }
 
 enum { OPT_TO = 1, OPT_EXACT, OPT_FLOAT, OPT_FORCE_CHAIN };
 
-/* Shared by matmul and timestep: parse, open operands, run, write. */
-int cli_run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *),
-                    int (*check)(cli_state *, lumx_source **, size_t));
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
 
-int cli_run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *),
-                    int (*check)(cli_state *, lumx_source **, size_t))
+/* A name with one integer conversion (%d, %04d, ...) and otherwise only
+ * %%: the index of its '%'; -1 if there is none, -2 if the pattern is not of
+ * that form (it goes to snprintf, so nothing else may pass). */
+static int pattern_pos(const char *s)
+{
+    int pos = -1;
+    for (int i = 0; s[i]; i++) {
+        if (s[i] != '%')
+            continue;
+        if (s[i + 1] == '%') {
+            i++;
+            continue;
+        }
+        int j = i + 1;
+        while (s[j] == '0' || s[j] == '-')
+            j++;
+        while (s[j] >= '0' && s[j] <= '9')
+            j++;
+        if ((s[j] != 'd' && s[j] != 'i' && s[j] != 'u') || pos >= 0)
+            return -2;
+        pos = i;
+        i = j;
+    }
+    return pos;
+}
+
+/* Format a validated pattern (pattern_pos >= 0) with a step number. */
+static void name_step(char *buf, size_t n, const char *pattern, uint64_t step)
+{
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wformat-nonliteral"
+    snprintf(buf, n, pattern, (int)step);
+#pragma GCC diagnostic pop
+}
+
+static int open_operands(cli_state *st, char **names, size_t n, lumx_source **ops)
+{
+    for (size_t i = 0; i < n; i++) {
+        lumx_opts io = st->opts;
+        io.tile_rows = io.tile_cols = 0;
+        int rc = lumx_open(&ops[i], names[i], LUMX_STREAM_ALLOW_CMD, &io);
+        if (rc < 0) {
+            for (size_t j = 0; j < i; j++)
+                lumx_source_free(ops[j]);
+            return cli_fail(st, rc);
+        }
+    }
+    return 0;
+}
+
+/* The product of the named operands, with units as timestep defines them. */
+static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
+                        int timestep, lumx_source **out)
+{
+    lumx_source *ops[64];
+    int ret = open_operands(st, names, n, ops);
+    if (ret)
+        return ret;
+    int sensor_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_SENSOR;
+    int pixel_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_PIXEL;
+    lumx_units sky = ops[n - 1]->hdr.units;
+    int rc = lumx_matmul_new(out, ops, n, mo, &st->opts);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    if (timestep && sky == LUMX_UNITS_RADIANCE)
+        (*out)->hdr.units = sensor_rows ? LUMX_UNITS_IRRADIANCE
+                            : pixel_rows ? LUMX_UNITS_RADIANCE
+                                         : (*out)->hdr.units;
+    return 0;
+}
+
+/* One file per kept column of the product: in groups that fit in --mem,
+ * each group a fresh product restricted to its columns. */
+static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
+                    int timestep, const cli_sel *sel, const char *pattern, const char *to)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!strcmp(names[i], "-") || names[i][0] == '!')
+            return cli_usage_error(st, NULL, "one file per time step reads the operands once per "
+                                             "group of steps: %s must be a file",
+                                   names[i]);
+    lumx_source *p;
+    int ret = make_product(st, names, n, mo, timestep, &p);
+    if (ret)
+        return ret;
+    lumx_range *rows = NULL, *cols = NULL;
+    size_t nr = 0, nc = 0;
+    if ((ret = cli_sel_resolve(st, sel, &p, &rows, &nr, &cols, &nc)) != 0) {
+        lumx_source_free(p);
+        return ret;
+    }
+    /* the kept columns, one by one */
+    uint64_t total = 0, N = p->hdr.ncols;
+    uint64_t R = rows ? 0 : p->hdr.nrows;
+    for (size_t i = 0; rows && i < nr; i++)
+        R += rows[i].count;
+    uint64_t *keep = NULL;
+    if (cols) {
+        for (size_t i = 0; i < nc; i++)
+            total += cols[i].count;
+    } else {
+        total = N;
+    }
+    keep = lumx_malloc_array(total + 1, sizeof *keep);
+    if (!keep) {
+        ret = cli_fail(st, LUMX_ENOMEM);
+        goto done;
+    }
+    for (uint64_t q = 0, i = 0; i < (cols ? nc : 1); i++) {
+        uint64_t a = cols ? cols[i].first : 0, cnt = cols ? cols[i].count : N;
+        for (uint64_t k = 0; k < cnt; k++)
+            keep[q++] = a + k;
+    }
+    lumx_source_free(p);
+    p = NULL;
+    uint64_t per_col = (R ? R : 1) * 3 * 8;
+    uint64_t G = lumx_opts_mem(&st->opts) / 4 / per_col;
+    if (G < 1)
+        G = 1;
+    if (G > 1024)
+        G = 1024;
+    lumx_format f = LUMX_FMT_AUTO;
+    if ((ret = cli_output_format(st, pattern, to, &f)) != 0)
+        goto done;
+    for (uint64_t g0 = 0; g0 < total && !ret; g0 += G) {
+        uint64_t gn = LUMX_MIN(G, total - g0);
+        lumx_range *gc = lumx_malloc_array(gn + 1, sizeof *gc);
+        if (!gc) {
+            ret = cli_fail(st, LUMX_ENOMEM);
+            break;
+        }
+        size_t ngc = 0;
+        for (uint64_t k = 0; k < gn; k++) {
+            uint64_t c = keep[g0 + k];
+            if (ngc && gc[ngc - 1].first + gc[ngc - 1].count == c)
+                gc[ngc - 1].count++;
+            else
+                gc[ngc++] = (lumx_range){c, 1};
+        }
+        lumx_source *q = NULL, *s = NULL;
+        ret = make_product(st, names, n, mo, timestep, &q);
+        int rc = 0;
+        if (!ret && (rc = lumx_slice_new(&s, q, rows, nr, gc, ngc, &st->opts)) < 0)
+            ret = cli_fail(st, rc);
+        free(gc);
+        if (ret)
+            break;
+        float *data;
+        lumx_opts so = st->opts;
+        if ((rc = lumx_source_slurp(s, LUMX_F32, &so, (void **)&data)) < 0) {
+            ret = cli_fail(st, rc);
+            lumx_source_free(s);
+            break;
+        }
+        const lumx_header *sh = &s->hdr;
+        for (uint64_t k = 0; k < gn && !ret; k++) {
+            uint64_t step = keep[g0 + k];
+            char name[4096];
+            name_step(name, sizeof name, pattern, step);
+            lumx_header ch;
+            lumx_header_init(&ch);
+            ch.nrows = sh->nrows;
+            ch.ncols = 1;
+            ch.ncomp = sh->ncomp;
+            ch.units = sh->units;
+            ch.comps = sh->comps;
+            lumx_header_default_tiles(&ch, 0);
+            rc = lumx_axis_copy(&ch.rows, &sh->rows);
+            lumx_range one = {k, 1};
+            if (rc == 0)
+                rc = lumx_axis_slice(&ch.cols, &sh->cols, &one, 1);
+            char frame[64];
+            snprintf(frame, sizeof frame, "FRAME=%llu", (unsigned long long)step);
+            if (rc == 0)
+                rc = lumx_meta_add(&ch.meta, LUMX_KEY_RADIANCE, frame);
+            float *col = lumx_malloc_array((size_t)sh->nrows * sh->ncomp + 1, 4);
+            if (rc == 0 && !col)
+                rc = LUMX_ENOMEM;
+            for (uint64_t r = 0; rc == 0 && r < sh->nrows; r++)
+                for (uint32_t c = 0; c < sh->ncomp; c++)
+                    col[r * sh->ncomp + c] = data[(r * sh->ncols + k) * sh->ncomp + c];
+            lumx_source *cs = NULL;
+            if (rc == 0)
+                rc = lumx_mem_source_new(&cs, &ch, col, 1, name);
+            else
+                free(col);
+            lumx_header_free(&ch);
+            if (rc < 0)
+                ret = cli_fail(st, rc);
+            else
+                ret = cli_emit(st, cs, name, f);
+        }
+        free(data);
+        lumx_source_free(s);
+    }
+done:
+    free(keep);
+    free(rows);
+    free(cols);
+    lumx_source_free(p);
+    return ret;
+}
+
+static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *), int timestep)
 {
     static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
                                           {"exact", no_argument, NULL, OPT_EXACT},
@@ -46,25 +271,27 @@ int cli_run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *
                                           {"force-chain", no_argument, NULL, OPT_FORCE_CHAIN},
                                           {"output", required_argument, NULL, 'o'},
                                           {"verbose", no_argument, NULL, 'v'},
+                                          CLI_SEL_LONGOPTS,
                                           CLI_GLOBAL_LONGOPTS,
                                           {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, cmd, argc, argv);
+    cli_sel sel;
+    cli_sel_init(&sel);
     const char *to = NULL, *outp = "-";
     lumx_matmul_opts mo = {0};
     int c, ret = EXIT_OK, verbose = 0;
     optind = 1;
     while ((c = getopt_long(argc, argv, "o:vfq", lopts, NULL)) != -1) {
         int g = cli_global_opt(&st, c, optarg);
+        if (g == 0)
+            g = cli_sel_opt(&st, &sel, c, optarg);
         if (g < 0) {
             ret = EXIT_USAGE;
             goto out;
         }
-        if (g) {
-            if (c == 'f')
-                mo.force = 1; /* -f/--force also lets bases that do not chain through */
+        if (g)
             continue;
-        }
         switch (c) {
         case OPT_TO: to = optarg; break;
         case OPT_EXACT: mo.precision = LUMX_PREC_EXACT; break;
@@ -77,85 +304,77 @@ int cli_run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *
         }
     }
     size_t n = (size_t)(argc - optind);
-    if (n < 2 || n > 64) {
-        ret = cli_usage_error(&st, usage, "expected 2 to 64 operands");
+    if (timestep ? n != 2 && n != 4 : n < 2 || n > 64) {
+        ret = cli_usage_error(&st, usage, timestep ? "expected V T D S, or DC S"
+                                                   : "expected 2 to 64 operands");
         goto out;
     }
-    lumx_format f = lumx_format_from_name(outp);
-    if (to && lumx_format_parse(to, &f) < 0) {
-        ret = cli_usage_error(&st, usage, "%s", lumx_errmsg());
-        goto out;
-    }
-    if (f == LUMX_FMT_AUTO)
-        f = LUMX_FMT_LMX;
     int stdin_used = 0;
     for (size_t i = 0; i < n; i++)
         if (!strcmp(argv[optind + (int)i], "-") && stdin_used++) {
             ret = cli_usage_error(&st, usage, "stdin (-) can be only one operand");
             goto out;
         }
-    lumx_source *ops[64] = {0};
+    int pp = pattern_pos(outp);
+    if (pp == -2) {
+        ret = cli_usage_error(&st, usage, "-o %s: a name may hold one %%d-style conversion and "
+                                          "%%%% only",
+                              outp);
+        goto out;
+    }
+    if (pp >= 0 && !timestep) {
+        ret = cli_usage_error(&st, usage, "one file per step (-o NAME%%d) is for timestep");
+        goto out;
+    }
+    if (timestep && pp >= 0) {
+        ret = per_step(&st, argv + optind, n, &mo, timestep, &sel, outp, to);
+        goto out;
+    }
+    lumx_format f;
+    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+        goto out;
     /* Radiance output is written by whole rows: tiles as wide as the matrix
-     * avoid a copy; LMX keeps its usual column tiles for random access. */
+     * save a copy; LMX keeps its column tiles for random access */
     if (f != LUMX_FMT_LMX && !st.opts.tile_cols)
         st.opts.tile_cols = 1u << 24;
-    for (size_t i = 0; i < n; i++) {
-        lumx_opts io = st.opts;
-        io.tile_rows = io.tile_cols = 0;
-        int rc = lumx_open(&ops[i], argv[optind + (int)i], LUMX_STREAM_ALLOW_CMD, &io);
-        if (rc < 0) {
-            ret = cli_fail(&st, rc);
-            for (size_t j = 0; j < i; j++)
-                lumx_source_free(ops[j]);
-            goto out;
-        }
-    }
-    if (check && (ret = check(&st, ops, n)) != 0) {
-        for (size_t j = 0; j < n; j++)
-            lumx_source_free(ops[j]);
-        goto out;
-    }
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = now();
     lumx_source *prod;
-    int rc = lumx_matmul_new(&prod, ops, n, &mo, &st.opts);
-    if (rc < 0) {
-        ret = cli_fail(&st, rc);
+    if ((ret = make_product(&st, argv + optind, n, &mo, timestep, &prod)) != 0)
         goto out;
-    }
+    if ((ret = cli_sel_apply(&st, &sel, &prod)) != 0)
+        goto out;
     lumx_header oh;
     if ((ret = cli_output_header(&st, &prod->hdr, &oh)) != 0) {
         lumx_source_free(prod);
         goto out;
     }
     lumx_stream *os;
-    if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0) {
-        rc = lumx_write(prod, os, &oh, f, &st.opts);
-        ret = cli_finish_output(&st, os, rc);
-    }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+        ret = cli_finish_output(&st, os, lumx_write(prod, os, &oh, f, &st.opts));
     if (verbose && ret == 0) {
         lumx_matmul_info mi;
         if (lumx_matmul_info_get(prod, &mi) == 0)
             fprintf(stderr,
-                    "lumx %s: order %s: %.3g multiply-adds a component (left to right: %.3g, "
-                    "%.1fx more); %.3g issued; %llu night columns and %llu zero rows skipped, "
-                    "%llu zero blocks; %llu float64 calls; %.3f s\n",
+                    "lumx %s: order %s: %.3g multiply-adds a component (left to right %.3g: "
+                    "%.1fx more); %.3g issued in all; %llu zero columns, %llu zero rows, %llu "
+                    "zero blocks skipped; %llu float64 calls; %.3f s\n",
                     cmd, mi.order, mi.macs_planned, mi.macs_left_to_right,
                     mi.macs_planned > 0 ? mi.macs_left_to_right / mi.macs_planned : 0,
                     mi.macs_done, (unsigned long long)mi.cols_skipped,
                     (unsigned long long)mi.rows_skipped, (unsigned long long)mi.blocks_skipped,
-                    (unsigned long long)mi.calls_f64,
-                    (double)(t1.tv_sec - t0.tv_sec) + (double)(t1.tv_nsec - t0.tv_nsec) * 1e-9);
+                    (unsigned long long)mi.calls_f64, now() - t0);
     }
     lumx_header_free(&oh);
     lumx_source_free(prod);
 out:
+    cli_sel_free(&sel);
     cli_done(&st);
     return ret;
 }
 
-int cmd_matmul(int argc, char **argv)
+int cmd_matmul(int argc, char **argv) { return run_product(argc, argv, "matmul", usage_matmul, 0); }
+
+int cmd_timestep(int argc, char **argv)
 {
-    return cli_run_product(argc, argv, "matmul", usage_matmul, NULL);
+    return run_product(argc, argv, "timestep", usage_timestep, 1);
 }

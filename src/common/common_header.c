@@ -287,8 +287,11 @@ char *lumx_axis_describe(const lumx_axis *a, char *buf, size_t size)
                  a->view ? a->view : "");
         break;
     case LUMX_AXIS_TIME:
-        lumx_time_format(a->times ? (a->nfull ? a->times[0] : 0) : a->start, a->year, t0,
-                         sizeof t0);
+        {
+            /* the first step present (after a selection) */
+            double first = lumx_axis_count(a) ? lumx_axis_time(a, 0) : a->start;
+            lumx_time_format(isnan(first) ? 0 : first, a->year, t0, sizeof t0);
+        }
         if (a->times)
             snprintf(buf, size, "time %llu of %llu listed steps from %s",
                      (unsigned long long)lumx_axis_count(a), (unsigned long long)a->nfull, t0);

@@ -642,3 +642,71 @@ int lumx_cast_new(lumx_source **out, lumx_source *in, lumx_dtype t)
     *out = &c->base;
     return 0;
 }
+
+/* ---- row reader ------------------------------------------------------------------- */
+
+struct lumx_rowreader {
+    lumx_source *src;
+    lumx_rowblocks *it;
+    const lumx_rowblock *b;
+    uint64_t off; /* rows of b consumed */
+    int done;
+};
+
+int lumx_rowreader_new(lumx_rowreader **out, lumx_source *src, const lumx_opts *o)
+{
+    lumx_rowreader *rr = lumx_calloc(1, sizeof *rr);
+    if (!rr)
+        return LUMX_ENOMEM;
+    rr->src = src;
+    int rc = lumx_rowblocks_new(&rr->it, src, o);
+    if (rc < 0) {
+        free(rr);
+        return rc;
+    }
+    *out = rr;
+    return 0;
+}
+
+int lumx_rowreader_read(lumx_rowreader *rr, uint64_t n, lumx_dtype t, void *dst, uint64_t *got)
+{
+    const lumx_header *h = &rr->src->hdr;
+    size_t per = (size_t)(h->ncols * h->ncomp);
+    uint64_t have = 0;
+    while (have < n && !rr->done) {
+        if (!rr->b || rr->off == rr->b->nrows) {
+            int rc = lumx_rowblocks_next(rr->it, &rr->b);
+            if (rc < 0)
+                return rc;
+            if (rc == 0) {
+                rr->done = 1;
+                rr->b = NULL;
+                break;
+            }
+            rr->off = 0;
+        }
+        uint64_t k = LUMX_MIN(n - have, rr->b->nrows - rr->off);
+        const uint8_t *src = (const uint8_t *)rr->b->data + rr->off * per * lumx_dtype_size(rr->b->dtype);
+        size_t bad;
+        if (lumx_convert_values((uint8_t *)dst + have * per * lumx_dtype_size(t), t, src,
+                                rr->b->dtype, (size_t)k * per, &bad) < 0) {
+            uint64_t e = bad / h->ncomp;
+            return lumx_fail(LUMX_ERANGE, "%s: row %llu column %llu: value overflows float32",
+                             rr->src->name,
+                             (unsigned long long)(rr->b->row0 + rr->off + e / h->ncols),
+                             (unsigned long long)(e % h->ncols));
+        }
+        have += k;
+        rr->off += k;
+    }
+    *got = have;
+    return 0;
+}
+
+void lumx_rowreader_free(lumx_rowreader *rr)
+{
+    if (!rr)
+        return;
+    lumx_rowblocks_free(rr->it);
+    free(rr);
+}

@@ -40,6 +40,7 @@
 #include "../common/lumx_internal.h"
 #include "../kern/kern.h"
 #include "lumx/lumx_ops.h"
+#include "ops_internal.h"
 
 #define MAXOPS 64
 #define BLOCK_ROWS 256u /* rows of the streamed operand per output block */
@@ -1054,4 +1055,168 @@ int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info)
         return lumx_fail(LUMX_EARG, "%s: not a matmul", s->name);
     *info = ((const matmul *)s)->info;
     return 0;
+}
+
+/* ---- selections pushed down (op_slice.c) ------------------------------------------------ */
+
+static uint64_t ranges_total(const lumx_range *r, size_t n)
+{
+    uint64_t t = 0;
+    for (size_t i = 0; i < n; i++)
+        t += r[i].count;
+    return t;
+}
+
+/* Position of output column c among the kept ranges, or UINT64_MAX. */
+static uint64_t kept_pos(const lumx_range *r, size_t n, uint64_t c)
+{
+    uint64_t base = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (c >= r[i].first && c < r[i].first + r[i].count)
+            return base + (c - r[i].first);
+        base += r[i].count;
+    }
+    return UINT64_MAX;
+}
+
+int lumx__matmul_push_slice(lumx_source *s, const lumx_range *rows, size_t nrows,
+                            const lumx_range *cols, size_t ncols, const lumx_opts *o)
+{
+    if (s->ops != &mm_ops)
+        return 0;
+    matmul *m = (matmul *)s;
+    lumx_header *h = &s->hdr;
+    if (m->cur || m->count || m->emit_row || m->cur_col || (m->planned && !m->stream_left) ||
+        (rows && m->rbcur))
+        return 0; /* too late, or held whole: an ordinary slice is as good */
+    if (rows) {
+        lumx_source *w;
+        lumx_source *first = m->ops[0];
+        m->ops[0] = NULL;
+        int rc = lumx_slice_new(&w, first, rows, nrows, NULL, 0, o);
+        if (rc < 0)
+            return rc; /* the product is unusable now; the caller frees it */
+        m->ops[0] = w;
+        if (m->rb) {
+            lumx_rowblocks_free(m->rb);
+            m->rb = NULL;
+            LUMX_TRY(lumx_rowblocks_new(&m->rb, w, &m->o));
+        }
+        h->nrows = w->hdr.nrows;
+        lumx_axis_free(&h->rows);
+        LUMX_TRY(lumx_axis_copy(&h->rows, &w->hdr.rows));
+    }
+    if (cols) {
+        lumx_axis ax;
+        LUMX_TRY(lumx_axis_slice(&ax, &h->cols, cols, ncols));
+        lumx_axis_free(&h->cols);
+        h->cols = ax;
+        if (!m->planned) {
+            size_t n = m->nops;
+            lumx_source *w, *last = m->ops[n - 1];
+            m->ops[n - 1] = NULL;
+            int rc = lumx_slice_new(&w, last, NULL, 0, cols, ncols, o);
+            if (rc < 0)
+                return rc;
+            m->ops[n - 1] = w;
+        } else {
+            /* R is held: keep its columns that are selected, renumbered */
+            mat *R = &m->R;
+            size_t e = ts(R->t);
+            uint64_t nk = 0;
+            uint64_t *pos = lumx_malloc_array(R->nnz + 1, sizeof *pos);
+            if (!pos)
+                return LUMX_ENOMEM;
+            for (uint64_t j = 0; j < R->nnz; j++)
+                pos[j] = kept_pos(cols, ncols, R->nzcol[j]);
+            for (uint64_t j = 0; j < R->nnz; j++)
+                nk += pos[j] != UINT64_MAX;
+            /* repack plane by plane; writes never overtake reads (nk <= cols) */
+            uint8_t *base = R->d;
+            for (uint32_t k = 0; k < R->ncomp; k++) {
+                const uint8_t *src = base + (size_t)(k * R->rows * R->cols) * e;
+                uint8_t *dst = base + (size_t)(k * R->rows * nk) * e;
+                for (uint64_t r = 0; r < R->rows; r++)
+                    for (uint64_t j = 0; j < R->nnz; j++)
+                        if (pos[j] != UINT64_MAX) {
+                            memmove(dst, src + (size_t)(r * R->cols + j) * e, e);
+                            dst += e;
+                        }
+            }
+            nk = 0;
+            for (uint64_t j = 0; j < R->nnz; j++)
+                if (pos[j] != UINT64_MAX)
+                    R->nzcol[nk++] = pos[j];
+            R->nnz = nk;
+            R->cols = nk;
+            free(pos);
+        }
+        h->ncols = ranges_total(cols, ncols);
+        h->tile_cols = (uint32_t)LUMX_MIN(h->tile_cols, h->ncols);
+    }
+    if (!m->planned)
+        plan_order(m);
+    return 1;
+}
+
+int lumx__matmul_nonzero_cols(lumx_source *s, lumx_range **out, size_t *n)
+{
+    if (s->ops != &mm_ops)
+        return 0;
+    matmul *m = (matmul *)s;
+    if (!m->planned)
+        LUMX_TRY(start(m));
+    *out = NULL;
+    *n = 0;
+    size_t cap = 0;
+    if (m->stream_left) {
+        for (uint64_t j = 0; j < m->R.nnz; j++) {
+            uint64_t c = m->R.nzcol[j];
+            if (*n && (*out)[*n - 1].first + (*out)[*n - 1].count == c) {
+                (*out)[*n - 1].count++;
+                continue;
+            }
+            if (*n == cap) {
+                cap = cap ? cap * 2 : 64;
+                lumx_range *r = lumx_realloc(*out, cap * sizeof *r);
+                if (!r) {
+                    free(*out);
+                    *out = NULL;
+                    return LUMX_ENOMEM;
+                }
+                *out = r;
+            }
+            (*out)[(*n)++] = (lumx_range){c, 1};
+        }
+        return 1;
+    }
+    /* held whole: scan it */
+    const mat *P = &m->P;
+    for (uint64_t c = 0; c < P->cols; c++) {
+        int nz = 0;
+        for (uint32_t k = 0; k < P->ncomp && !nz; k++)
+            for (uint64_t r = 0; r < P->rows && !nz; r++) {
+                size_t q = (size_t)(r * P->cols + c);
+                nz = P->t == LUMX_F32 ? ((const float *)plane(P, k))[q] != 0
+                                      : ((const double *)plane(P, k))[q] != 0;
+            }
+        if (!nz)
+            continue;
+        if (*n && (*out)[*n - 1].first + (*out)[*n - 1].count == c) {
+            (*out)[*n - 1].count++;
+            continue;
+        }
+        if (*n == cap) {
+            cap = cap ? cap * 2 : 64;
+            lumx_range *r = lumx_realloc(*out, cap * sizeof *r);
+            if (!r) {
+                free(*out);
+                *out = NULL;
+                return LUMX_ENOMEM;
+            }
+            *out = r;
+        }
+        (*out)[(*n)++] = (lumx_range){c, 1};
+    }
+    return 1;
 }

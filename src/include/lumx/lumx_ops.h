@@ -87,6 +87,81 @@ LUMX_NODISCARD int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t 
 /* What the product did (complete after the source has ended). */
 LUMX_NODISCARD int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info);
 
+/* ---- element-wise arithmetic -------------------------------------------------
+ * Class: chunk-local; memory: one row of tiles of every input.  Inputs must
+ * have the same dimensions; for mul and div the second may have 1 component
+ * (it applies to all).  Arithmetic in float64, one rounding to the output
+ * type (float64 if any input is).  Borrowed inputs become owned: the result
+ * takes ownership of them (even on failure). */
+typedef enum lumx_arith {
+    LUMX_ADD, /* in[0] + in[1] + ... */
+    LUMX_SUB, /* in[0] - in[1] - ... */
+    LUMX_MUL, /* in[0] * in[1] (element-wise) */
+    LUMX_DIV, /* in[0] / in[1]; x/0 gives 0 and is counted */
+    LUMX_SCALE /* in[0] * factor (one per component, or one for all) */
+} lumx_arith;
+
+LUMX_NODISCARD int lumx_arith_new(lumx_source **out, lumx_arith op, lumx_source **in, size_t n,
+                                  const double *factors, size_t nfactors, const lumx_opts *o);
+/* Divisions by zero seen so far (LUMX_DIV). */
+uint64_t lumx_arith_zero_divides(const lumx_source *s);
+
+/* ---- component transforms --------------------------------------------------------
+ * out[k] = sum_j m[k * nin + j] * in[j] for each element.  Class: chunk-local
+ * (same tile grid as the input).  Takes ownership of `in`. */
+LUMX_NODISCARD int lumx_comp_new(lumx_source **out, lumx_source *in, const double *m,
+                                 uint32_t nout, lumx_comps comps, lumx_units units);
+/* RGB -> Y weights (Radiance's exact CIE_rf, CIE_gf, CIE_bf) and efficacy. */
+#define LUMX_CIE_RF 0.265105820
+#define LUMX_CIE_GF 0.670105820
+#define LUMX_CIE_BF 0.064788360
+#define LUMX_WHTEFFICACY 179.0
+/* The RGB -> XYZ matrix of Radiance's primaries (no white balance). */
+extern const double lumx_rgb2xyz[9];
+
+/* ---- reductions --------------------------------------------------------------------
+ * Over the rows (one value per column: 1 x ncols) or over the columns (one
+ * value per row: nrows x 1).  Sums in float64.  Class: reduction; memory:
+ * one row of tiles plus one float64 row.  Takes ownership of `in`. */
+typedef enum lumx_reduce_op { LUMX_RED_SUM, LUMX_RED_MEAN, LUMX_RED_MAX, LUMX_RED_MIN } lumx_reduce_op;
+typedef enum lumx_reduce_axis { LUMX_OVER_ROWS, LUMX_OVER_COLS } lumx_reduce_axis;
+LUMX_NODISCARD int lumx_reduce_new(lumx_source **out, lumx_source *in, lumx_reduce_op op,
+                                   lumx_reduce_axis axis, const lumx_opts *o);
+
+/* ---- slicing and concatenation ------------------------------------------------------
+ * Keep the rows and columns listed (ascending, non-overlapping ranges; NULL =
+ * all).  Reads only what it keeps when the input has random access; on a
+ * product (matmul) the selection is pushed into its operands, so only the
+ * kept rows and columns are computed.  Time and sensor axes follow the
+ * selection.  Takes ownership of `in`. */
+LUMX_NODISCARD int lumx_slice_new(lumx_source **out, lumx_source *in, const lumx_range *rows,
+                                  size_t nrows, const lumx_range *cols, size_t ncols,
+                                  const lumx_opts *o);
+/* The axis describing the entries of `a` kept by ranges r (NULL = all):
+ * time axes record the selection, sensor axes keep their points, other
+ * bases become plain indices. */
+LUMX_NODISCARD int lumx_axis_slice(lumx_axis *out, const lumx_axis *a, const lumx_range *r,
+                                   size_t n);
+/* Columns (or rows) of a source that are non-zero somewhere, as ranges: reads
+ * the source (spill it first if it is a pipe). */
+LUMX_NODISCARD int lumx_nonzero_cols(lumx_source *in, const lumx_opts *o, lumx_range **out,
+                                     size_t *n);
+/* Ranges of a time axis whose entries satisfy a predicate on (month, day,
+ * decimal hour) of each step. */
+typedef int (*lumx_time_pred)(void *ud, int month, int day, double hour);
+LUMX_NODISCARD int lumx_time_select(const lumx_axis *a, uint64_t n, lumx_time_pred pred, void *ud,
+                                    lumx_range **out, size_t *nout);
+/* Stack sources along rows (same columns) or along columns (same rows).
+ * Takes ownership of all inputs. */
+LUMX_NODISCARD int lumx_concat_new(lumx_source **out, lumx_source **in, size_t n, int along_cols,
+                                   const lumx_opts *o);
+
+/* ---- transpose ----------------------------------------------------------------------
+ * Class: global, blocked: output row blocks are column strips of the input,
+ * read by random access (a non-seekable input is spilled to o->tmpdir
+ * first).  Memory: one strip (bounded by --mem).  Takes ownership of `in`. */
+LUMX_NODISCARD int lumx_transpose_new(lumx_source **out, lumx_source *in, const lumx_opts *o);
+
 /* ---- deterministic random matrices (tests and benchmarks) ------------------- */
 
 typedef struct lumx_random_opts {

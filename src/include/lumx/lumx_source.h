@@ -133,6 +133,21 @@ LUMX_NODISCARD int lumx_rowblocks_new(lumx_rowblocks **out, lumx_source *src, co
 LUMX_NODISCARD int lumx_rowblocks_next(lumx_rowblocks *it, const lumx_rowblock **out);
 void lumx_rowblocks_free(lumx_rowblocks *it);
 
+/* Row reader: the next n rows of a source, whatever its tile grid, converted
+ * to a type (float64 -> float32 overflow is an error with the position).
+ * Borrows `src`.  lumx_rowreader_read returns 0 with *got < n only at the end. */
+typedef struct lumx_rowreader lumx_rowreader;
+LUMX_NODISCARD int lumx_rowreader_new(lumx_rowreader **out, lumx_source *src, const lumx_opts *o);
+LUMX_NODISCARD int lumx_rowreader_read(lumx_rowreader *rr, uint64_t n, lumx_dtype t, void *dst,
+                                       uint64_t *got);
+void lumx_rowreader_free(lumx_rowreader *rr);
+
+/* Spill a source to a temporary LMX file (in o->tmpdir) and reopen it with
+ * random access; takes ownership of `in`.  For operators that must revisit
+ * a non-seekable input.  Sources that already have random access are
+ * returned unchanged. */
+LUMX_NODISCARD int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o);
+
 /* Read a whole source into memory as `dtype` (checking the budget).  *data is
  * malloc'd, owned by the caller.  nrows becomes known. */
 LUMX_NODISCARD int lumx_source_slurp(lumx_source *s, lumx_dtype dtype, const lumx_opts *o,

@@ -1,0 +1,202 @@
+/* SPDX-License-Identifier: MIT */
+/* lumx lux / comp: component transforms (the role of rmtxop -c). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../common/lumx_internal.h"
+#include "cli.h"
+
+void usage_lux(FILE *f)
+{
+    fprintf(f,
+            "Usage: lumx lux [options] IN\n\n"
+            "RGB radiance or irradiance to luminance (cd/m2) or illuminance (lux):\n"
+            "179 lm/W x (0.265105820 R + 0.670105820 G + 0.064788360 B), Radiance's\n"
+            "exact weights.  Radiance becomes luminance, anything else illuminance\n"
+            "(irradiance from a sensor V matrix); a 1-component input is multiplied\n"
+            "by 179.\n\n"
+            "Options:\n"
+            "  -o FILE       output [- = stdout]\n"
+            "  --to FMT      lmx, ascii, float, double\n"
+            "  --luminance   label the result cd/m2 whatever the input units\n"
+            "  --illuminance label the result lux whatever the input units\n\n" CLI_GLOBAL_HELP);
+}
+
+void usage_comp(FILE *f)
+{
+    fprintf(f,
+            "Usage: lumx comp [options] (-m MATRIX | --to-comps Y|XYZ|RGB) IN\n\n"
+            "Transform the components of every element: out[k] = sum_j M[k][j] in[j].\n"
+            "MATRIX lists rows separated by ';', values by spaces or commas, e.g.\n"
+            "\"0.265 0.670 0.065\" (3 -> 1) or \"1 0 0; 0 1 0\".  Y and XYZ use\n"
+            "Radiance's primaries (no 179 factor: use lux for photometric units).\n\n"
+            "Options:\n"
+            "  -o FILE          output [- = stdout]\n"
+            "  --to FMT         lmx, ascii, float, double\n"
+            "  -m MATRIX        the coefficients\n"
+            "  --to-comps NAME  Y (RGB -> Y), XYZ (RGB -> XYZ), RGB (XYZ -> RGB)\n\n"
+            CLI_GLOBAL_HELP);
+}
+
+enum { OPT_TO = 1, OPT_LUM, OPT_ILL, OPT_TOCOMPS };
+
+static int invert3(const double m[9], double r[9])
+{
+    double d = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+               m[2] * (m[3] * m[7] - m[4] * m[6]);
+    if (fabs(d) < 1e-12)
+        return -1;
+    r[0] = (m[4] * m[8] - m[5] * m[7]) / d;
+    r[1] = (m[2] * m[7] - m[1] * m[8]) / d;
+    r[2] = (m[1] * m[5] - m[2] * m[4]) / d;
+    r[3] = (m[5] * m[6] - m[3] * m[8]) / d;
+    r[4] = (m[0] * m[8] - m[2] * m[6]) / d;
+    r[5] = (m[2] * m[3] - m[0] * m[5]) / d;
+    r[6] = (m[3] * m[7] - m[4] * m[6]) / d;
+    r[7] = (m[1] * m[6] - m[0] * m[7]) / d;
+    r[8] = (m[0] * m[4] - m[1] * m[3]) / d;
+    return 0;
+}
+
+static int run(int argc, char **argv, int lux)
+{
+    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
+                                          {"output", required_argument, NULL, 'o'},
+                                          {"luminance", no_argument, NULL, OPT_LUM},
+                                          {"illuminance", no_argument, NULL, OPT_ILL},
+                                          {"matrix", required_argument, NULL, 'm'},
+                                          {"to-comps", required_argument, NULL, OPT_TOCOMPS},
+                                          CLI_GLOBAL_LONGOPTS,
+                                          {NULL, 0, NULL, 0}};
+    const char *name = lux ? "lux" : "comp";
+    void (*usage)(FILE *) = lux ? usage_lux : usage_comp;
+    cli_state st;
+    cli_init(&st, name, argc, argv);
+    const char *to = NULL, *outp = "-", *mtx = NULL, *tocomps = NULL;
+    int c, ret = EXIT_OK, force_units = 0;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "o:m:fq", lopts, NULL)) != -1) {
+        int g = cli_global_opt(&st, c, optarg);
+        if (g < 0) {
+            ret = EXIT_USAGE;
+            goto out;
+        }
+        if (g)
+            continue;
+        switch (c) {
+        case OPT_TO: to = optarg; break;
+        case 'o': outp = optarg; break;
+        case OPT_LUM: force_units = 1; break;
+        case OPT_ILL: force_units = 2; break;
+        case 'm': mtx = optarg; break;
+        case OPT_TOCOMPS: tocomps = optarg; break;
+        case OPT_HELP: usage(stdout); goto out;
+        default: ret = cli_usage_error(&st, usage, "bad option"); goto out;
+        }
+    }
+    if (argc - optind != 1 || (!lux && !mtx == !tocomps)) {
+        ret = cli_usage_error(&st, usage, lux ? "expected one input"
+                                              : "expected -m MATRIX or --to-comps, and one input");
+        goto out;
+    }
+    lumx_format f;
+    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+        goto out;
+    lumx_source *in;
+    if ((ret = cli_open_input(&st, argv[optind], &in)) != 0)
+        goto out;
+    uint32_t nin = in->hdr.ncomp, nout = 0;
+    double m[4096];
+    lumx_comps comps = LUMX_COMPS_UNKNOWN;
+    lumx_units units = in->hdr.units;
+    if (lux) {
+        if (nin == 3) {
+            m[0] = LUMX_WHTEFFICACY * LUMX_CIE_RF;
+            m[1] = LUMX_WHTEFFICACY * LUMX_CIE_GF;
+            m[2] = LUMX_WHTEFFICACY * LUMX_CIE_BF;
+        } else if (nin == 1) {
+            m[0] = LUMX_WHTEFFICACY;
+        } else {
+            lumx_source_free(in);
+            ret = cli_usage_error(&st, NULL, "%s: lux needs 3 (RGB) or 1 components, not %u",
+                                  argv[optind], nin);
+            goto out;
+        }
+        nout = 1;
+        comps = LUMX_COMPS_Y;
+        units = force_units == 1 ? LUMX_UNITS_LUMINANCE
+                : force_units == 2 ? LUMX_UNITS_ILLUMINANCE
+                : in->hdr.units == LUMX_UNITS_RADIANCE ? LUMX_UNITS_LUMINANCE
+                                                       : LUMX_UNITS_ILLUMINANCE;
+    } else if (tocomps) {
+        if (nin != 3) {
+            lumx_source_free(in);
+            ret = cli_usage_error(&st, NULL, "%s: --to-comps needs 3 components", argv[optind]);
+            goto out;
+        }
+        if (!strcmp(tocomps, "Y")) {
+            memcpy(m, lumx_rgb2xyz + 3, 3 * sizeof *m);
+            nout = 1;
+            comps = LUMX_COMPS_Y;
+        } else if (!strcmp(tocomps, "XYZ")) {
+            memcpy(m, lumx_rgb2xyz, 9 * sizeof *m);
+            nout = 3;
+            comps = LUMX_COMPS_XYZ;
+        } else if (!strcmp(tocomps, "RGB")) {
+            if (invert3(lumx_rgb2xyz, m) < 0)
+                abort();
+            nout = 3;
+            comps = LUMX_COMPS_RGB;
+        } else {
+            lumx_source_free(in);
+            ret = cli_usage_error(&st, usage, "--to-comps: Y, XYZ or RGB, not \"%s\"", tocomps);
+            goto out;
+        }
+    } else {
+        size_t nv = 0;
+        uint32_t rows = 1;
+        const char *p = mtx;
+        while (*p) {
+            while (*p == ' ' || *p == ',' || *p == '\t')
+                p++;
+            if (*p == ';') {
+                rows++;
+                p++;
+                continue;
+            }
+            if (!*p)
+                break;
+            char *e;
+            double v = strtod(p, &e);
+            if (e == p || !isfinite(v) || nv == sizeof m / sizeof *m) {
+                lumx_source_free(in);
+                ret = cli_usage_error(&st, usage, "-m: bad number at \"%.20s\"", p);
+                goto out;
+            }
+            m[nv++] = v;
+            p = e;
+        }
+        if (nv != (size_t)rows * nin) {
+            lumx_source_free(in);
+            ret = cli_usage_error(&st, usage, "-m: %zu values in %u rows for %u input components "
+                                              "(each row needs %u)",
+                                  nv, rows, nin, nin);
+            goto out;
+        }
+        nout = rows;
+    }
+    lumx_source *r;
+    int rc = lumx_comp_new(&r, in, m, nout, comps, units);
+    if (rc < 0) {
+        ret = cli_fail(&st, rc);
+        goto out;
+    }
+    ret = cli_emit(&st, r, outp, f);
+out:
+    cli_done(&st);
+    return ret;
+}
+
+int cmd_lux(int argc, char **argv) { return run(argc, argv, 1); }
+int cmd_comp(int argc, char **argv) { return run(argc, argv, 0); }
