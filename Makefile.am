@@ -125,6 +125,8 @@ tests_unit_test_basis_LDADD = $(UNIT_LDADD)
 
 EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh \
 	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run
+# man pages: each area adds its own with +=
+dist_man_MANS =
 
 # ---- fuzz targets (./configure --enable-fuzzing CC=clang) -------------------------
 if ENABLE_FUZZING
@@ -227,5 +229,18 @@ unit_tests += tests/unit/test_trace
 tests_unit_test_trace_SOURCES = tests/unit/test_trace.c tests/unit/testutil.h
 tests_unit_test_trace_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_trace_LDADD = $(UNIT_LDADD)
+unit_tests += tests/unit/test_trace_ref
+tests_unit_test_trace_ref_SOURCES = tests/unit/test_trace_ref.c tests/unit/testutil.h
+tests_unit_test_trace_ref_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_trace_ref_LDADD = $(UNIT_LDADD)
+cli_tests += tests/cli/trace.tst
+dist_man_MANS += man/lumx-trace.1
+if ENABLE_FUZZING
+noinst_PROGRAMS += tests/fuzz/fuzz_scene
+tests_fuzz_fuzz_scene_SOURCES = tests/fuzz/fuzz_scene.c
+tests_fuzz_fuzz_scene_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_scene_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_scene_LDADD = liblumx_core.la $(DEP_LIBS)
+endif
 
 # ---- hardening: sanitizers, fault injection (tests/fault) ---------------------------

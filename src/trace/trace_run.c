@@ -1486,9 +1486,36 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
         s[c->nsrc].cosmax = cos(fmin(ob->args[3], 360) * M_PI / 360);
         c->nsrc++;
     }
-    if (mode != MODE_D)
-        LUMX_TRY(check_orientation(c));
     (void)o;
+    return 0;
+}
+
+/* Sensors that all lie behind a window group's plane mean its normal points
+ * away from the room they are in. */
+static int check_sensor_side(const tr_ctx *c)
+{
+    for (size_t g = 0; g < c->ngrp; g++) {
+        const tr_group *gr = &c->grp[g];
+        const tr_tri *t = &c->tri[gr->tri0];
+        double o[3];
+        for (int k = 0; k < 3; k++)
+            o[k] = (t->v[0][k] + t->v[1][k] + t->v[2][k]) / 3;
+        uint64_t front = 0, back = 0;
+        for (uint64_t i = 0; i < c->nrows; i++) {
+            double r[3];
+            v_sub(r, c->pts + 6 * i, o);
+            double h = v_dot(r, gr->normal);
+            front += h > c->geom.eps;
+            back += h < -c->geom.eps;
+        }
+        if (!front && back)
+            return lumx_fail(LUMX_EARG,
+                             "all %llu sensors are behind window group %s: its normal "
+                             "%.3g,%.3g,%.3g points away from them (reverse the vertex order of "
+                             "its polygons)",
+                             (unsigned long long)back, gr->name, gr->normal[0], gr->normal[1],
+                             gr->normal[2]);
+    }
     return 0;
 }
 
@@ -1796,6 +1823,10 @@ int lumx_trace_sensors(lumx_trace_result **out, const lumx_scene *sc, const doub
     }
     c.pts = pts;
     c.nrows = npts;
+    if ((rc = check_sensor_side(&c)) < 0 || (rc = check_orientation(&c)) < 0) {
+        ctx_free(&c);
+        return rc;
+    }
     return trace_common(out, &c, o);
 }
 
@@ -1818,6 +1849,10 @@ int lumx_trace_pixels(lumx_trace_result **out, const lumx_scene *sc, uint32_t wi
     c.rayfn = ray;
     c.rayud = ray_ud;
     c.nrows = (uint64_t)width * height;
+    if ((rc = check_orientation(&c)) < 0) {
+        ctx_free(&c);
+        return rc;
+    }
     rc = trace_common(out, &c, o);
     if (rc == 0 && view)
         for (size_t g = 0; g < (*out)->ng && rc == 0; g++) {

@@ -328,11 +328,12 @@ static void test_geometry(void **state)
 
 /* ---- estimators ------------------------------------------------------------------- */
 
-/* A closed room with a window in the y = 0 wall (normal +y into the room). */
+/* A closed room with a window 1 mm in front of the y = 0 wall (normal +y
+ * into the room; a window coplanar with a wall would tie with it). */
 static const char *ROOM = "void plastic w 0 0 5 .5 .5 .5 0 0\n"
                           "void glow g 0 0 4 1 1 1 0\n"
                           "!genbox w room 4 6 2.5 -i\n"
-                          "g polygon win 0 0 12 0.5 0 1  0.5 0 2  3.5 0 2  3.5 0 1\n";
+                          "g polygon win 0 0 12 0.5 .001 1  0.5 .001 2  3.5 .001 2  3.5 .001 1\n";
 
 /* Projected solid angle of a polygon from p onto the plane of normal n
  * (Lambert's formula): the irradiance from a radiance-1 emitter. */
@@ -373,7 +374,7 @@ static void test_direct_vs_lambert(void **state)
                     0.7, 0.2, 2.2, 0, 0, -1};
     for (int i = 0; i < 4; i++)
         v_norm(pts + 6 * i + 3);
-    const double W[4][3] = {{0.5, 0, 1}, {0.5, 0, 2}, {3.5, 0, 2}, {3.5, 0, 1}};
+    const double W[4][3] = {{0.5, .001, 1}, {0.5, .001, 2}, {3.5, .001, 2}, {3.5, .001, 1}};
     lumx_window_spec w = {.patterns = "g"};
     for (int nee = 1; nee >= 0; nee--) {
         lumx_trace_opts to;
@@ -492,7 +493,7 @@ static void test_window_checks(void **state)
     to.samples = 64;
     lumx_trace_result *r = NULL;
     assert_true(lumx_trace_sensors(&r, s, p, 1, &w, 1, &to, NULL) < 0);
-    assert_non_null(strstr(lumx_errmsg(), "points out of the room"));
+    assert_non_null(strstr(lumx_errmsg(), "behind window group win"));
     lumx_window_spec w2 = {.patterns = "nothing*"};
     assert_true(lumx_trace_sensors(&r, s, p, 1, &w2, 1, &to, NULL) < 0);
     assert_non_null(strstr(lumx_errmsg(), "no polygon"));
