@@ -244,3 +244,22 @@ tests_fuzz_fuzz_scene_LDADD = liblumx_core.la $(DEP_LIBS)
 endif
 
 # ---- hardening: sanitizers, fault injection (tests/fault) ---------------------------
+# LD_PRELOAD shims of the fault-injection tests (tests/fault/faultinj.c,
+# faultmem.c).  Built only for `make check`, as plain shared objects without
+# the sanitizer or fuzzing flags, so that they can be preloaded into any build.
+check_LTLIBRARIES = tests/fault/faultinj.la tests/fault/faultmem.la
+FAULT_SO_CFLAGS = -std=c11 -O2 $(WARN_CFLAGS)
+FAULT_SO_LDFLAGS = -module -avoid-version -shared -rpath /nowhere
+tests_fault_faultinj_la_SOURCES = tests/fault/faultinj.c
+tests_fault_faultinj_la_CFLAGS = $(FAULT_SO_CFLAGS)
+tests_fault_faultinj_la_LDFLAGS = $(FAULT_SO_LDFLAGS)
+tests_fault_faultinj_la_LIBADD = -ldl
+tests_fault_faultmem_la_SOURCES = tests/fault/faultmem.c
+tests_fault_faultmem_la_CFLAGS = $(FAULT_SO_CFLAGS)
+tests_fault_faultmem_la_LDFLAGS = $(FAULT_SO_LDFLAGS)
+cli_tests += \
+	tests/fault/fault_io.sh \
+	tests/fault/fault_mem.sh \
+	tests/fault/signals.sh \
+	tests/fault/cmdexec.sh
+EXTRA_DIST += tests/fault/fi_lib.sh

@@ -63,7 +63,13 @@ int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
     *out = NULL;
     const uint8_t *p;
     size_t n;
-    int rc = lumx_stream_peek(s, 4096, &p, &n);
+    /* Look at as little as decides: a peek waits until that many bytes came
+     * (or the input ended), and a slow "!command" may take long to write
+     * 4 KiB.  Only a Radiance header without "#?" needs the longer look. */
+    int rc = lumx_stream_peek(s, 4, &p, &n);
+    if (rc == 0 && !(n >= 4 && !memcmp(p, LMX_MAGIC, 4)) &&
+        !(n >= 2 && p[0] == '#' && p[1] == '?'))
+        rc = lumx_stream_peek(s, 4096, &p, &n);
     if (rc < 0) {
         lumx_stream_close(s);
         return rc;

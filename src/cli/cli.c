@@ -189,7 +189,11 @@ int cli_open_input(cli_state *st, const char *path, lumx_source **out)
 int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
 {
     int rc = lumx_header_copy(out, h);
-    if (rc == 0 && !st->no_history && st->cmdline)
+    /* cli_init could not record the command line (out of memory): fail
+     * rather than write an output whose history silently lacks it */
+    if (rc == 0 && !st->no_history && !st->cmdline)
+        rc = lumx_fail(LUMX_ENOMEM, "out of memory recording the command line");
+    if (rc == 0 && !st->no_history)
         rc = lumx_header_add_history(out, st->cmdline);
     if (rc < 0) {
         lumx_header_free(out);

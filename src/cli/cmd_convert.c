@@ -125,7 +125,8 @@ int cmd_convert(int argc, char **argv)
     if (rc == 0)
         rc = lumx_header_check(&oh);
     if (rc < 0) {
-        ret = cli_usage_error(&st, NULL, "%s", lumx_errmsg());
+        ret = rc == LUMX_ENOMEM ? cli_fail(&st, rc)
+                                : cli_usage_error(&st, NULL, "%s", lumx_errmsg());
         lumx_header_free(&oh);
         lumx_source_free(src);
         goto out;

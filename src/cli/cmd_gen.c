@@ -134,7 +134,9 @@ int cmd_gen(int argc, char **argv)
     if (rc == 0)
         rc = lumx_random_new(&src, &h, &ro);
     if (rc < 0) {
-        ret = cli_usage_error(&st, NULL, "%s", lumx_errmsg());
+        /* a bad --rows/--cols/--units is the user's; running out of memory is not */
+        ret = rc == LUMX_ENOMEM ? cli_fail(&st, rc)
+                                : cli_usage_error(&st, NULL, "%s", lumx_errmsg());
         lumx_header_free(&h);
         goto out;
     }

@@ -2,6 +2,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -71,11 +72,39 @@ static void tmp_unregister(int slot)
         atomic_store(&tmp_used[slot], 0);
 }
 
+/* "!command" children, so that a signal that kills lumx takes them along
+ * instead of leaving them computing into a pipe nobody reads. */
+#define MAX_CHILD 64
+static _Atomic pid_t children[MAX_CHILD];
+
+static void child_register(pid_t pid)
+{
+    for (int i = 0; i < MAX_CHILD; i++) {
+        pid_t expect = 0;
+        if (atomic_compare_exchange_strong(&children[i], &expect, pid))
+            return;
+    }
+}
+
+static void child_unregister(pid_t pid)
+{
+    for (int i = 0; i < MAX_CHILD; i++) {
+        pid_t expect = pid;
+        if (atomic_compare_exchange_strong(&children[i], &expect, 0))
+            return;
+    }
+}
+
 void lumx_stream_cleanup_signal(void)
 {
     for (int i = 0; i < MAX_TMP; i++)
         if (atomic_load(&tmp_used[i]) == 1)
             unlink(tmp_paths[i]);
+    for (int i = 0; i < MAX_CHILD; i++) {
+        pid_t pid = atomic_load(&children[i]);
+        if (pid > 0)
+            kill(pid, SIGTERM);
+    }
 }
 
 /* ---- helpers ---------------------------------------------------------------- */
@@ -99,6 +128,22 @@ static int sys_fail(lumx_stream *s, int e, const char *what)
     if (e == EPIPE)
         return sfail(s, code, "%s failed: broken pipe (the reader went away)", what);
     return sfail(s, code, "%s failed: %s", what, strerror(e));
+}
+
+/* A read or write that must be tried again: interrupted, or a non-blocking
+ * descriptor (a pipe some parent set O_NONBLOCK on) that is not ready yet,
+ * in which case wait until it is.  Returns 1 to retry, 0 for a real error. */
+static int retry_io(int fd, int err, short events)
+{
+    if (err == EINTR)
+        return 1;
+    if (err != EAGAIN && err != EWOULDBLOCK)
+        return 0;
+    struct pollfd p = {.fd = fd, .events = events};
+    while (poll(&p, 1, -1) < 0)
+        if (errno != EINTR)
+            return 0;
+    return 1;
 }
 
 static lumx_stream *stream_new(const char *name, int mode)
@@ -157,6 +202,11 @@ static int open_cmd(lumx_stream *s, const char *cmd)
         return sys_fail(s, errno, "fork");
     }
     if (pid == 0) {
+        /* lumx ignores SIGPIPE to report EPIPE itself; an ignored signal
+         * survives exec, so restore it: a command whose output we stop
+         * reading must die of it, not loop on failing writes while we wait
+         * for it in lumx_stream_close(). */
+        signal(SIGPIPE, SIG_DFL);
         dup2(pfd[1], 1);
         close(pfd[0]);
         close(pfd[1]);
@@ -167,6 +217,7 @@ static int open_cmd(lumx_stream *s, const char *cmd)
     s->fd = pfd[0];
     s->own_fd = 1;
     s->child = pid;
+    child_register(pid);
     return 0;
 }
 
@@ -323,6 +374,43 @@ int lumx_stream_open_write(lumx_stream **out, const char *path, unsigned flags)
 
 /* ---- reading ------------------------------------------------------------------ */
 
+/* Wait for a "!command" child and judge its exit.  `early`: we stopped
+ * reading before its end, so it was sent SIGTERM and dying of that (or of
+ * SIGPIPE) is no failure.  Sets the stream's sticky error on failure. */
+static int reap_child(lumx_stream *s, int early)
+{
+    if (s->child <= 0)
+        return 0;
+    pid_t pid = s->child;
+    s->child = 0;
+    if (early)
+        kill(pid, SIGTERM);
+    int status = 0;
+    pid_t w;
+    while ((w = waitpid(pid, &status, 0)) < 0 && errno == EINTR)
+        ;
+    child_unregister(pid);
+    if (w < 0)
+        return sfail(s, LUMX_EIO, "waiting for the command: %s", strerror(errno));
+    if (early && WIFSIGNALED(status) &&
+        (WTERMSIG(status) == SIGTERM || WTERMSIG(status) == SIGPIPE))
+        return 0; /* we stopped it */
+    if (WIFSIGNALED(status))
+        return sfail(s, LUMX_EIO, "command killed by signal %d", WTERMSIG(status));
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return sfail(s, LUMX_EIO, "command failed (status %d)",
+                     WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    return 0;
+}
+
+/* End of input.  For a command, its exit status decides whether the data
+ * were complete: a generator that fails must not pass for a shorter matrix. */
+static int at_eof(lumx_stream *s)
+{
+    s->eof = 1;
+    return reap_child(s, 0);
+}
+
 static int fill(lumx_stream *s)
 {
     /* Make room: move the valid bytes to the front. */
@@ -338,12 +426,12 @@ static int fill(lumx_stream *s)
     for (;;) {
         ssize_t r = read(s->fd, s->buf + s->end, s->cap - s->end);
         if (r < 0) {
-            if (errno == EINTR)
+            if (retry_io(s->fd, errno, POLLIN))
                 continue;
             return sys_fail(s, errno, "read");
         }
         if (r == 0)
-            s->eof = 1;
+            return at_eof(s);
         s->end += (size_t)r;
         return 0;
     }
@@ -378,14 +466,20 @@ int lumx_stream_read(lumx_stream *s, void *buf, size_t n, size_t *got)
             /* large request: read straight into the caller's buffer */
             ssize_t r = read(s->fd, d + done, n - done);
             if (r < 0) {
-                if (errno == EINTR)
+                if (retry_io(s->fd, errno, POLLIN))
                     continue;
                 s->pos += done;
                 *got = done;
                 return sys_fail(s, errno, "read");
             }
-            if (r == 0)
-                s->eof = 1;
+            if (r == 0) {
+                int rc = at_eof(s);
+                if (rc < 0) {
+                    s->pos += done;
+                    *got = done;
+                    return rc;
+                }
+            }
             done += (size_t)r;
             continue;
         }
@@ -442,9 +536,14 @@ int lumx_stream_getline(lumx_stream *s, size_t max, const char **line, size_t *l
         return s->err;
     size_t n = 0;
     for (;;) {
+        /* Take whatever has arrived (at least a byte, unless at the end):
+         * waiting for a full peek would stall on a command that writes its
+         * header and then computes for a while, as Radiance's tools do. */
         const uint8_t *p;
         size_t avail;
-        LUMX_TRY(lumx_stream_peek(s, 4096, &p, &avail));
+        LUMX_TRY(lumx_stream_peek(s, 1, &p, &avail));
+        if (avail)
+            avail = s->is_mem ? s->memlen - (size_t)s->pos : s->end - s->beg;
         if (!avail) {
             if (n == 0)
                 return 0;
@@ -567,7 +666,7 @@ static int write_all(lumx_stream *s, const uint8_t *p, size_t n)
     while (n) {
         ssize_t w = write(s->fd, p, n);
         if (w < 0) {
-            if (errno == EINTR)
+            if (retry_io(s->fd, errno, POLLOUT))
                 continue;
             return sys_fail(s, errno, "write");
         }
@@ -690,14 +789,11 @@ int lumx_stream_close(lumx_stream *s)
     } else if (s->mode == MODE_READ) {
         if (s->own_fd && s->fd >= 0)
             close(s->fd);
-        if (s->child > 0) {
-            int status;
-            while (waitpid(s->child, &status, 0) < 0 && errno == EINTR)
-                ;
-            if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-                rc = lumx_fail(LUMX_EIO, "%s: command failed (status %d)", s->name,
-                               WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-        }
+        /* stopped before the end (an error, or only the header was wanted):
+         * the rest of the command's output is not wanted either, so do not
+         * wait for a long computation to finish */
+        if (s->child > 0)
+            rc = reap_child(s, !s->eof);
     }
     stream_destroy(s);
     return rc;
