@@ -167,6 +167,10 @@ liblumx_core_la_SOURCES += \
 lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
 cli_tests += tests/cli/algebra.tst
+unit_tests += tests/unit/test_ops
+tests_unit_test_ops_SOURCES = tests/unit/test_ops.c tests/unit/testutil.h
+tests_unit_test_ops_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_ops_LDADD = $(UNIT_LDADD)
 unit_tests += tests/unit/test_matmul
 tests_unit_test_matmul_SOURCES = tests/unit/test_matmul.c tests/unit/testutil.h
 tests_unit_test_matmul_CFLAGS = $(UNIT_CFLAGS)

@@ -88,10 +88,10 @@ int cmd_cmp(int argc, char **argv)
         ret = EXIT_DATA;
     } else {
         if (!st.quiet) {
-            printf("%s %s: %s: %llu values, %llu outside tolerance; max |a-b| %.3g; worst at row "
-                   "%llu col %llu comp %u: %.9g vs %.9g; rel rms %.3g\n",
+            printf("%s %s: %s: %llu values, %llu outside tolerance; max |a-b| %.3g, max rel %.3g; "
+                   "worst at row %llu col %llu comp %u: %.9g vs %.9g; rel rms %.3g\n",
                    pa, pb, r.pass ? "same" : "differ", (unsigned long long)r.nvalues,
-                   (unsigned long long)r.nbad, r.max_abs, (unsigned long long)r.worst_row,
+                   (unsigned long long)r.nbad, r.max_abs, r.max_rel, (unsigned long long)r.worst_row,
                    (unsigned long long)r.worst_col, r.worst_comp, r.worst_a, r.worst_b,
                    r.rel_rms);
         }

@@ -89,6 +89,11 @@ int lumx_cmp(lumx_source *a, lumx_source *b, const lumx_cmp_opts *co, const lumx
             }
             if (d > res->max_abs)
                 res->max_abs = d;
+            if (d > 0) {
+                double rel = d / fmax(fabs(x), fabs(y));
+                if (rel > res->max_rel || isnan(rel))
+                    res->max_rel = isnan(rel) ? INFINITY : rel;
+            }
             if (excess > 1)
                 res->nbad++;
             if (excess > res->worst_excess || res->nvalues == 1) {

@@ -46,6 +46,7 @@
 #define BLOCK_ROWS 256u /* rows of the streamed operand per output block */
 #define ACC_K 256u      /* rows of an accumulated operand gathered per GEMM call */
 #define ACC_COLS 512u   /* columns per accumulation task */
+#define OUT_COLS 512u   /* columns of R per GEMM of a streamed block */
 
 /* An in-memory matrix, planar: component k occupies rows*cols elements. */
 typedef struct mat {
@@ -69,7 +70,7 @@ typedef struct mslot {
     int in_nonneg;
     uint8_t *out; /* interleaved output block: nrows x N x ncomp */
     int out_zero;
-    void *tmp;    /* GEMM result for one component: nrows x nnz, of type tmp_t */
+    void *tmp;    /* GEMM results of a column chunk, ncomp x BLOCK_ROWS x OUT_COLS, tmp_t */
     float *tmp32; /* scratch for split float32 calls */
     double *tmp64; /* scratch for float64 staging */
     uint64_t *nzrow;
@@ -673,50 +674,68 @@ static int block_job(void *arg)
                     memmove((uint8_t *)sl->in + (size_t)(k * pstride + q * K) * e,
                             (uint8_t *)sl->in + (size_t)(k * pstride + sl->nzrow[q] * K) * e,
                             (size_t)K * e);
-    for (uint32_t k = 0; k < nc; k++) {
-        uint32_t ka = m->in_comp == 1 ? 0 : k;
-        const uint8_t *a = (const uint8_t *)sl->in + (size_t)(ka * pstride) * e;
-        LUMX_TRY(gemm(&g, nzr, nnz, K, a, m->ct, K, sl->in_nonneg, plane(R, k), R->t, nnz,
-                      R->nonneg, sl->tmp, tt, nnz, 0, sl->tmp32, sl->tmp64));
-        /* scatter into the interleaved output */
+    /* Column chunks of R: the GEMM results of all components for one chunk
+     * stay in cache while they are interleaved into the output, which is
+     * then written once. */
+    int bad = 0;
+    size_t ts_t = ts(tt);
+    for (uint64_t c0 = 0; c0 < nnz; c0 += OUT_COLS) {
+        uint64_t cn = LUMX_MIN(OUT_COLS, nnz - c0);
+        for (uint32_t k = 0; k < nc; k++) {
+            uint32_t ka = m->in_comp == 1 ? 0 : k;
+            const uint8_t *a = (const uint8_t *)sl->in + (size_t)(ka * pstride) * e;
+            const uint8_t *b = (const uint8_t *)plane(R, k) + (size_t)c0 * ts(R->t);
+            uint8_t *t = (uint8_t *)sl->tmp + (size_t)k * BLOCK_ROWS * OUT_COLS * ts_t;
+            LUMX_TRY(gemm(&g, nzr, cn, K, a, m->ct, K, sl->in_nonneg, b, R->t, nnz, R->nonneg, t,
+                          tt, cn, 0, sl->tmp32, sl->tmp64));
+        }
         for (uint64_t q = 0; q < nzr; q++) {
             uint64_t r = sl->nzrow[q];
             if (tt == LUMX_F32 && h->dtype == LUMX_F32) {
-                const float *t = (const float *)sl->tmp + q * nnz;
-                float *o = (float *)sl->out + r * N * nc + k;
-                if (nnz == N)
-                    for (uint64_t j = 0; j < N; j++)
-                        o[j * nc] = t[j];
-                else
-                    for (uint64_t j = 0; j < nnz; j++)
-                        o[R->nzcol[j] * nc] = t[j];
+                float *o = (float *)sl->out + r * N * nc;
+                const float *t0 = (const float *)sl->tmp + q * cn;
+                uint32_t acc = 0;
+                for (uint64_t j = 0; j < cn; j++) {
+                    uint64_t col = nnz == N ? c0 + j : R->nzcol[c0 + j];
+                    for (uint32_t k = 0; k < nc; k++) {
+                        float v = t0[(size_t)k * BLOCK_ROWS * OUT_COLS + j];
+                        uint32_t bits;
+                        memcpy(&bits, &v, 4);
+                        acc |= (bits & 0x7f800000u) == 0x7f800000u;
+                        o[col * nc + k] = v;
+                    }
+                }
+                bad |= (int)acc;
             } else {
-                for (uint64_t j = 0; j < nnz; j++) {
-                    double v = tt == LUMX_F32 ? (double)((const float *)sl->tmp)[q * nnz + j]
-                                              : ((const double *)sl->tmp)[q * nnz + j];
-                    size_t o = (size_t)((r * N + R->nzcol[j]) * nc + k);
-                    if (h->dtype == LUMX_F32) {
-                        if (fabs(v) > FLT_MAX && isfinite(v))
-                            v = INFINITY; /* caught below as an overflow */
-                        ((float *)sl->out)[o] = (float)v;
-                    } else {
-                        ((double *)sl->out)[o] = v;
+                for (uint64_t j = 0; j < cn; j++) {
+                    uint64_t col = nnz == N ? c0 + j : R->nzcol[c0 + j];
+                    for (uint32_t k = 0; k < nc; k++) {
+                        size_t ti = (size_t)k * BLOCK_ROWS * OUT_COLS + q * cn + j;
+                        double v = tt == LUMX_F32 ? (double)((const float *)sl->tmp)[ti]
+                                                  : ((const double *)sl->tmp)[ti];
+                        size_t o = (size_t)((r * N + col) * nc + k);
+                        if (h->dtype == LUMX_F32) {
+                            if (fabs(v) > FLT_MAX && isfinite(v))
+                                v = INFINITY; /* an overflow, reported below */
+                            ((float *)sl->out)[o] = (float)v;
+                        } else {
+                            ((double *)sl->out)[o] = v;
+                        }
+                        bad |= !isfinite(v);
                     }
                 }
             }
         }
     }
-    if (!m->o.allow_nonfinite) {
+    if (bad && !m->o.allow_nonfinite) {
         size_t n = (size_t)sl->nrows * N * nc;
-        size_t bad = lumx_find_nonfinite(sl->out, h->dtype, n);
-        if (bad < n) {
-            uint64_t el = bad / nc;
-            return lumx_fail(LUMX_ERANGE,
-                             "%s: the product overflows %s at row %llu column %llu (use --exact "
-                             "--dtype float64)",
-                             nm(m), lumx_dtype_name(h->dtype),
-                             (unsigned long long)(sl->row0 + el / N), (unsigned long long)(el % N));
-        }
+        size_t at = lumx_find_nonfinite(sl->out, h->dtype, n);
+        uint64_t el = at / nc;
+        return lumx_fail(LUMX_ERANGE,
+                         "%s: the product overflows %s at row %llu column %llu (use --exact "
+                         "--dtype float64)",
+                         nm(m), lumx_dtype_name(h->dtype), (unsigned long long)(sl->row0 + el / N),
+                         (unsigned long long)(el % N));
     }
     return 0;
 }
@@ -908,7 +927,7 @@ static int start(matmul *m)
     m->nslots = threads + 2;
     uint64_t per = (uint64_t)BLOCK_ROWS * (m->K * m->in_comp * ts(m->ct) +
                                            h->ncols * h->ncomp * lumx_dtype_size(h->dtype) +
-                                           m->R.nnz * (ts(m->tmp_t) + 4 + 8) + 8);
+                                           OUT_COLS * (h->ncomp * ts(m->tmp_t) + 4 + 8) + 8);
     LUMX_TRY(lumx_budget_check(per * m->nslots, &m->o, nm(m), "the product's row blocks"));
     m->slots = lumx_calloc(m->nslots, sizeof *m->slots);
     if (!m->slots)
@@ -919,9 +938,9 @@ static int start(matmul *m)
         sl->in = lumx_malloc_array((size_t)BLOCK_ROWS * m->K * m->in_comp + 1, ts(m->ct));
         sl->out = lumx_malloc_array((size_t)BLOCK_ROWS * h->ncols * h->ncomp + 1,
                                     lumx_dtype_size(h->dtype));
-        sl->tmp = lumx_malloc_array((size_t)BLOCK_ROWS * m->R.nnz + 1, ts(m->tmp_t));
-        sl->tmp32 = lumx_malloc_array((size_t)BLOCK_ROWS * m->R.nnz + 1, 4);
-        sl->tmp64 = lumx_malloc_array((size_t)BLOCK_ROWS * m->R.nnz + 1, 8);
+        sl->tmp = lumx_malloc_array((size_t)BLOCK_ROWS * OUT_COLS * h->ncomp, ts(m->tmp_t));
+        sl->tmp32 = lumx_malloc_array((size_t)BLOCK_ROWS * OUT_COLS, 4);
+        sl->tmp64 = lumx_malloc_array((size_t)BLOCK_ROWS * OUT_COLS, 8);
         sl->nzrow = lumx_malloc_array(BLOCK_ROWS, sizeof *sl->nzrow);
         if (!sl->in || !sl->out || !sl->tmp || !sl->tmp32 || !sl->tmp64 || !sl->nzrow)
             return LUMX_ENOMEM;

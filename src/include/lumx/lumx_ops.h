@@ -27,6 +27,7 @@ typedef struct lumx_cmp_result {
     uint64_t nvalues;  /* values compared */
     uint64_t nbad;     /* values outside the per-value tolerance */
     double max_abs;    /* largest |a-b| */
+    double max_rel;    /* largest |a-b| / max(|a|,|b|) over values not both zero */
     double worst_excess; /* largest |a-b| / (atol + rtol*max(|a|,|b|)) */
     uint64_t worst_row, worst_col;
     uint32_t worst_comp;

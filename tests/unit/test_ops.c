@@ -1,0 +1,255 @@
+/* SPDX-License-Identifier: MIT */
+/* The streaming filters against naive references on slurped data: element-
+ * wise arithmetic, components, reductions, slices (random and sequential),
+ * concatenation and transpose, over grids, types, and shapes at tile edges. */
+#include <float.h>
+
+#include "../../src/common/lumx_internal.h"
+#include "testutil.h"
+
+static lumx_source *gen(uint64_t r, uint64_t c, uint32_t k, lumx_dtype t, uint32_t tr,
+                        uint32_t tc, uint64_t seed, double lo, double hi)
+{
+    lumx_header h;
+    lumx_header_init(&h);
+    h.nrows = r;
+    h.ncols = c;
+    h.ncomp = k;
+    h.dtype = t;
+    h.tile_rows = tr;
+    h.tile_cols = tc > c ? (uint32_t)c : tc;
+    lumx_random_opts ro = {.seed = seed, .lo = lo, .hi = hi};
+    lumx_source *s;
+    assert_ok(lumx_random_new(&s, &h, &ro));
+    lumx_header_free(&h);
+    return s;
+}
+
+/* the source seen through a pipe: the same tiles, no random access */
+typedef struct seq {
+    lumx_source base;
+    lumx_source *in;
+} seq;
+
+static int seq_next(lumx_source *s, const lumx_chunk **out)
+{
+    return lumx_source_next(((seq *)s)->in, out);
+}
+
+static void seq_destroy(lumx_source *s)
+{
+    lumx_source_free(((seq *)s)->in);
+    lumx_source_base_free(s);
+    free(s);
+}
+
+static const lumx_source_ops seq_ops = {"seq", seq_next, NULL, seq_destroy};
+
+static lumx_source *as_stream(lumx_source *in)
+{
+    seq *q = calloc(1, sizeof *q);
+    assert_ok(lumx_source_base_init(&q->base, &seq_ops, "pipe"));
+    lumx_header_free(&q->base.hdr);
+    assert_ok(lumx_header_copy(&q->base.hdr, &in->hdr));
+    q->in = in;
+    return &q->base;
+}
+
+static double *all(lumx_source *s)
+{
+    lumx_opts o;
+    lumx_opts_init(&o);
+    double *d;
+    assert_ok(lumx_source_slurp(s, LUMX_F64, &o, (void **)&d));
+    return d;
+}
+
+static const uint64_t shapes[][4] = {
+    /* rows, cols, tile rows, tile cols */
+    {1, 1, 1, 1}, {1, 9, 1, 4}, {9, 1, 4, 1}, {13, 17, 4, 5}, {64, 65, 16, 16}, {97, 31, 97, 31},
+};
+
+static void test_arith(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < sizeof shapes / sizeof *shapes; i++)
+        for (int t = 1; t <= 2; t++) {
+            uint64_t R = shapes[i][0], C = shapes[i][1];
+            for (int op = LUMX_ADD; op <= LUMX_SCALE; op++) {
+                /* operands on different grids */
+                lumx_source *a = gen(R, C, 3, (lumx_dtype)t, (uint32_t)shapes[i][2],
+                                     (uint32_t)shapes[i][3], 1 + i, -2, 3);
+                lumx_source *b = gen(R, C, op >= LUMX_MUL ? 1 : 3, LUMX_F32, 3, 7, 50 + i, 0.5, 2);
+                lumx_source *c = gen(R, C, 3, LUMX_F32, 5, 2, 90 + i, -1, 1);
+                double *A = all(a), *B = all(b), *Cc = all(c);
+                lumx_source_free(a);
+                lumx_source_free(b);
+                lumx_source_free(c);
+                lumx_source *in[3] = {
+                    gen(R, C, 3, (lumx_dtype)t, (uint32_t)shapes[i][2], (uint32_t)shapes[i][3], 1 + i, -2, 3),
+                    gen(R, C, op >= LUMX_MUL ? 1 : 3, LUMX_F32, 3, 7, 50 + i, 0.5, 2),
+                    gen(R, C, 3, LUMX_F32, 5, 2, 90 + i, -1, 1)};
+                size_t n = op == LUMX_SCALE ? 1 : op >= LUMX_MUL ? 2 : 3;
+                for (size_t q = n; q < 3; q++)
+                    lumx_source_free(in[q]);
+                double f[3] = {2, -0.5, 4};
+                lumx_source *r;
+                assert_ok(lumx_arith_new(&r, (lumx_arith)op, in, n, f, 3, NULL));
+                assert_int_equal(r->hdr.dtype, (lumx_dtype)t);
+                double *got = all(r);
+                for (uint64_t e = 0; e < R * C * 3; e++) {
+                    double b1 = op >= LUMX_MUL ? B[e / 3] : B[e];
+                    double want = op == LUMX_ADD   ? A[e] + B[e] + Cc[e]
+                                  : op == LUMX_SUB ? A[e] - B[e] - Cc[e]
+                                  : op == LUMX_MUL ? A[e] * b1
+                                  : op == LUMX_DIV ? A[e] / b1
+                                                   : A[e] * f[e % 3];
+                    /* float64 arithmetic, one rounding to the output type */
+                    assert_near(got[e], want, t == 1 ? FLT_EPSILON : 4 * DBL_EPSILON, 1e-30);
+                }
+                free(got);
+                free(A);
+                free(B);
+                free(Cc);
+                lumx_source_free(r);
+            }
+        }
+}
+
+static void test_reduce(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < sizeof shapes / sizeof *shapes; i++) {
+        uint64_t R = shapes[i][0], C = shapes[i][1];
+        lumx_source *s = gen(R, C, 2, LUMX_F64, (uint32_t)shapes[i][2], (uint32_t)shapes[i][3], i,
+                             -1, 1);
+        double *X = all(s);
+        lumx_source_free(s);
+        for (int op = LUMX_RED_SUM; op <= LUMX_RED_MIN; op++)
+            for (int ax = 0; ax < 2; ax++) {
+                lumx_source *r;
+                assert_ok(lumx_reduce_new(&r, gen(R, C, 2, LUMX_F64, (uint32_t)shapes[i][2],
+                                                  (uint32_t)shapes[i][3], i, -1, 1),
+                                          (lumx_reduce_op)op, (lumx_reduce_axis)ax, NULL));
+                double *got = all(r);
+                uint64_t n = ax == LUMX_OVER_ROWS ? C : R, m = ax == LUMX_OVER_ROWS ? R : C;
+                assert_int_equal(ax == LUMX_OVER_ROWS ? r->hdr.ncols : r->hdr.nrows, n);
+                for (uint64_t p = 0; p < n; p++)
+                    for (int k = 0; k < 2; k++) {
+                        double a = op == LUMX_RED_MAX ? -INFINITY : op == LUMX_RED_MIN ? INFINITY : 0;
+                        for (uint64_t q = 0; q < m; q++) {
+                            double v = ax == LUMX_OVER_ROWS ? X[(q * C + p) * 2 + k]
+                                                            : X[(p * C + q) * 2 + k];
+                            a = op == LUMX_RED_MAX ? fmax(a, v) : op == LUMX_RED_MIN ? fmin(a, v) : a + v;
+                        }
+                        if (op == LUMX_RED_MEAN)
+                            a /= (double)m;
+                        assert_near(got[p * 2 + k], a, 1e-13, 1e-13);
+                    }
+                free(got);
+                lumx_source_free(r);
+            }
+        free(X);
+    }
+}
+
+static void test_slice_concat_transpose(void **state)
+{
+    (void)state;
+    const uint64_t R = 53, C = 41;
+    lumx_source *s = gen(R, C, 3, LUMX_F32, 8, 6, 7, 0, 1);
+    double *X = all(s);
+    lumx_source_free(s);
+    lumx_range rows[] = {{0, 1}, {5, 9}, {52, 1}}, cols[] = {{3, 4}, {11, 1}, {20, 21}};
+    for (int mode = 0; mode < 2; mode++) {
+        lumx_source *in = gen(R, C, 3, LUMX_F32, 8, 6, 7, 0, 1);
+        if (mode)
+            in = as_stream(in);
+        lumx_source *sl;
+        assert_ok(lumx_slice_new(&sl, in, rows, 3, cols, 3, NULL));
+        assert_int_equal(sl->hdr.nrows, 11);
+        assert_int_equal(sl->hdr.ncols, 26);
+        double *got = all(sl);
+        uint64_t q = 0;
+        for (int a = 0; a < 3; a++)
+            for (uint64_t r = rows[a].first; r < rows[a].first + rows[a].count; r++)
+                for (int b = 0; b < 3; b++)
+                    for (uint64_t c = cols[b].first; c < cols[b].first + cols[b].count; c++)
+                        for (int k = 0; k < 3; k++)
+                            assert_true(got[q++] == X[(r * C + c) * 3 + k]);
+        free(got);
+        lumx_source_free(sl);
+    }
+    /* concat along rows and columns of pieces on different grids */
+    lumx_range top = {0, 20}, bot = {20, 33}, left = {0, 7}, right = {7, 34};
+    lumx_source *p[2], *cat;
+    assert_ok(lumx_slice_new(&p[0], gen(R, C, 3, LUMX_F32, 8, 6, 7, 0, 1), &top, 1, NULL, 0, NULL));
+    assert_ok(lumx_slice_new(&p[1], gen(R, C, 3, LUMX_F32, 3, 9, 7, 0, 1), &bot, 1, NULL, 0, NULL));
+    assert_ok(lumx_concat_new(&cat, p, 2, 0, NULL));
+    double *got = all(cat);
+    assert_memory_equal(got, X, R * C * 3 * 8);
+    free(got);
+    lumx_source_free(cat);
+    assert_ok(lumx_slice_new(&p[0], gen(R, C, 3, LUMX_F32, 8, 6, 7, 0, 1), NULL, 0, &left, 1, NULL));
+    assert_ok(lumx_slice_new(&p[1], gen(R, C, 3, LUMX_F32, 3, 9, 7, 0, 1), NULL, 0, &right, 1, NULL));
+    assert_ok(lumx_concat_new(&cat, p, 2, 1, NULL));
+    got = all(cat);
+    assert_memory_equal(got, X, R * C * 3 * 8);
+    free(got);
+    lumx_source_free(cat);
+    /* transpose, with a budget small enough to force narrow strips */
+    lumx_opts o;
+    lumx_opts_init(&o);
+    o.mem = 1u << 20;
+    lumx_source *t;
+    assert_ok(lumx_transpose_new(&t, gen(R, C, 3, LUMX_F32, 8, 6, 7, 0, 1), &o));
+    assert_int_equal(t->hdr.nrows, C);
+    got = all(t);
+    for (uint64_t r = 0; r < R; r++)
+        for (uint64_t c = 0; c < C; c++)
+            for (int k = 0; k < 3; k++)
+                assert_true(got[(c * R + r) * 3 + k] == X[(r * C + c) * 3 + k]);
+    free(got);
+    lumx_source_free(t);
+    free(X);
+}
+
+static void test_time_axis_slice(void **state)
+{
+    (void)state;
+    /* a daylight-only selection composes with the time axis: entry i of the
+     * slice knows its time */
+    lumx_axis a, b;
+    lumx_axis_init(&a);
+    a.kind = LUMX_AXIS_TIME;
+    a.nfull = 48;
+    a.start = 30;
+    a.step = 60;
+    lumx_range keep[] = {{6, 12}, {30, 12}};
+    assert_ok(lumx_axis_slice(&b, &a, keep, 2));
+    assert_int_equal(lumx_axis_count(&b), 24);
+    assert_near(lumx_axis_time(&b, 0), 30 + 6 * 60, 0, 0);
+    assert_near(lumx_axis_time(&b, 12), 30 + 30 * 60, 0, 0);
+    /* a slice of the slice: positions are relative to the slice */
+    lumx_axis c;
+    lumx_range again[] = {{11, 2}};
+    assert_ok(lumx_axis_slice(&c, &b, again, 1));
+    assert_int_equal(lumx_axis_full_index(&c, 0), 17);
+    assert_int_equal(lumx_axis_full_index(&c, 1), 30);
+    lumx_axis_free(&b);
+    lumx_axis_free(&c);
+    lumx_axis_free(&a);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_arith),
+        cmocka_unit_test(test_reduce),
+        cmocka_unit_test(test_slice_concat_transpose),
+        cmocka_unit_test(test_time_axis_slice),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    return rc;
+}
