@@ -177,6 +177,34 @@ tests_unit_test_matmul_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_matmul_LDADD = $(UNIT_LDADD)
 
 # ---- sky, weather files, BSDF (src/sky, src/bsdf) -----------------------------------
+liblumx_core_la_SOURCES += \
+	formats/fmt_weather.h \
+	formats/fmt_weather.c \
+	formats/fmt_epw.c \
+	formats/fmt_wea.c \
+	src/sky/sky_internal.h \
+	src/sky/sky_sun.c \
+	src/sky/sky_perez.c \
+	src/sky/sky_matrix.c \
+	src/sky/sky_vec.c
+liblumx_core_la_SOURCES += \
+	formats/fmt_bsdf_xml.c \
+	formats/fmt_bsdf_xml_write.c \
+	src/bsdf/bsdf_matrix.c \
+	src/bsdf/bsdf_glazing.c
+lumxinclude_HEADERS += src/include/lumx/lumx_sky.h src/include/lumx/lumx_bsdf.h
+lumx_SOURCES += src/cli/cmd_sky.c src/cli/cmd_bsdf.c
+unit_tests += tests/unit/test_sky
+tests_unit_test_sky_SOURCES = tests/unit/test_sky.c tests/unit/testutil.h
+tests_unit_test_sky_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_sky_LDADD = $(UNIT_LDADD)
+cli_tests += tests/cli/sky.tst tests/cli/sky_golden.sh
+unit_tests += tests/unit/test_bsdf
+tests_unit_test_bsdf_SOURCES = tests/unit/test_bsdf.c tests/unit/testutil.h
+tests_unit_test_bsdf_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_bsdf_LDADD = $(UNIT_LDADD)
+cli_tests += tests/cli/bsdf.tst tests/cli/bsdf_golden.sh
+
 
 # ---- images: HDR, EXR, views, image assembly (src/image) ----------------------------
 DEP_CFLAGS += $(ZLIB_CFLAGS)

@@ -197,6 +197,8 @@ void usage_cmp(FILE *f);
 void usage_gen(FILE *f);
 int cmd_sky(int argc, char **argv);
 void usage_sky(FILE *f);
+int cmd_bsdf(int argc, char **argv);
+void usage_bsdf(FILE *f);
 void usage_matmul(FILE *f);
 int cmd_trace(int argc, char **argv);
 void usage_trace(FILE *f);

@@ -13,6 +13,7 @@ const cli_cmd cli_commands[] = {
     {"cmp", cmd_cmp, usage_cmp, "compare two matrices within a tolerance"},
     {"gen", cmd_gen, usage_gen, "make a deterministic random matrix (tests, benchmarks)"},
     {"sky", cmd_sky, usage_sky, "annual sky matrix from EPW/WEA (Perez), or a sky vector"},
+    {"bsdf", cmd_bsdf, usage_bsdf, "Klems T (or R) matrix from BSDF XML, or of plain glazing"},
     {"matmul", cmd_matmul, usage_matmul, "multiply a chain of matrices in the cheapest order"},
     {"transpose", cmd_transpose, usage_transpose, "swap rows and columns, out of core"},
     {"add", cmd_add, usage_add, "element-wise sum of matrices"},

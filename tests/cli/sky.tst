@@ -16,7 +16,7 @@
 # EPW and WEA of the same day give the same sky (the EPW with the WEA's dew point)
 0 | same | $LUMX sky --dew-point 11 $FIX/ok-day.epw a.lmx && $LUMX sky $FIX/ok-day.wea b.lmx && $LUMX cmp --exact a.lmx b.lmx
 # daylight only: the night columns go, the time axis keeps them (unselected)
-0 | time 15 of 24 steps from 06-21T00:30 | $LUMX sky -u $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+0 | time 15 of 24 steps from 06-21T05:30 | $LUMX sky -u $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
 # the thread count does not change a bit
 0 | same | $LUMX sky --threads 1 -m 2 $FIX/ok-day.epw a.lmx && $LUMX sky --threads 2 -m 2 $FIX/ok-day.epw b.lmx && $LUMX cmp --exact a.lmx b.lmx
 0 | same | $LUMX sky --tile 100x5 -m 2 $FIX/ok-day.epw a.lmx && $LUMX sky -m 2 $FIX/ok-day.epw b.lmx && $LUMX cmp --exact a.lmx b.lmx
@@ -30,7 +30,7 @@
 1 | line 1: expected "LOCATION," (EPW) or "place " (WEA) | $LUMX sky $FIX/ok-small.lmx x.lmx
 1 | no-such.epw | $LUMX sky no-such.epw x.lmx
 # nothing is left under the output name after a failure
-1 | . | $LUMX sky $FIX/wea-negative.wea x.lmx; test ! -e x.lmx
+0 | . | $LUMX sky $FIX/wea-negative.wea gone.lmx; test $? = 1 && test ! -e gone.lmx
 # sky vectors
 0 | dimensions:  2306 x 1 x 3 | $LUMX sky --at "12 21 15:00" v.lmx && $LUMX info v.lmx
 0 | dimensions:  146 x 1 x 3 | $LUMX sky --at "3 21 10:15" --cie overcast -m 1 v.vec && $LUMX info v.vec

@@ -4,10 +4,12 @@
 #define LUMX_H
 
 #include "lumx_basis.h"
+#include "lumx_bsdf.h"
 #include "lumx_err.h"
 #include "lumx_formats.h"
 #include "lumx_image.h"
 #include "lumx_ops.h"
+#include "lumx_sky.h"
 #include "lumx_source.h"
 #include "lumx_stream.h"
 #include "lumx_trace.h"
