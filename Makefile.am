@@ -267,6 +267,7 @@ tests_unit_test_trace_ref_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_trace_ref_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/trace.tst
 dist_man_MANS += man/lumx-trace.1
+EXTRA_DIST += bench/bench_trace.sh bench/trace_err.c
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_scene
 tests_fuzz_fuzz_scene_SOURCES = tests/fuzz/fuzz_scene.c

@@ -20,7 +20,12 @@ void usage_trace(FILE *f)
             "  --daylight         D: rows Klems bins of the window group, columns sky\n"
             "                     patches MF:n with the ground first (genklemsamp|rcontrib)\n"
             "  --sensors FILE     V: rows sensors (x y z dx dy dz per line), columns Klems\n"
-            "                     bins; irradiance per unit window radiance (rcontrib -I+)\n\n"
+            "                     bins; irradiance per unit window radiance (rcontrib -I+)\n"
+            "  --view VIEW        V: rows pixels of a view (a .vf file or options such as\n"
+            "                     \"-vf room.vf -vh 60\"), scanlines top to bottom; radiance\n"
+            "                     per unit window radiance, averaged over each pixel\n"
+            "  --res WxH          image size for --view [512x512, reduced to the view's\n"
+            "                     aspect as vwrays -x -y does]\n\n"
             "Windows:\n"
             "  --window SPEC      PATTERNS[:name=N][:up=X|Y|Z|x,y,z][:basis=kf|kh|kq];\n"
             "                     polygons whose modifier or name matches a comma-separated\n"
@@ -32,7 +37,8 @@ void usage_trace(FILE *f)
             "                     (replaced by the group name), e.g. -o v_%%s.lmx\n"
             "  --to FMT           lmx, ascii, float, double [from OUT's extension]\n\n"
             "Sampling:\n"
-            "  --samples N        per row, rounded up to batches x 2^k [D 1024, V 16384]\n"
+            "  --samples N        per row, rounded up to batches x 2^k [D 1024, V 16384,\n"
+            "                     pixels 256]\n"
             "  --batches N        independent batches for the error estimate [16]\n"
             "  --time SECONDS     repeat rounds of batches until the time is used\n"
             "  --target-error E   repeat rounds until every row's relative standard error\n"
@@ -61,7 +67,9 @@ enum {
     OPT_NONEE,
     OPT_SPLIT,
     OPT_MF,
-    OPT_KSAMP
+    OPT_KSAMP,
+    OPT_VIEW,
+    OPT_RES
 };
 
 #define MAXWIN 256
@@ -170,6 +178,21 @@ static void report(const lumx_trace_result *r, int sensors)
     }
 }
 
+typedef struct view_ud {
+    lumx_view v;
+    uint32_t w, h;
+} view_ud;
+
+/* Pixel (x, y), y = 0 the top scanline, sub-pixel (u, v): Radiance's image
+ * position has y from the bottom. */
+static int view_ray(void *ud, uint32_t x, uint32_t y, double u, double v, double org[3],
+                    double dir[3])
+{
+    const view_ud *vu = ud;
+    double ix = (x + u) / vu->w, iy = (vu->h - 1 - y + v) / vu->h;
+    return lumx_view_ray(&vu->v, ix, iy, org, dir, NULL) ? 0 : 1;
+}
+
 static int out_name(char *buf, size_t n, const char *pat, const char *name)
 {
     const char *p = strstr(pat, "%s");
@@ -194,6 +217,8 @@ int cmd_trace(int argc, char **argv)
                                           {"split", required_argument, NULL, OPT_SPLIT},
                                           {"mf", required_argument, NULL, OPT_MF},
                                           {"klems-sampling", required_argument, NULL, OPT_KSAMP},
+                                          {"view", required_argument, NULL, OPT_VIEW},
+                                          {"res", required_argument, NULL, OPT_RES},
                                           {"output", required_argument, NULL, 'o'},
                                           CLI_GLOBAL_LONGOPTS,
                                           {NULL, 0, NULL, 0}};
@@ -202,7 +227,8 @@ int cmd_trace(int argc, char **argv)
     lumx_trace_opts to;
     lumx_trace_opts_init(&to);
     int mode = 0, c, ret = EXIT_OK;
-    const char *sensors = NULL, *outp = NULL, *fmt = NULL;
+    const char *sensors = NULL, *outp = NULL, *fmt = NULL, *view = NULL;
+    uint32_t resw = 512, resh = 512;
     win_arg win[MAXWIN];
     size_t nwin = 0;
     lumx_window_spec specs[MAXWIN];
@@ -225,14 +251,29 @@ int cmd_trace(int argc, char **argv)
         switch (c) {
         case OPT_DAYLIGHT:
         case OPT_SENSORS:
+        case OPT_VIEW:
             if (mode && mode != c) {
-                ret = cli_usage_error(&st, usage_trace, "give one of --daylight, --sensors");
+                ret = cli_usage_error(&st, usage_trace, "give one of --daylight, --sensors, --view");
                 goto out;
             }
             mode = c;
             if (c == OPT_SENSORS)
                 sensors = optarg;
+            if (c == OPT_VIEW)
+                view = optarg;
             break;
+        case OPT_RES: {
+            unsigned a, b;
+            int nn = 0;
+            if (sscanf(optarg, "%ux%u%n", &a, &b, &nn) != 2 || optarg[nn] || !a || !b ||
+                a > 16384 || b > 16384) {
+                ret = cli_usage_error(&st, usage_trace, "--res: expected WxH (1..16384)");
+                goto out;
+            }
+            resw = a;
+            resh = b;
+            break;
+        }
         case OPT_WINDOW:
             if (nwin == MAXWIN) {
                 ret = cli_usage_error(&st, NULL, "more than %d --window groups", MAXWIN);
@@ -320,7 +361,7 @@ int cmd_trace(int argc, char **argv)
         }
     }
     if (!mode || !nwin || !outp || optind >= argc) {
-        ret = cli_usage_error(&st, usage_trace, "expected a mode, --window, -o OUT and scene files");
+        ret = cli_usage_error(&st, usage_trace, "expected a mode (--daylight, --sensors, --view), --window, -o OUT and scene files");
         goto out;
     }
     if (nwin > 1 && !strstr(outp, "%s")) {
@@ -339,6 +380,26 @@ int cmd_trace(int argc, char **argv)
         rc = lumx_scene_load(sc, argv[k], &st.opts);
     if (rc == 0 && mode == OPT_SENSORS)
         rc = lumx_points_read(sensors, &pts, &npts, &st.opts);
+    view_ud vu;
+    char vtext[1024] = "";
+    if (rc == 0 && mode == OPT_VIEW) {
+        lumx_view_init(&vu.v);
+        if (view[0] == '-')
+            rc = lumx_view_parse(&vu.v, view, 1, "--view");
+        else
+            rc = lumx_view_load(&vu.v, view, NULL, NULL, NULL);
+        double asp = 1;
+        if (rc >= 0)
+            rc = lumx_view_setup(&vu.v);
+        if (rc >= 0)
+            rc = lumx_view_resolution(&vu.v, &asp, &resw, &resh);
+        if (rc >= 0) {
+            rc = 0;
+            vu.w = resw;
+            vu.h = resh;
+            lumx_view_format(&vu.v, vtext, sizeof vtext);
+        }
+    }
     if (rc < 0) {
         ret = cli_fail(&st, rc);
         goto out;
@@ -348,8 +409,11 @@ int cmd_trace(int argc, char **argv)
     to.progress_ud = &pg;
     if (mode == OPT_DAYLIGHT)
         rc = lumx_trace_daylight(&res, sc, specs, nwin, &to, &st.opts);
-    else
+    else if (mode == OPT_SENSORS)
         rc = lumx_trace_sensors(&res, sc, pts, npts, specs, nwin, &to, &st.opts);
+    else
+        rc = lumx_trace_pixels(&res, sc, resw, resh, vtext, view_ray, &vu, specs, nwin, &to,
+                               &st.opts);
     if (pg.on)
         fprintf(stderr, "\r\033[K");
     if (rc < 0) {

@@ -449,7 +449,7 @@ int tr_prim_hit(const tr_geom *g, const tr_prim *p, const double *o, const doubl
     }
 }
 
-static void prim_normal(const tr_prim *p, const double *q, double *n)
+void tr_prim_normal(const tr_prim *p, const double *q, double *n)
 {
     switch (p->type) {
     case SC_POLYGON:
@@ -547,6 +547,44 @@ int tr_intersect(const tr_geom *g, const double *o, const double *d, double tmin
     h->t = bt;
     h->prim = best;
     v_madd(h->p, o, bt, d);
-    prim_normal(&g->prim[best], h->p, h->n);
+    tr_prim_normal(&g->prim[best], h->p, h->n);
     return 1;
+}
+
+int tr_occluded(const tr_geom *g, const double *o, const double *d, double tmin, double tmax,
+                uint32_t skip, tr_hit *hits, int max, int *nhits)
+{
+    *nhits = 0;
+    if (!g->nprim)
+        return 0;
+    double inv[3];
+    for (int k = 0; k < 3; k++)
+        inv[k] = 1.0 / d[k];
+    uint32_t stack[128];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp) {
+        const tr_node *nd = &g->node[stack[--sp]];
+        if (!box_hit(nd, o, inv, tmin, tmax))
+            continue;
+        if (nd->count) {
+            for (uint32_t i = nd->left; i < nd->left + nd->count; i++) {
+                uint32_t pi = g->order[i];
+                double t;
+                if (pi == skip || !tr_prim_hit(g, &g->prim[pi], o, d, tmin, tmax, &t))
+                    continue;
+                if (!(g->prim[pi].flags & TP_TRANSP) || *nhits >= max)
+                    return 1;
+                tr_hit *h = &hits[(*nhits)++];
+                h->t = t;
+                h->prim = pi;
+                v_madd(h->p, o, t, d);
+                tr_prim_normal(&g->prim[pi], h->p, h->n);
+            }
+        } else if (sp + 2 <= 128) {
+            stack[sp++] = nd->left + 1;
+            stack[sp++] = nd->left;
+        }
+    }
+    return 0;
 }

@@ -57,6 +57,7 @@ static inline double v_maxabs(const double *a)
 
 enum {
     TP_CONVEX = 1, /* polygon: convex, edge-function test */
+    TP_TRANSP = 2, /* shadow rays pass it, attenuated (glass, pure transmission) */
 };
 
 typedef struct tr_prim {
@@ -111,6 +112,13 @@ void tr_geom_free(tr_geom *g);
  * surface; UINT32_MAX = none).  1 = hit. */
 int tr_intersect(const tr_geom *g, const double *o, const double *d, double tmin, double tmax,
                  uint32_t skip, tr_hit *h);
+/* Shadow rays: 1 as soon as an opaque primitive (not TP_TRANSP) is met in
+ * (tmin, tmax); else 0, with the TP_TRANSP hits (at most `max`, unordered)
+ * in hits[] and their count in *nhits (more than max: reported blocked). */
+int tr_occluded(const tr_geom *g, const double *o, const double *d, double tmin, double tmax,
+                uint32_t skip, tr_hit *hits, int max, int *nhits);
+/* Unit normal of primitive p at point q (outward as defined). */
+void tr_prim_normal(const tr_prim *p, const double *q, double *n);
 /* Intersect one primitive (for window pdf evaluation); 1 = hit, *t set. */
 int tr_prim_hit(const tr_geom *g, const tr_prim *p, const double *o, const double *d, double tmin,
                 double tmax, double *t);
@@ -135,12 +143,18 @@ static inline uint64_t tr_hash3(uint64_t a, uint64_t b, uint64_t c)
  * the batch; pairs of dimensions come from an Owen-scrambled Sobol' (0,2)
  * sequence with a per-pair shuffled index (padding); beyond 48 pairs, or in a
  * split sub-path, from a hash. */
+#define TR_QMC_DIMS 48 /* pairs of dimensions from the scrambled sequence */
+
 typedef struct tr_smp {
     uint64_t seed; /* per (row, batch) */
     uint32_t idx;
     uint32_t dim;
-    uint64_t sub; /* 0 = the main path; else a split sub-path id */
+    uint64_t sub;        /* 0 = the main path; else a split sub-path id */
+    const uint64_t *dimh; /* per pair: the scramble seed, tr_smp_seeds() */
 } tr_smp;
+
+/* The per-pair scramble seeds of a (row, batch) stream. */
+void tr_smp_seeds(uint64_t seed, uint64_t dimh[TR_QMC_DIMS]);
 
 void tr_smp_2d(tr_smp *s, double u[2]);
 double tr_smp_1d(tr_smp *s);

@@ -68,6 +68,7 @@ static double now_s(void)
 typedef struct tr_tri {
     double v[3][3];
     double n[3]; /* polygon normal (aligned with the group normal) */
+    double c[3]; /* centroid */
     double area;
     int32_t group;
 } tr_tri;
@@ -82,6 +83,7 @@ typedef struct tr_group {
     size_t tri0, ntri; /* its triangles in the global list */
     double *tri_cdf;   /* D: origin sampling by projected area */
     double area;
+    double cos_edge[LUMX_KLEMS_MAX_BANDS + 1];
 } tr_group;
 
 typedef struct tr_ctx tr_ctx;
@@ -147,6 +149,8 @@ static int triangulate(const double *v, uint32_t nv, const double *n, tr_tri **t
             v_sub(e2, C, A);
             v_cross(x, e1, e2);
             t->area = 0.5 * sqrt(v_dot(x, x));
+            for (int k = 0; k < 3; k++)
+                t->c[k] = (A[k] + B[k] + C[k]) / 3;
             t->group = group;
             if (t->area > 0)
                 (*ntri)++;
@@ -509,6 +513,11 @@ static const sc_material *mat_of(const tr_ctx *c, int32_t m)
 
 typedef struct pstate {
     double *acc;   /* ncols * 3 for one batch */
+    uint32_t *touched; /* columns of acc that are non-zero, in first-touch order */
+    uint8_t *mark;
+    size_t ntouched;
+    double *gstat; /* 2 * groups: per-batch sums of squares and row sums */
+    uint64_t dimh[TR_QMC_DIMS];
     double *omega; /* ntri: solid angle from the current reference vertex */
     int *use_area;
     double omega_tot;
@@ -541,9 +550,14 @@ static double tri_omega(const double *x, const tr_tri *t)
 }
 
 #define AREA_OMEGA 1e-6 /* below this solid angle a triangle is sampled by area */
+#define NEAR2 4.0        /* "near": closer than 2 sqrt(area) to the centroid */
 
-/* Prepare NEE from x: the solid angle of every window triangle seen from the
- * room side. */
+/* Prepare NEE from x.  Every window triangle on the room side gets a
+ * selection weight: near it (where the 1/r^2 of area sampling would be
+ * noisy) its exact solid angle, and directions uniform in its spherical
+ * triangle; farther away the solid angle estimated from the centroid, and
+ * points uniform in its area.  The choice depends only on x, so the density
+ * of the strategy (nee_pdf) is known for any direction, as MIS needs. */
 static void nee_prepare(const tr_ctx *c, pstate *ps, const double *x)
 {
     ps->omega_tot = 0;
@@ -553,12 +567,22 @@ static void nee_prepare(const tr_ctx *c, pstate *ps, const double *x)
         v_sub(r, x, t->v[0]);
         double h = v_dot(r, t->n);
         double om = 0;
-        if (h > c->geom.eps)
-            om = tri_omega(x, t);
+        int area = 1;
+        if (h > c->geom.eps) {
+            double d[3];
+            v_sub(d, t->c, x);
+            double d2 = v_dot(d, d);
+            if (d2 < NEAR2 * t->area) {
+                om = tri_omega(x, t);
+                area = om < AREA_OMEGA;
+            } else {
+                om = t->area * fabs(v_dot(d, t->n)) / (d2 * sqrt(d2));
+            }
+        }
         if (!(om > 0) || !isfinite(om))
             om = 0;
         ps->omega[i] = om;
-        ps->use_area[i] = om < AREA_OMEGA;
+        ps->use_area[i] = area;
         ps->omega_tot += om;
     }
     memcpy(ps->xref, x, sizeof ps->xref);
@@ -669,42 +693,62 @@ static int sph_tri_sample(const double *x, const tr_tri *t, double omega, double
 static int shadow(const tr_ctx *c, pstate *ps, const double *o, const double *d, double tmax,
                   uint32_t skip, double *att)
 {
-    double p[3] = {o[0], o[1], o[2]};
+    tr_hit hits[MAXSPEC];
+    int nh;
     att[0] = att[1] = att[2] = 1;
-    double tmin = c->geom.eps;
-    for (int it = 0; it < MAXSPEC; it++) {
-        tr_hit h;
-        ps->rays++;
-        if (!tr_intersect(&c->geom, p, d, tmin, tmax, skip, &h))
-            return 1;
-        const tr_prim *pr = &c->geom.prim[h.prim];
-        if (pr->group >= 0)
-            return 0;
-        const sc_material *m = mat_of(c, pr->mat);
-        if (!m)
-            return 0;
-        if (m->type != SM_GLASS && !(m->type == SM_TRANS && m->a[4] * m->a[4] <= FTINY))
-            return 0;
+    ps->rays++;
+    if (tr_occluded(&c->geom, o, d, c->geom.eps, tmax, skip, hits, MAXSPEC, &nh))
+        return 0;
+    for (int i = 0; i < nh; i++) {
         bsdf b;
-        bsdf_setup(&b, m, d, h.n);
+        bsdf_setup(&b, mat_of(c, c->geom.prim[hits[i].prim].mat), d, hits[i].n);
         for (int k = 0; k < 3; k++)
             att[k] *= b.ts[k];
-        if (!(avg3(att) > 0))
-            return 0;
-        memcpy(p, h.p, sizeof p);
-        tmax -= h.t;
-        skip = (pr->type == SC_POLYGON || pr->type == SC_RING) ? h.prim : UINT32_MAX;
     }
-    return 0;
+    return nh == 0 || avg3(att) > 0;
+}
+
+/* The Klems bin of a propagation direction (lumx_klems_bin_of_dir without
+ * the arc tangent for theta: bands by cos theta against the edges). */
+static int fast_bin(const tr_group *gr, const double *d)
+{
+    double x = v_dot(d, gr->fr.x), y = v_dot(d, gr->fr.y), z = v_dot(d, gr->fr.z);
+    double l = sqrt(x * x + y * y + z * z);
+    if (!(z > 0) || !(l > 0))
+        return -1;
+    double cz = z / l;
+    const lumx_klems_basis *b = gr->basis;
+    int band = b->nbands - 1;
+    /* theta < edge[i]  <=>  cos theta > cos edge[i] */
+    for (int i = 1; i < b->nbands; i++)
+        if (cz > gr->cos_edge[i]) {
+            band = i - 1;
+            break;
+        }
+    int n = b->nphi[band];
+    if (n == 1)
+        return b->first[band];
+    double w = 2 * M_PI / n, p = atan2(y, x);
+    if (p < 0)
+        p += 2 * M_PI;
+    int j = (int)floor((p + w / 2) / w);
+    if (j >= n)
+        j -= n;
+    return b->first[band] + j;
 }
 
 static void add_window(const tr_ctx *c, pstate *ps, int32_t g, const double *prop, const double *v)
 {
     const tr_group *gr = &c->grp[g];
-    int bin = lumx_klems_bin_of_dir(gr->basis, &gr->fr, prop);
+    int bin = fast_bin(gr, prop);
     if (bin < 0)
         return;
-    double *a = ps->acc + 3 * (gr->col0 + (size_t)bin);
+    size_t col = gr->col0 + (size_t)bin;
+    if (!ps->mark[col]) {
+        ps->mark[col] = 1;
+        ps->touched[ps->ntouched++] = (uint32_t)col;
+    }
+    double *a = ps->acc + 3 * col;
     a[0] += v[0];
     a[1] += v[1];
     a[2] += v[2];
@@ -898,6 +942,10 @@ static void sky_add(const tr_ctx *c, pstate *ps, const double *d, const double *
             return;
     }
     uint64_t p = lumx_sky_patch(c->mf, d);
+    if (!ps->mark[p]) {
+        ps->mark[p] = 1;
+        ps->touched[ps->ntouched++] = (uint32_t)p;
+    }
     double *a = ps->acc + 3 * p;
     a[0] += T[0];
     a[1] += T[1];
@@ -1073,12 +1121,24 @@ static void sample_v(const tr_ctx *c, pstate *ps, uint64_t row, tr_smp *s)
     }
 }
 
+/* Clear the touched columns of acc (all of acc is zero afterwards). */
+static void acc_clear(pstate *ps)
+{
+    for (size_t i = 0; i < ps->ntouched; i++) {
+        uint32_t col = ps->touched[i];
+        ps->acc[3 * col] = ps->acc[3 * col + 1] = ps->acc[3 * col + 2] = 0;
+        ps->mark[col] = 0;
+    }
+    ps->ntouched = 0;
+}
+
 static void run_batch(const tr_ctx *c, pstate *ps, uint64_t row, uint32_t batch)
 {
-    memset(ps->acc, 0, c->ncols * 3 * sizeof(double));
+    acc_clear(ps);
     uint64_t seed = tr_hash3(c->to.seed ^ c->mode_tag, row, batch);
+    tr_smp_seeds(seed, ps->dimh);
     for (uint32_t i = 0; i < c->nb; i++) {
-        tr_smp s = {.seed = seed, .idx = i, .dim = 0, .sub = 0};
+        tr_smp s = {.seed = seed, .idx = i, .dim = 0, .sub = 0, .dimh = ps->dimh};
         if (c->mode == MODE_D)
             sample_d(c, ps, row, &s);
         else
@@ -1086,7 +1146,45 @@ static void run_batch(const tr_ctx *c, pstate *ps, uint64_t row, uint32_t batch)
     }
 }
 
-/* Fold one batch's sums into the row's accumulators (in batch order). */
+/* Fold one batch's sums into the row's accumulators (in batch order): only
+ * the touched columns, in ascending order so the sums do not depend on the
+ * order in which paths found them. */
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void combine_sparse(tr_ctx *c, uint64_t row, pstate *ps)
+{
+    qsort(ps->touched, ps->ntouched, sizeof *ps->touched, cmp_u32);
+    double inv = 1.0 / c->nb;
+    double *x1 = c->x1 + row * c->ncols * 3;
+    size_t nstat = c->mode == MODE_D ? 1 : c->ngrp;
+    double *s2p = ps->gstat, *rsp = ps->gstat + nstat;
+    memset(ps->gstat, 0, 2 * nstat * sizeof(double));
+    for (size_t t = 0; t < ps->ntouched; t++) {
+        uint32_t col = ps->touched[t];
+        const double *a = ps->acc + 3 * col;
+        x1[3 * col] += a[0] * inv;
+        x1[3 * col + 1] += a[1] * inv;
+        x1[3 * col + 2] += a[2] * inv;
+        size_t g = 0;
+        if (c->mode != MODE_D)
+            while (g + 1 < c->ngrp && col >= c->grp[g + 1].col0)
+                g++;
+        double m = a[1] * inv;
+        s2p[g] += m * m;
+        rsp[g] += m;
+    }
+    for (size_t g = 0; g < nstat; g++) {
+        size_t k = row * c->ngrp + g;
+        c->s2[k] += s2p[g];
+        c->r1[k] += rsp[g];
+        c->r2[k] += rsp[g] * rsp[g];
+    }
+}
+
 static void combine(tr_ctx *c, uint64_t row, const double *acc)
 {
     double inv = 1.0 / c->nb;
@@ -1149,7 +1247,7 @@ static int item_row(void *arg, size_t i)
     pstate *ps = get_ps(wa);
     for (uint32_t b = c->round_b0; b < c->round_b0 + c->round_nb; b++) {
         run_batch(c, ps, i, b);
-        combine(c, i, ps->acc);
+        combine_sparse(c, i, ps);
     }
     atomic_fetch_add(&c->rays, ps->rays);
     ps->rays = 0;
@@ -1166,6 +1264,7 @@ static int item_batch(void *arg, size_t i)
     uint32_t b = c->round_b0 + (uint32_t)(i % c->round_nb);
     run_batch(c, ps, row, b);
     memcpy(c->store + i * c->ncols * 3, ps->acc, c->ncols * 3 * sizeof(double));
+    acc_clear(ps);
     atomic_fetch_add(&c->rays, ps->rays);
     ps->rays = 0;
     progress(c);
@@ -1337,6 +1436,8 @@ static int setup_groups(tr_ctx *c, const lumx_window_spec *win, size_t nwin, int
             return lumx_fail_prefix(LUMX_EARG, "window group %s", gr->name);
         gr->ncols = (size_t)gr->basis->n;
         gr->area = area;
+        for (int k = 0; k <= gr->basis->nbands; k++)
+            gr->cos_edge[k] = cos(gr->basis->theta[k]);
         /* triangles (NEE in V, origins in D) */
         gr->tri0 = c->ntri;
         for (size_t i = 0; i < sc->nobj; i++) {
@@ -1462,6 +1563,14 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
     free(group_of);
     if (rc < 0)
         return rc;
+    for (size_t i = 0; i < c->geom.nprim; i++) {
+        tr_prim *pr = &c->geom.prim[i];
+        const sc_material *m = mat_of(c, pr->mat);
+        if (pr->group < 0 && m &&
+            (m->type == SM_GLASS || (m->type == SM_TRANS && m->a[4] * m->a[4] <= FTINY &&
+                                     m->a[5] > 0 && m->a[6] > 0)))
+            pr->flags |= TP_TRANSP;
+    }
     size_t col = 0;
     for (size_t g = 0; g < c->ngrp; g++) {
         c->grp[g].col0 = mode == MODE_D ? 0 : col;
@@ -1560,10 +1669,13 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
         ps[i].acc = lumx_calloc(c->ncols * 3, sizeof(double));
         ps[i].omega = lumx_calloc(c->ntri + 1, sizeof(double));
         ps[i].use_area = lumx_calloc(c->ntri + 1, sizeof(int));
+        ps[i].touched = lumx_malloc_array(c->ncols + 1, sizeof(uint32_t));
+        ps[i].mark = lumx_calloc(c->ncols + 1, 1);
+        ps[i].gstat = lumx_calloc(2 * c->ngrp + 2, sizeof(double));
         ps[i].omega_prev = lumx_calloc(c->ntri + 1, sizeof(double));
         ps[i].use_area_prev = lumx_calloc(c->ntri + 1, sizeof(int));
         if (!ps[i].acc || !ps[i].omega || !ps[i].use_area || !ps[i].omega_prev ||
-            !ps[i].use_area_prev)
+            !ps[i].use_area_prev || !ps[i].touched || !ps[i].mark || !ps[i].gstat)
             rc = LUMX_ENOMEM;
     }
     c->per_batch = c->nrows < 8 * (uint64_t)threads &&
@@ -1627,6 +1739,9 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
         free(ps[i].use_area);
         free(ps[i].omega_prev);
         free(ps[i].use_area_prev);
+        free(ps[i].touched);
+        free(ps[i].mark);
+        free(ps[i].gstat);
     }
     free(ps);
     lumx_pool_free(pool);

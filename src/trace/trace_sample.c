@@ -76,11 +76,17 @@ void tr_net_2d(uint64_t seed, uint32_t j, double u[2])
     sobol2(j, tr_mix(seed), u);
 }
 
+void tr_smp_seeds(uint64_t seed, uint64_t dimh[TR_QMC_DIMS])
+{
+    for (uint32_t d = 0; d < TR_QMC_DIMS; d++)
+        dimh[d] = tr_hash3(seed, d, 0x5eed);
+}
+
 void tr_smp_2d(tr_smp *s, double u[2])
 {
     uint32_t d = s->dim++;
-    if (s->sub == 0 && d < 48) {
-        uint64_t h = tr_hash3(s->seed, d, 0x5eed);
+    if (s->sub == 0 && d < TR_QMC_DIMS) {
+        uint64_t h = s->dimh ? s->dimh[d] : tr_hash3(s->seed, d, 0x5eed);
         uint32_t j = owen(s->idx, (uint32_t)(h >> 17));
         sobol2(j, tr_mix(h), u);
         return;

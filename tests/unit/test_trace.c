@@ -365,10 +365,9 @@ static double row_sum(const lumx_trace_result *r, size_t g, uint64_t row)
     return s;
 }
 
-static void test_direct_vs_lambert(void **state)
+static void direct_vs_lambert(const char *scene)
 {
-    (void)state;
-    lumx_scene *s = load(ROOM);
+    lumx_scene *s = load(scene);
     /* sensors at odd positions and tilts, one very close to the window */
     double pts[] = {2, 1, 0.8, 0, 0, 1, 1, 3, 1.5, 0.3, -0.8, 0.2, 3.3, 0.05, 1.5, 0, -1, 0,
                     0.7, 0.2, 2.2, 0, 0, -1};
@@ -399,6 +398,21 @@ static void test_direct_vs_lambert(void **state)
         lumx_trace_free(r);
     }
     lumx_scene_free(s);
+}
+
+static void test_direct_vs_lambert(void **state)
+{
+    (void)state;
+    direct_vs_lambert(ROOM);
+    /* a perfectly clear pane (trans, pure specular transmission 1) in front
+     * of the window changes nothing: shadow rays pass it, bounce paths pass
+     * it as a null event, and MIS still adds up */
+    char text[2048];
+    snprintf(text, sizeof text,
+             "%svoid trans clear 0 0 7 1 1 1 0 0 1 1\n"
+             "clear polygon pane 0 0 12 0 .5 0 4 .5 0 4 .5 2.5 0 .5 2.5\n",
+             ROOM);
+    direct_vs_lambert(text);
 }
 
 /* The same room rotated about z (a window at no axis orientation) gives the
