@@ -2,6 +2,7 @@
 /* lumx matmul and lumx timestep: chains of products in the cheapest order. */
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <time.h>
 
 #include "../common/lumx_internal.h"
@@ -16,6 +17,7 @@
     "              non-negative, in pieces of at most 256 terms summed in float64;\n"          \
     "              float64 for calls with a negative factor]\n"                                \
     "  --force-chain  multiply even when the axis descriptors do not chain\n"                  \
+    "  --solar     a BSDF XML operand gives its solar band [visible]\n"                       \
     "  -v          report the order, the work done and skipped, and the time\n"
 
 void usage_matmul(FILE *f)
@@ -44,6 +46,12 @@ void usage_timestep(FILE *f)
             "window bins to sensors or pixels, T is the window's BSDF (Klems x Klems),\n"
             "D maps sky patches to window bins, S is a sky vector or an annual sky\n"
             "matrix (patches x time steps); or the two-phase DC.S.  The bases must chain.\n"
+            "T may be a WINDOW6 BSDF XML file: its T matrix is built as Radiance does\n"
+            "(Transmission Front, or Transmission Back by reciprocity) in V's window\n"
+            "frame.\n"
+            "T may be a WINDOW6 BSDF XML file: its T matrix is built as Radiance does\n"
+            "(Transmission Front, or Transmission Back by reciprocity), in V's window\n"
+            "frame.\n"
             "The result has V's rows and S's columns; with a sensor V its units are\n"
             "irradiance (lux after `lumx lux`), with an image V radiance.\n"
             "With -o NAME containing %%d (e.g. step_%%04d.mtx) one file per time step is\n"
@@ -51,7 +59,7 @@ void usage_timestep(FILE *f)
             "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
 }
 
-enum { OPT_TO = 1, OPT_EXACT, OPT_FLOAT, OPT_FORCE_CHAIN };
+enum { OPT_TO = 1, OPT_EXACT, OPT_FLOAT, OPT_FORCE_CHAIN, OPT_SOLAR };
 
 static double now(void)
 {
@@ -95,27 +103,69 @@ static void name_step(char *buf, size_t n, const char *pattern, uint64_t step)
 #pragma GCC diagnostic pop
 }
 
-static int open_operands(cli_state *st, char **names, size_t n, lumx_source **ops)
+static int is_xml(const char *name)
 {
-    for (size_t i = 0; i < n; i++) {
+    size_t n = strlen(name);
+    return n > 4 && !strcasecmp(name + n - 4, ".xml") && name[0] != '!';
+}
+
+/* A BSDF XML operand becomes its T matrix (what rmtxop and dctimestep do),
+ * in the window frame of its Klems neighbour, or Radiance's kbinS frame. */
+static int open_xml(cli_state *st, const char *name, const lumx_axis *frame, int solar,
+                    lumx_source **out)
+{
+    lumx_bsdf *b;
+    int rc = lumx_bsdf_read(&b, name, 0, &st->opts);
+    if (rc < 0)
+        return rc;
+    lumx_bsdf_mopts mo;
+    lumx_bsdf_mopts_init(&mo);
+    mo.band = solar ? LUMX_BSDF_SOLAR : LUMX_BSDF_VISIBLE;
+    if (frame && frame->kind == LUMX_AXIS_KLEMS && frame->has_frame) {
+        memcpy(mo.normal, frame->normal, sizeof mo.normal);
+        memcpy(mo.up, frame->up, sizeof mo.up);
+    }
+    rc = lumx_bsdf_matrix_new(out, b, &mo, NULL);
+    lumx_bsdf_free(b);
+    return rc;
+}
+
+static int open_operands(cli_state *st, char **names, size_t n, int solar, lumx_source **ops)
+{
+    for (size_t i = 0; i < n; i++)
+        ops[i] = NULL;
+    int rc = 0;
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        if (is_xml(names[i]))
+            continue; /* once its neighbours are open */
         lumx_opts io = st->opts;
         io.tile_rows = io.tile_cols = 0;
-        int rc = lumx_open(&ops[i], names[i], LUMX_STREAM_ALLOW_CMD, &io);
-        if (rc < 0) {
-            for (size_t j = 0; j < i; j++)
-                lumx_source_free(ops[j]);
-            return cli_fail(st, rc);
-        }
+        rc = lumx_open(&ops[i], names[i], LUMX_STREAM_ALLOW_CMD, &io);
+    }
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        if (!is_xml(names[i]))
+            continue;
+        const lumx_axis *fr = i > 0 && ops[i - 1] ? &ops[i - 1]->hdr.cols
+                              : i + 1 < n && ops[i + 1] ? &ops[i + 1]->hdr.rows
+                                                        : NULL;
+        rc = open_xml(st, names[i], fr, solar, &ops[i]);
+    }
+    if (rc < 0) {
+        for (size_t j = 0; j < n; j++)
+            lumx_source_free(ops[j]);
+        return cli_fail(st, rc);
     }
     return 0;
 }
 
 /* The product of the named operands, with units as timestep defines them. */
+static int solar_band;
+
 static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
                         int timestep, lumx_source **out)
 {
     lumx_source *ops[64];
-    int ret = open_operands(st, names, n, ops);
+    int ret = open_operands(st, names, n, solar_band, ops);
     if (ret)
         return ret;
     int sensor_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_SENSOR;
@@ -269,6 +319,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
                                           {"exact", no_argument, NULL, OPT_EXACT},
                                           {"float", no_argument, NULL, OPT_FLOAT},
                                           {"force-chain", no_argument, NULL, OPT_FORCE_CHAIN},
+                                          {"solar", no_argument, NULL, OPT_SOLAR},
                                           {"output", required_argument, NULL, 'o'},
                                           {"verbose", no_argument, NULL, 'v'},
                                           CLI_SEL_LONGOPTS,
@@ -297,6 +348,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         case OPT_EXACT: mo.precision = LUMX_PREC_EXACT; break;
         case OPT_FLOAT: mo.precision = LUMX_PREC_FLOAT; break;
         case OPT_FORCE_CHAIN: mo.force = 1; break;
+        case OPT_SOLAR: solar_band = 1; break;
         case 'o': outp = optarg; break;
         case 'v': verbose = 1; break;
         case OPT_HELP: usage(stdout); goto out;
