@@ -1214,16 +1214,18 @@ typedef struct worker_arg {
     pstate *ps; /* per worker slot, indexed by a thread-local id */
     _Atomic unsigned next_slot;
     unsigned nslots;
+    uint64_t gen; /* unique per round: a thread's slot is valid for one round */
 } worker_arg;
 
+static _Atomic uint64_t round_gen;
 static _Thread_local int tl_slot = -1;
-static _Thread_local const void *tl_owner;
+static _Thread_local uint64_t tl_gen;
 
 static pstate *get_ps(worker_arg *wa)
 {
-    if (tl_owner != wa || tl_slot < 0) {
+    if (tl_gen != wa->gen || tl_slot < 0) {
         tl_slot = (int)atomic_fetch_add(&wa->next_slot, 1);
-        tl_owner = wa;
+        tl_gen = wa->gen;
     }
     return &wa->ps[tl_slot];
 }
@@ -1690,10 +1692,19 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
     double tlim = c->to.time_limit, terr = c->to.target_error;
     uint64_t max_rounds = (tlim > 0 || terr > 0) ? 1u << 20 : 1;
     c->items_total = c->nrows * (c->per_batch ? B : 1);
+    /* --time without --samples: a first round of one sample per batch
+     * measures the speed, then batches get the size that makes a round take
+     * about an eighth of the time; the calibration round is discarded (all
+     * batches of a result have the same size, which the error estimate
+     * assumes) */
+    int calibrate = tlim > 0 && !c->to.samples;
+    if (calibrate)
+        c->nb = 1;
     for (uint64_t round = 0; round < max_rounds && rc == 0; round++) {
         double tr0 = now_s();
         worker_arg wa = {.c = c, .ps = ps, .nslots = nslots};
         atomic_init(&wa.next_slot, 0);
+        wa.gen = atomic_fetch_add(&round_gen, 1) + 1;
         c->round_b0 = (uint32_t)c->batches_done;
         c->round_nb = B;
         if (c->batches_done + B > 0xffffffffu)
@@ -1706,12 +1717,27 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
         } else {
             rc = lumx_pool_for(pool, (size_t)c->nrows, item_row, &wa);
         }
-        /* the thread-local slots of this round are released */
-        tl_owner = NULL;
         c->batches_done += B;
         if (rc < 0 || max_rounds == 1)
             break;
         double tnow = now_s(), tround = tnow - tr0;
+        if (calibrate) {
+            calibrate = 0;
+            double f = tround > 0 ? tlim / 8 / tround : 1 << 20;
+            uint32_t nb = 1;
+            while (nb * 2.0 <= f && nb < (1u << 20))
+                nb *= 2;
+            c->nb = nb;
+            memset(c->x1, 0, (size_t)elems * sizeof(double));
+            memset(c->s2, 0, (c->nrows * c->ngrp + 1) * sizeof(double));
+            memset(c->r1, 0, (c->nrows * c->ngrp + 1) * sizeof(double));
+            memset(c->r2, 0, (c->nrows * c->ngrp + 1) * sizeof(double));
+            c->batches_done = 0;
+            atomic_store(&c->rays, 0);
+            t0 = now_s();
+            tlim -= tnow - tr0;
+            continue;
+        }
         if (terr > 0) {
             /* every row's relative SE of its sum, floored at 1% of the brightest row */
             double Bd = (double)c->batches_done, maxsum = 0, worst = 0;
@@ -1786,7 +1812,14 @@ static int make_results(tr_ctx *c, lumx_trace_result **out, double seconds)
                 row0 += (uint64_t)c->grp[k].basis->n;
         size_t cols = c->mode == MODE_D ? c->ncols : gr->ncols;
         size_t coff = c->mode == MODE_D ? 0 : gr->col0;
-        o->data = lumx_malloc_array((size_t)rows * cols * 3, sizeof(double));
+        /* one matrix: its data are the accumulators, scaled in place */
+        int steal = c->ngrp == 1;
+        if (steal) {
+            o->data = c->x1;
+            c->x1 = NULL;
+        } else {
+            o->data = lumx_malloc_array((size_t)rows * cols * 3, sizeof(double));
+        }
         o->row_rms = lumx_calloc(rows, sizeof(double));
         o->row_rel = lumx_calloc(rows, sizeof(double));
         if (!o->data || !o->row_rms || !o->row_rel) {
@@ -1797,12 +1830,12 @@ static int make_results(tr_ctx *c, lumx_trace_result **out, double seconds)
         uint64_t nrel = 0;
         for (uint64_t i = 0; i < rows; i++) {
             uint64_t row = row0 + i;
-            const double *x1 = c->x1 + row * c->ncols * 3 + coff * 3;
+            const double *x1 = (steal ? o->data : c->x1) + row * c->ncols * 3 + coff * 3;
             double sq = 0;
             for (size_t j = 0; j < cols; j++) {
+                sq += x1[3 * j + 1] * x1[3 * j + 1];
                 for (int k = 0; k < 3; k++)
                     o->data[(i * cols + j) * 3 + k] = x1[3 * j + k] / Bd;
-                sq += x1[3 * j + 1] * x1[3 * j + 1];
             }
             size_t gk = c->mode == MODE_D ? 0 : g;
             size_t k = row * c->ngrp + gk;
