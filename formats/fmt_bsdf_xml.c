@@ -32,6 +32,21 @@
 static pthread_once_t xml_once = PTHREAD_ONCE_INIT;
 static void xml_init(void) { xmlInitParser(); }
 
+/* libxml2 reports some problems (encoding errors) through its generic error
+ * function even with XML_PARSE_NOERROR; the library must not print, so the
+ * thread's handlers are silenced during a parse and restored after it. */
+static void quiet_generic(void *ctx, const char *msg, ...)
+{
+    (void)ctx;
+    (void)msg;
+}
+
+static void quiet_structured(void *ctx, xmlErrorPtr e)
+{
+    (void)ctx;
+    (void)e;
+}
+
 typedef struct xml_ctx {
     const char *name;
     lumx_klems_basis bases[MAX_BASES];
@@ -203,6 +218,12 @@ static int load_values(const xml_ctx *x, const xmlNode *sd, lumx_bsdf_data *d, i
                            x->name, line, (unsigned long long)k + 1, (int)(q - p), p);
             break;
         }
+        if (fabs(v) > 1e30) {
+            rc = lumx_fail(LUMX_ERANGE, "%s: line %lu: ScatteringData value %llu (%g) is "
+                                        "implausibly large (more than 1e30)",
+                           x->name, line, (unsigned long long)k + 1, v);
+            break;
+        }
         if (k == n) {
             rc = lumx_fail(LUMX_EDIM,
                            "%s: line %lu: ScatteringData has more than %llu values (%llu x %llu "
@@ -351,9 +372,17 @@ int lumx_bsdf_read_mem(lumx_bsdf **out, const void *buf, size_t len, const char 
     x->name = b->name;
     x->o = o;
     int rc = 0;
+    xmlGenericErrorFunc old_g = xmlGenericError;
+    void *old_gctx = xmlGenericErrorContext;
+    xmlStructuredErrorFunc old_s = xmlStructuredError;
+    void *old_sctx = xmlStructuredErrorContext;
+    xmlSetGenericErrorFunc(NULL, quiet_generic);
+    xmlSetStructuredErrorFunc(NULL, quiet_structured);
     xmlDocPtr doc = xmlCtxtReadMemory(pc, buf, (int)len, name, NULL,
                                       XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |
                                           XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA);
+    xmlSetGenericErrorFunc(old_gctx, old_g);
+    xmlSetStructuredErrorFunc(old_sctx, old_s);
     if (!doc) {
         xmlErrorPtr e = xmlCtxtGetLastError(pc);
         char msg[256] = "malformed XML";
@@ -362,6 +391,9 @@ int lumx_bsdf_read_mem(lumx_bsdf **out, const void *buf, size_t len, const char 
             size_t l = strlen(msg);
             while (l && msg[l - 1] == '\n')
                 msg[--l] = 0;
+            for (char *q = msg; *q; q++)
+                if (*q == '\n' || *q == '\r')
+                    *q = ' ';
         }
         rc = lumx_fail(LUMX_EFORMAT, "%s: line %d: malformed XML: %s", name, e ? e->line : 0, msg);
         goto done;

@@ -150,6 +150,11 @@ int lumx_weather_read(lumx_weather **out, lumx_stream *s, const lumx_weather_opt
         rc = lumx_fail(LUMX_EFORMAT, "%s: empty file, expected an EPW or WEA weather file",
                        w->name);
     if (rc > 0) {
+        /* a UTF-8 byte order mark (some Windows tools write one) is not content */
+        if (len >= 3 && !memcmp(line, "\xEF\xBB\xBF", 3)) {
+            line += 3;
+            len -= 3;
+        }
         char *first = lumx_strndup(line, weather_trim_cr(line, len));
         if (!first) {
             rc = LUMX_ENOMEM;

@@ -35,3 +35,5 @@
 0 | dimensions:  2306 x 1 x 3 | $LUMX sky --at "12 21 15:00" v.lmx && $LUMX info v.lmx
 0 | dimensions:  146 x 1 x 3 | $LUMX sky --at "3 21 10:15" --cie overcast -m 1 v.vec && $LUMX info v.vec
 0 | meta.sky     perez | $LUMX sky --at "6 21 12:30" --perez 700,100 --lat 37.72 --lon -122.22 --tz -8 v.lmx && $LUMX info v.lmx
+# a byte order mark and CRLF line ends (Windows tools) read the same
+0 | same | (printf '\357\273\277'; sed 's/$/\r/' $FIX/ok-day.epw) > bom.epw && $LUMX sky --dew-point 11 bom.epw a.lmx && $LUMX sky $FIX/ok-day.wea b.lmx && $LUMX cmp --exact a.lmx b.lmx
