@@ -1236,7 +1236,7 @@ static void progress(tr_ctx *c)
     if (!c->to.progress || !pthread_equal(pthread_self(), c->caller))
         return;
     double t = now_s();
-    if (t - c->last_progress < 0.1 && d < c->items_total)
+    if (t - c->last_progress < 1.0 / 6 && d < c->items_total) /* at most 6 Hz */
         return;
     c->last_progress = t;
     c->to.progress(c->to.progress_ud, d, c->items_total);
