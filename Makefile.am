@@ -163,10 +163,12 @@ liblumx_core_la_SOURCES += \
 	src/ops/op_comp.c \
 	src/ops/op_reduce.c \
 	src/ops/op_slice.c \
-	src/ops/op_transpose.c
+	src/ops/op_transpose.c \
+	src/ops/op_metrics.c
+lumx_SOURCES += src/cli/cmd_metrics.c
 lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
-cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh
+cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst
 unit_tests += tests/unit/test_ops
 tests_unit_test_ops_SOURCES = tests/unit/test_ops.c tests/unit/testutil.h
 tests_unit_test_ops_CFLAGS = $(UNIT_CFLAGS)

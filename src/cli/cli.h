@@ -189,6 +189,8 @@ void usage_slice(FILE *f);
 int cmd_concat(int argc, char **argv);
 void usage_concat(FILE *f);
 int cmd_timestep(int argc, char **argv);
+int cmd_metrics(int argc, char **argv);
+void usage_metrics(FILE *f);
 void usage_timestep(FILE *f);
 
 void usage_info(FILE *f);

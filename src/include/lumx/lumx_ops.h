@@ -163,6 +163,50 @@ LUMX_NODISCARD int lumx_concat_new(lumx_source **out, lumx_source **in, size_t n
  * first).  Memory: one strip (bounded by --mem).  Takes ownership of `in`. */
 LUMX_NODISCARD int lumx_transpose_new(lumx_source **out, lumx_source *in, const lumx_opts *o);
 
+/* ---- annual daylight metrics (IES LM-83; DAYSIM; Nabil & Mardaljevic) ---------
+ * Over an illuminance matrix (sensors x time steps, lux, one component; or
+ * RGB irradiance, turned into lux with 179 lm/W and the exact weights).
+ * Occupied steps: hour of day in [occ_h0, occ_h1) (local standard time, of
+ * each step's time stamp) and, when given, occ[col] != 0.  Class: reduction;
+ * memory: one row block plus per-column sums. */
+typedef struct lumx_metrics_opts {
+    double da;             /* DA / cDA threshold [300] */
+    double udi_lo, udi_hi; /* UDI band [100, 3000] */
+    double udi_split;      /* UDI-s below, UDI-a above [300] */
+    double sda_frac;       /* sDA: fraction of occupied steps at DA [0.5] */
+    double ase_lux, ase_hours; /* ASE [1000 lux, 250 h]; needs direct-sun values */
+    int strict;            /* 1: compare with > instead of >= */
+    double occ_h0, occ_h1; /* [8, 18) */
+    const uint8_t *occ;    /* per column 0/1, or NULL */
+    const double *weights; /* per sensor area weights, or NULL (equal) */
+} lumx_metrics_opts;
+
+void lumx_metrics_opts_init(lumx_metrics_opts *mo);
+
+typedef struct lumx_metrics_row {
+    double da, cda;                       /* fractions of occupied steps */
+    double udi_below, udi_s, udi_a, udi_above;
+    double ase_steps;                     /* occupied steps over ase_lux (direct) */
+    double mean;                          /* mean occupied illuminance */
+} lumx_metrics_row;
+
+typedef struct lumx_metrics {
+    uint64_t nsensors, occupied, nsteps;
+    double step_hours;      /* hours a step stands for */
+    lumx_metrics_row *row;  /* nsensors entries (malloc'd, lumx_metrics_free) */
+    double sda;             /* weighted fraction of sensors with da >= sda_frac */
+    double ase;             /* weighted fraction with ase hours > ase_hours; NaN without direct */
+    double mean_da;
+    double *grid_mean;      /* per time step, the weighted mean over the sensors (nsteps) */
+} lumx_metrics;
+
+/* Compute the metrics of `ill` (and of `direct`, direct-sun-only
+ * illuminance of the same shape, for ASE; may be NULL).  Borrows both. */
+LUMX_NODISCARD int lumx_metrics_compute(lumx_source *ill, lumx_source *direct,
+                                        const lumx_metrics_opts *mo, const lumx_opts *o,
+                                        lumx_metrics *out);
+void lumx_metrics_free(lumx_metrics *m);
+
 /* ---- deterministic random matrices (tests and benchmarks) ------------------- */
 
 typedef struct lumx_random_opts {

@@ -1,0 +1,309 @@
+/* SPDX-License-Identifier: MIT */
+/* lumx metrics: annual daylight metrics of an illuminance matrix. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../common/lumx_internal.h"
+#include "cli.h"
+#include "lumx/lumx_image.h"
+
+void usage_metrics(FILE *f)
+{
+    fprintf(f,
+            "Usage: lumx metrics [options] ILLUMINANCE\n\n"
+            "Annual daylight metrics of an illuminance matrix (sensors x time steps,\n"
+            "in lux; an RGB irradiance matrix, what timestep makes with a sensor V, is\n"
+            "turned into lux with 179 lm/W and Radiance's exact weights).  Over the\n"
+            "occupied steps (hour of day of each step in [H0, H1), local standard time;\n"
+            "the columns need a time axis, or 8760 of them for an hourly year):\n"
+            "  DA     fraction of steps with E >= threshold (daylight autonomy)\n"
+            "  cDA    the same, with partial credit E/threshold below it\n"
+            "  UDI    fractions below LO (fell short), LO..SPLIT (UDI-s), SPLIT..HI\n"
+            "         (UDI-a), above HI (exceeded)  [Nabil & Mardaljevic, 100-3000 lux]\n"
+            "  sDA    fraction of sensors (area-weighted) with DA >= 50 %% [IES LM-83]\n"
+            "  ASE    fraction of sensors with more than 250 h of direct sun >= 1000 lux\n"
+            "         [LM-83]; needs --direct, the direct-sun-only illuminance\n\n"
+            "Options:\n"
+            "  --occupied H0-H1     occupied hours of the day [8-18]\n"
+            "  --occupancy FILE     also a 0/1 per time step (a 1 x N or N x 1 matrix)\n"
+            "  --threshold LUX      DA and cDA threshold [300]\n"
+            "  --udi LO,HI[,SPLIT]  UDI band and split [100,3000,300]\n"
+            "  --sda FRACTION       sDA: DA needed at a sensor [0.5]\n"
+            "  --ase LUX,HOURS      ASE [1000,250]\n"
+            "  --direct FILE        direct-sun-only illuminance, for ASE\n"
+            "  --weights FILE       area per sensor (N x 1 matrix) for sDA and ASE\n"
+            "  --strict             thresholds with > instead of >=\n"
+            "  --csv                a comma-separated table\n"
+            "  -o FILE              the table [- = stdout]\n"
+            "  --heatmap FILE.png   the grid's mean illuminance, day of year x hour of day,\n"
+            "                       in false colour with a legend in lux\n"
+            "  --heatmap-max LUX    top of the legend [automatic]\n\n" CLI_GLOBAL_HELP);
+}
+
+enum {
+    OPT_OCCUPIED = 1,
+    OPT_OCCFILE,
+    OPT_THRESH,
+    OPT_UDI,
+    OPT_SDA,
+    OPT_ASE,
+    OPT_DIRECT,
+    OPT_WEIGHTS,
+    OPT_STRICT,
+    OPT_CSV,
+    OPT_HEATMAP,
+    OPT_HMAX
+};
+
+/* Read a small vector (1 x N or N x 1) as doubles. */
+static int read_vector(cli_state *st, const char *path, uint64_t want, double **out)
+{
+    lumx_source *s;
+    int ret = cli_open_input(st, path, &s);
+    if (ret)
+        return ret;
+    const lumx_header *h = &s->hdr;
+    int rc = 0;
+    if (h->ncomp != 1 || (h->nrows != 1 && h->ncols != 1) ||
+        (h->nrows == LUMX_UNKNOWN ? 0 : h->nrows) * h->ncols != want)
+        rc = lumx_fail(LUMX_EDIM, "%s: expected 1 x %llu (or %llu x 1) with one component",
+                       path, (unsigned long long)want, (unsigned long long)want);
+    if (rc == 0)
+        rc = lumx_source_slurp(s, LUMX_F64, &st->opts, (void **)out);
+    lumx_source_free(s);
+    return rc < 0 ? cli_fail(st, rc) : 0;
+}
+
+static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const lumx_axis *ax,
+                   uint64_t n, double top)
+{
+    /* days across, steps of the day down (midnight at the top) */
+    double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
+    uint32_t per_day = (uint32_t)LUMX_MAX(1, lround(1440.0 / step));
+    uint32_t days = 366;
+    lumx_image *im;
+    int rc = lumx_image_new(&im, days, per_day, 1, &st->opts);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    im->units = LUMX_UNITS_ILLUMINANCE;
+    uint32_t maxday = 0;
+    for (uint64_t c = 0; c < n; c++) {
+        double t = ax->kind == LUMX_AXIS_TIME ? lumx_axis_time(ax, c) : 30 + 60.0 * (double)c;
+        if (!isfinite(t) || t < 0)
+            continue;
+        uint32_t d = (uint32_t)(t / 1440), k = (uint32_t)(fmod(t, 1440) / step);
+        if (d >= days || k >= per_day)
+            continue;
+        im->data[(size_t)k * days + d] = (float)m->grid_mean[c];
+        if (d + 1 > maxday)
+            maxday = d + 1;
+    }
+    im->width = maxday ? maxday : 1; /* drop the leap day column of a typical year */
+    if (im->width < days)
+        for (uint32_t k = 1; k < per_day; k++)
+            memmove(im->data + (size_t)k * im->width, im->data + (size_t)k * days,
+                    im->width * sizeof(float));
+    lumx_png_opts po = {.falsecolor = 1, .multiplier = 1, .scale = top, .label = "lux"};
+    lumx_stream *os;
+    int ret = cli_open_output(st, path, 0, &os);
+    if (ret == 0)
+        ret = cli_finish_output(st, os, lumx_png_write(os, im, &po, &st->opts));
+    lumx_image_free(im);
+    return ret;
+}
+
+int cmd_metrics(int argc, char **argv)
+{
+    static const struct option lopts[] = {{"occupied", required_argument, NULL, OPT_OCCUPIED},
+                                          {"occupancy", required_argument, NULL, OPT_OCCFILE},
+                                          {"threshold", required_argument, NULL, OPT_THRESH},
+                                          {"udi", required_argument, NULL, OPT_UDI},
+                                          {"sda", required_argument, NULL, OPT_SDA},
+                                          {"ase", required_argument, NULL, OPT_ASE},
+                                          {"direct", required_argument, NULL, OPT_DIRECT},
+                                          {"weights", required_argument, NULL, OPT_WEIGHTS},
+                                          {"strict", no_argument, NULL, OPT_STRICT},
+                                          {"csv", no_argument, NULL, OPT_CSV},
+                                          {"heatmap", required_argument, NULL, OPT_HEATMAP},
+                                          {"heatmap-max", required_argument, NULL, OPT_HMAX},
+                                          {"output", required_argument, NULL, 'o'},
+                                          CLI_GLOBAL_LONGOPTS,
+                                          {NULL, 0, NULL, 0}};
+    cli_state st;
+    cli_init(&st, "metrics", argc, argv);
+    lumx_metrics_opts mo;
+    lumx_metrics_opts_init(&mo);
+    const char *outp = "-", *occf = NULL, *directf = NULL, *weightf = NULL, *hm = NULL;
+    int c, ret = EXIT_OK, csv = 0, n;
+    double hmax = 0;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "o:fq", lopts, NULL)) != -1) {
+        int g = cli_global_opt(&st, c, optarg);
+        if (g < 0) {
+            ret = EXIT_USAGE;
+            goto out;
+        }
+        if (g)
+            continue;
+        n = 0;
+        switch (c) {
+        case OPT_OCCUPIED:
+            if (sscanf(optarg, "%lf-%lf%n", &mo.occ_h0, &mo.occ_h1, &n) != 2 || optarg[n] ||
+                mo.occ_h0 < 0 || mo.occ_h1 > 24 || !(mo.occ_h1 > mo.occ_h0)) {
+                ret = cli_usage_error(&st, usage_metrics, "--occupied: H0-H1 within 0-24");
+                goto out;
+            }
+            break;
+        case OPT_OCCFILE: occf = optarg; break;
+        case OPT_THRESH:
+            if (lumx_parse_double(optarg, &mo.da) < 0 || !(mo.da > 0)) {
+                ret = cli_usage_error(&st, usage_metrics, "--threshold: a positive illuminance");
+                goto out;
+            }
+            break;
+        case OPT_UDI: {
+            int k = sscanf(optarg, "%lf,%lf%n,%lf%n", &mo.udi_lo, &mo.udi_hi, &n, &mo.udi_split, &n);
+            if (k < 2 || optarg[n] || !(mo.udi_lo > 0) || !(mo.udi_hi > mo.udi_lo) ||
+                (k == 3 && !(mo.udi_split > mo.udi_lo && mo.udi_split < mo.udi_hi))) {
+                ret = cli_usage_error(&st, usage_metrics, "--udi: LO,HI[,SPLIT] with LO < SPLIT < HI");
+                goto out;
+            }
+            if (k == 2 && !(mo.udi_split > mo.udi_lo && mo.udi_split < mo.udi_hi))
+                mo.udi_split = sqrt(mo.udi_lo * mo.udi_hi);
+            break;
+        }
+        case OPT_SDA:
+            if (lumx_parse_double(optarg, &mo.sda_frac) < 0 || mo.sda_frac < 0 || mo.sda_frac > 1) {
+                ret = cli_usage_error(&st, usage_metrics, "--sda: a fraction 0..1");
+                goto out;
+            }
+            break;
+        case OPT_ASE:
+            if (sscanf(optarg, "%lf,%lf%n", &mo.ase_lux, &mo.ase_hours, &n) != 2 || optarg[n] ||
+                !(mo.ase_lux > 0) || mo.ase_hours < 0) {
+                ret = cli_usage_error(&st, usage_metrics, "--ase: LUX,HOURS");
+                goto out;
+            }
+            break;
+        case OPT_DIRECT: directf = optarg; break;
+        case OPT_WEIGHTS: weightf = optarg; break;
+        case OPT_STRICT: mo.strict = 1; break;
+        case OPT_CSV: csv = 1; break;
+        case OPT_HEATMAP: hm = optarg; break;
+        case OPT_HMAX:
+            if (lumx_parse_double(optarg, &hmax) < 0 || !(hmax > 0)) {
+                ret = cli_usage_error(&st, usage_metrics, "--heatmap-max: a positive illuminance");
+                goto out;
+            }
+            break;
+        case 'o': outp = optarg; break;
+        case OPT_HELP: usage_metrics(stdout); goto out;
+        default: ret = cli_usage_error(&st, usage_metrics, "bad option"); goto out;
+        }
+    }
+    if (argc - optind != 1) {
+        ret = cli_usage_error(&st, usage_metrics, "expected one illuminance matrix");
+        goto out;
+    }
+    lumx_source *ill = NULL, *dir = NULL;
+    double *occv = NULL, *wv = NULL;
+    uint8_t *occ = NULL;
+    if ((ret = cli_open_input(&st, argv[optind], &ill)) != 0)
+        goto out;
+    uint64_t N = ill->hdr.ncols;
+    if (directf && (ret = cli_open_input(&st, directf, &dir)) != 0)
+        goto done;
+    if (occf) {
+        if ((ret = read_vector(&st, occf, N, &occv)) != 0)
+            goto done;
+        occ = lumx_malloc(N ? N : 1);
+        if (!occ) {
+            ret = cli_fail(&st, LUMX_ENOMEM);
+            goto done;
+        }
+        for (uint64_t k = 0; k < N; k++)
+            occ[k] = occv[k] != 0;
+        mo.occ = occ;
+    }
+    if (weightf) {
+        if (ill->hdr.nrows == LUMX_UNKNOWN) {
+            ret = cli_usage_error(&st, NULL, "--weights needs the sensor count known");
+            goto done;
+        }
+        if ((ret = read_vector(&st, weightf, ill->hdr.nrows, &wv)) != 0)
+            goto done;
+        mo.weights = wv;
+    }
+    lumx_axis ax;
+    if (lumx_axis_copy(&ax, &ill->hdr.cols) < 0) {
+        ret = cli_fail(&st, LUMX_ENOMEM);
+        goto done;
+    }
+    const lumx_header hcopy = ill->hdr;
+    lumx_metrics m;
+    int rc = lumx_metrics_compute(ill, dir, &mo, &st.opts, &m);
+    if (rc < 0) {
+        ret = rc == LUMX_EARG ? cli_usage_error(&st, NULL, "%s", lumx_errmsg()) : cli_fail(&st, rc);
+        lumx_axis_free(&ax);
+        goto done;
+    }
+    /* the table goes through an output stream: atomic like every output */
+    lumx_sbuf t;
+    lumx_sbuf_init(&t);
+    const double *pts = hcopy.rows.kind == LUMX_AXIS_SENSOR ? hcopy.rows.points : NULL;
+    const char *sep = csv ? "," : " ";
+    if (!csv)
+        lumx_sbuf_printf(&t, "# lumx metrics: %llu sensors, %llu of %llu steps occupied (%g-%g h), "
+                             "%g h a step; DA%g, UDI %g-%g-%g lux%s\n",
+                         (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
+                         (unsigned long long)m.nsteps, mo.occ_h0, mo.occ_h1, m.step_hours, mo.da,
+                         mo.udi_lo, mo.udi_split, mo.udi_hi, mo.strict ? ", strict" : "");
+    lumx_sbuf_printf(&t, "%ssensor%s%sDA%scDA%sUDI_below%sUDI_s%sUDI_a%sUDI_above%smean_lux%s\n",
+                     csv ? "" : "# ", sep, pts ? (csv ? "x,y,z," : "x y z ") : "", sep, sep, sep,
+                     sep, sep, sep, dir ? (csv ? ",ASE_hours" : " ASE_hours") : "");
+    for (uint64_t q = 0; q < m.nsensors; q++) {
+        const lumx_metrics_row *r = &m.row[q];
+        lumx_sbuf_printf(&t, "%llu%s", (unsigned long long)q, sep);
+        if (pts && q < hcopy.rows.npoints)
+            lumx_sbuf_printf(&t, "%g%s%g%s%g%s", pts[6 * q], sep, pts[6 * q + 1], sep,
+                             pts[6 * q + 2], sep);
+        lumx_sbuf_printf(&t, "%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.6g", r->da, sep, r->cda, sep,
+                         r->udi_below, sep, r->udi_s, sep, r->udi_a, sep, r->udi_above, sep,
+                         r->mean);
+        if (dir)
+            lumx_sbuf_printf(&t, "%s%g", sep, r->ase_steps * m.step_hours);
+        lumx_sbuf_putc(&t, '\n');
+    }
+    if (!csv) {
+        lumx_sbuf_printf(&t, "# grid: sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo.da,
+                         100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
+        if (dir)
+            lumx_sbuf_printf(&t, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
+                             100 * m.ase);
+        else
+            lumx_sbuf_puts(&t, "; ASE not computed (needs --direct)");
+        lumx_sbuf_putc(&t, '\n');
+    }
+    size_t tlen;
+    char *text = lumx_sbuf_take(&t, &tlen);
+    lumx_stream *os = NULL;
+    if (!text)
+        ret = cli_fail(&st, LUMX_ENOMEM);
+    else if ((ret = cli_open_output(&st, outp, 0, &os)) == 0)
+        ret = cli_finish_output(&st, os, lumx_stream_write(os, text, tlen));
+    free(text);
+    if (ret == 0 && hm)
+        ret = heatmap(&st, hm, &m, &ax, N, hmax);
+    lumx_axis_free(&ax);
+    lumx_metrics_free(&m);
+done:
+    free(occ);
+    free(occv);
+    free(wv);
+    lumx_source_free(dir);
+    lumx_source_free(ill);
+out:
+    cli_done(&st);
+    return ret;
+}

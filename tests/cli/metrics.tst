@@ -1,0 +1,22 @@
+# Annual metrics on hand-made illuminance: two days hourly (stamps at half past),
+# sensor 0 at 500 lux, sensor 1 at 150 lux; occupied 8-18 h: 10 steps a day.
+0 | 20 of 48 steps occupied | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" --units illuminance a.lmx && $LUMX gen --shape 1x48x1 --range 150:150 --cols "$T" --units illuminance b.lmx && $LUMX concat a.lmx b.lmx -o e.lmx && $LUMX metrics e.lmx
+0 | 0 1.0000 1.0000 0.0000 0.0000 1.0000 0.0000 500 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" --units illuminance a.lmx && $LUMX gen --shape 1x48x1 --range 150:150 --cols "$T" --units illuminance b.lmx && $LUMX concat a.lmx b.lmx -o e.lmx && $LUMX metrics e.lmx
+0 | 1 0.0000 0.5000 0.0000 1.0000 0.0000 0.0000 150 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" --units illuminance a.lmx && $LUMX gen --shape 1x48x1 --range 150:150 --cols "$T" --units illuminance b.lmx && $LUMX concat a.lmx b.lmx -o e.lmx && $LUMX metrics e.lmx
+0 | sDA300/50% 50.0 % of the area | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" --units illuminance a.lmx && $LUMX gen --shape 1x48x1 --range 150:150 --cols "$T" --units illuminance b.lmx && $LUMX concat a.lmx b.lmx -o e.lmx && $LUMX metrics e.lmx
+# the threshold itself counts (>=), unless --strict
+0 | 0 1.0000 1.0000 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 300:300 --cols "$T" --units illuminance a.lmx && $LUMX metrics a.lmx
+0 | 0 0.0000 1.0000 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 300:300 --cols "$T" --units illuminance a.lmx && $LUMX metrics --strict a.lmx
+# other occupancy, thresholds and a 0/1 schedule that keeps the first day only
+0 | 24 of 48 steps occupied | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && $LUMX metrics --occupied 0-12 a.lmx
+0 | 0 0.0000 0.8333 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && $LUMX metrics --threshold 600 a.lmx
+0 | 10 of 48 steps occupied | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && printf '#?RADIANCE\nNROWS=1\nNCOLS=48\nNCOMP=1\nFORMAT=ascii\n\n' > occ.txt && for i in $(seq 48); do [ $i -le 24 ] && echo 1 || echo 0; done >> occ.txt && $LUMX metrics --occupancy occ.txt a.lmx
+# ASE from the direct-sun illuminance: 20 occupied hours over 1000 lux
+0 | ASE1000,10 50.0 % of the area | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 1200:1200 --cols "$T" a.lmx && $LUMX gen --shape 1x48x1 --range 0:0 --cols "$T" b.lmx && $LUMX concat a.lmx b.lmx -o d.lmx && $LUMX metrics --direct d.lmx --ase 1000,10 d.lmx
+0 | ASE1000,250 0.0 % of the area | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 1200:1200 --cols "$T" a.lmx && $LUMX metrics --direct a.lmx a.lmx
+# RGB irradiance is turned into lux: 1 W/m2 grey = 179 lux
+0 | 0 0.0000 0.5967 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48 --range 1:1 --cols "$T" --units irradiance a.lmx && $LUMX metrics a.lmx
+0 | sensor,DA,cDA | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48x1 --cols "$T" a.lmx && $LUMX metrics --csv a.lmx
+0 | . | $LUMX gen --shape 3x8760x1 --night --range 0:2000 a.lmx && $LUMX metrics --heatmap map.png a.lmx > /dev/null && [ "$(head -c 8 map.png | od -An -c | tr -d ' ')" = "211PNG\r\n032\n" ]
+2 | no time axis | $LUMX gen --shape 2x10x1 a.lmx && $LUMX metrics a.lmx
+1 | not lux | $LUMX gen --shape 2x8760x1 --units radiance a.lmx && $LUMX metrics a.lmx
