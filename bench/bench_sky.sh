@@ -13,6 +13,8 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 L=${1:-$here/../build/lumx}
+L=$(cd "$(dirname "$L")" && pwd)/$(basename "$L")
+[ -x "$L" ] || { echo "no lumx at $L" >&2; exit 2; }
 W=${BENCH_DIR:-${TMPDIR:-/tmp}/lumx-bench-sky}
 mkdir -p "$W"
 cc -O2 -o "$W/peakrss" "$here/peakrss.c"
@@ -49,6 +51,7 @@ echo "lumx: $("$L" --version | head -1); $N cores; MF 4, 8760 hours: 2306 x 8760
 row() { # label, then the command (with THREADS where --threads goes)
     label=$1; shift
     set -- "$@"
+    sh -c "$(echo "$*" | sed "s/THREADS/1/")" || { echo "FAILED: $*" >&2; exit 1; }
     a=$(best sh -c "$(echo "$*" | sed "s/THREADS/$N/")")
     o=$(best sh -c "$(echo "$*" | sed "s/THREADS/1/")")
     awk -v l="$label" -v a="$a" -v o="$o" -v n="$N" 'BEGIN {

@@ -37,3 +37,5 @@
 0 | meta.sky     perez | $LUMX sky --at "6 21 12:30" --perez 700,100 --lat 37.72 --lon -122.22 --tz -8 v.lmx && $LUMX info v.lmx
 # a byte order mark and CRLF line ends (Windows tools) read the same
 0 | same | (printf '\357\273\277'; sed 's/$/\r/' $FIX/ok-day.epw) > bom.epw && $LUMX sky --dew-point 11 bom.epw a.lmx && $LUMX sky $FIX/ok-day.wea b.lmx && $LUMX cmp --exact a.lmx b.lmx
+# Radiance output over the memory budget: bands of rows, two evaluations per value, same bytes
+0 | same | $LUMX sky --mem 1M -m 4 --to float $FIX/ok-day.epw band.smx && $LUMX sky -m 4 --to float $FIX/ok-day.epw full.smx && $LUMX cmp --exact band.smx full.smx
