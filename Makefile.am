@@ -165,7 +165,7 @@ liblumx_core_la_SOURCES += \
 	src/ops/op_slice.c \
 	src/ops/op_transpose.c \
 	src/ops/op_metrics.c
-lumx_SOURCES += src/cli/cmd_metrics.c
+lumx_SOURCES += src/cli/cmd_metrics.c src/cli/cmd_weather.c
 lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
 cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst

@@ -190,6 +190,8 @@ int cmd_concat(int argc, char **argv);
 void usage_concat(FILE *f);
 int cmd_timestep(int argc, char **argv);
 int cmd_metrics(int argc, char **argv);
+int cmd_weather(int argc, char **argv);
+void usage_weather(FILE *f);
 void usage_metrics(FILE *f);
 void usage_timestep(FILE *f);
 
