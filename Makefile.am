@@ -292,9 +292,79 @@ tests_fault_faultinj_la_LIBADD = -ldl
 tests_fault_faultmem_la_SOURCES = tests/fault/faultmem.c
 tests_fault_faultmem_la_CFLAGS = $(FAULT_SO_CFLAGS)
 tests_fault_faultmem_la_LDFLAGS = $(FAULT_SO_LDFLAGS)
+unit_tests += tests/unit/test_hard
+tests_unit_test_hard_SOURCES = tests/unit/test_hard.c tests/unit/testutil.h
+tests_unit_test_hard_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_hard_LDADD = $(UNIT_LDADD)
 cli_tests += \
 	tests/fault/fault_io.sh \
 	tests/fault/fault_mem.sh \
 	tests/fault/signals.sh \
 	tests/fault/cmdexec.sh
 EXTRA_DIST += tests/fault/fi_lib.sh
+
+# Fuzz targets of the foundation parsers beyond fuzz_lmx and fuzz_radhdr.
+if ENABLE_FUZZING
+noinst_PROGRAMS += tests/fuzz/fuzz_meta tests/fuzz/fuzz_time tests/fuzz/fuzz_scan \
+	tests/fuzz/fuzz_pic tests/fuzz/fuzz_lmxfix
+tests_fuzz_fuzz_meta_SOURCES = tests/fuzz/fuzz_meta.c
+tests_fuzz_fuzz_meta_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_meta_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_meta_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_time_SOURCES = tests/fuzz/fuzz_time.c
+tests_fuzz_fuzz_time_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_time_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_time_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_scan_SOURCES = tests/fuzz/fuzz_scan.c
+tests_fuzz_fuzz_scan_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_scan_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_scan_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_pic_SOURCES = tests/fuzz/fuzz_pic.c
+tests_fuzz_fuzz_pic_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_pic_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_pic_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_lmxfix_SOURCES = tests/fuzz/fuzz_lmxfix.c
+tests_fuzz_fuzz_lmxfix_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_lmxfix_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_lmxfix_LDADD = liblumx_core.la $(DEP_LIBS)
+
+# Any tests/fuzz/fuzz_<name>.c without an entry in this file is built here
+# with the same flags, so that tests/fuzz/run.sh fuzzes every target there is.
+fuzz-extra: liblumx_core.la
+	@for src in $(srcdir)/tests/fuzz/fuzz_*.c; do \
+	  n=`basename $$src .c`; out=tests/fuzz/$$n; \
+	  if test -x $$out && test $$out -nt $$src && test $$out -nt liblumx_core.la; then continue; fi; \
+	  echo "  FUZZ     $$out (not listed in Makefile.am)"; \
+	  $(MKDIR_P) tests/fuzz; \
+	  $(LIBTOOL) --silent --tag=CC --mode=link $(CC) $(DEFS) $(DEFAULT_INCLUDES) $(AM_CPPFLAGS) \
+	    $(CPPFLAGS) $(FUZZ_CFLAGS_) $(CFLAGS) $(FUZZ_LDFLAGS_) $(LDFLAGS) -o $$out $$src \
+	    liblumx_core.la $(DEP_LIBS) || exit 1; \
+	done
+# `make fuzz [FUZZ_SECONDS=60]`: fuzz every target (tests/fuzz/run.sh).
+FUZZ_SECONDS = 60
+fuzz: all fuzz-extra
+	bash $(srcdir)/tests/fuzz/run.sh -t $(FUZZ_SECONDS) .
+endif
+
+# Every fuzz target linked with tests/fuzz/replay.c instead of libFuzzer, so
+# that `make check` replays fixtures/ (crash reproducers included) through
+# each: tests/fuzz/replay.sh.  Built by a loop, like fuzz-extra, so that
+# targets other areas add need no entry here.  (-Wno-unused-result: the
+# targets are written for clang, where a (void) cast silences it; gcc
+# ignores the cast.)
+check_DATA = fuzz-replay
+fuzz-replay: liblumx_core.la
+	@for src in $(srcdir)/tests/fuzz/fuzz_*.c; do \
+	  n=`basename $$src .c`; out=tests/fuzz/$${n}_replay; \
+	  if test -x $$out && test $$out -nt $$src && test $$out -nt liblumx_core.la && \
+	     test $$out -nt $(srcdir)/tests/fuzz/replay.c; then continue; fi; \
+	  echo "  CCLD     $$out"; \
+	  $(MKDIR_P) tests/fuzz; \
+	  $(LIBTOOL) --silent --tag=CC --mode=link $(CC) $(DEFS) $(DEFAULT_INCLUDES) $(AM_CPPFLAGS) \
+	    $(CPPFLAGS) $(AM_CFLAGS) $(DEP_CFLAGS) -Wno-unused-result $(CFLAGS) $(AM_LDFLAGS) \
+	    $(LDFLAGS) -o $$out \
+	    $$src $(srcdir)/tests/fuzz/replay.c liblumx_core.la $(DEP_LIBS) || exit 1; \
+	done
+.PHONY: fuzz fuzz-extra fuzz-replay
+cli_tests += tests/fuzz/replay.sh
+EXTRA_DIST += tests/fuzz/run.sh tests/fuzz/replay.c

@@ -31,9 +31,11 @@ void lmx_shuffle(uint8_t *restrict dst, const uint8_t *restrict src, size_t n, s
 void lmx_unshuffle(uint8_t *restrict dst, const uint8_t *restrict src, size_t n, size_t es);
 
 void lmx_tile_hdr_pack(uint8_t out[LMX_TILE_HDR], const lmx_tile_hdr *t);
-/* Check tag and reserved bytes; fill t.  `where` names the record. */
+/* Check tag and reserved bytes; fill t.  Messages name the tile expected at
+ * this place, (ei, ej), and its byte offset (the record's own i, j may be
+ * what is corrupt). */
 int lmx_tile_hdr_parse(const uint8_t in[LMX_TILE_HDR], lmx_tile_hdr *t, const char *name,
-                       uint64_t off);
+                       uint64_t off, uint64_t ei, uint64_t ej);
 uint64_t lmx_tile_sum(const uint8_t hdr[LMX_TILE_HDR], const void *payload, size_t plen);
 
 /* Encode a tile whose shuffled bytes are in `shuf` (raw bytes S, element size

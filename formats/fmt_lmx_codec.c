@@ -125,10 +125,12 @@ void lmx_tile_hdr_pack(uint8_t out[LMX_TILE_HDR], const lmx_tile_hdr *t)
 }
 
 int lmx_tile_hdr_parse(const uint8_t in[LMX_TILE_HDR], lmx_tile_hdr *t, const char *name,
-                       uint64_t off)
+                       uint64_t off, uint64_t ei, uint64_t ej)
 {
     if (memcmp(in, "LMXT", 4) != 0)
-        return lumx_fail(LUMX_ECORRUPT, "%s: byte %llu: expected a tile record (LMXT)", name,
+        return lumx_fail(LUMX_ECORRUPT, "%s: tile %llu,%llu at byte %llu: expected a tile record "
+                                        "(LMXT)",
+                         name, (unsigned long long)ei, (unsigned long long)ej,
                          (unsigned long long)off);
     t->codec = in[4];
     t->i = lumx_ld32(in + 8);
@@ -138,11 +140,13 @@ int lmx_tile_hdr_parse(const uint8_t in[LMX_TILE_HDR], lmx_tile_hdr *t, const ch
     t->plen = lumx_ld64(in + 24);
     t->sum = lumx_ld64(in + 32);
     if (in[5] || in[6] || in[7])
-        return lumx_fail(LUMX_ECORRUPT, "%s: tile %u,%u at byte %llu: reserved bytes not zero",
-                         name, t->i, t->j, (unsigned long long)off);
+        return lumx_fail(LUMX_ECORRUPT, "%s: tile %llu,%llu at byte %llu: reserved bytes not zero",
+                         name, (unsigned long long)ei, (unsigned long long)ej,
+                         (unsigned long long)off);
     if (t->codec > LMX_CODEC_ZSTD)
-        return lumx_fail(LUMX_ECORRUPT, "%s: tile %u,%u at byte %llu: unknown codec %u", name,
-                         t->i, t->j, (unsigned long long)off, t->codec);
+        return lumx_fail(LUMX_ECORRUPT, "%s: tile %llu,%llu at byte %llu: unknown codec %u", name,
+                         (unsigned long long)ei, (unsigned long long)ej, (unsigned long long)off,
+                         t->codec);
     return 0;
 }
 

@@ -58,6 +58,7 @@ typedef struct lmx_reader {
     pthread_mutex_t mu;
     dctx *free_ctx;
     lumx_lmx_info info;
+    lumx_opts opts; /* the memory budget, for what grows with the input */
 } lmx_reader;
 
 static const char *nm(const lmx_reader *r) { return r->base.name; }
@@ -245,7 +246,7 @@ static int prefetch_one(lmx_reader *r)
                          nm(r), (unsigned long long)off);
     rslot *sl = &r->slots[(r->head + r->count) % r->nslots];
     LUMX_TRY(lumx_stream_read_full(r->s, sl->hdr, LMX_TILE_HDR, "tile record"));
-    LUMX_TRY(lmx_tile_hdr_parse(sl->hdr, &sl->th, nm(r), off));
+    LUMX_TRY(lmx_tile_hdr_parse(sl->hdr, &sl->th, nm(r), off, r->next_i, r->next_j));
     LUMX_TRY(check_tile(r, &sl->th, r->next_i, r->next_j, off));
     if (r->unknown) {
         if (r->next_j == 0) {
@@ -266,7 +267,10 @@ static int prefetch_one(lmx_reader *r)
     LUMX_TRY(dctx_reserve(&sl->d, (size_t)sl->th.plen, sl->S));
     LUMX_TRY(lumx_stream_read_full(r->s, sl->d.payload, (size_t)sl->th.plen, "tile payload"));
     if (r->nseen == r->capseen) {
+        /* a stream of rows unknown in advance can bring any number of tiles,
+         * each only 40 bytes when zero: their offsets count against --mem */
         uint64_t cap = r->capseen ? r->capseen * 2 : 256;
+        LUMX_TRY(lumx_budget_check(cap * sizeof *r->seen, &r->opts, nm(r), "the tile offsets"));
         uint64_t *ns = lumx_realloc(r->seen, cap * sizeof *ns);
         if (!ns)
             return LUMX_ENOMEM;
@@ -352,7 +356,7 @@ static int load_tile(lmx_reader *r, dctx *d, uint64_t i, uint64_t j, lmx_tile_hd
     uint64_t off = r->index[k];
     uint8_t hdr[LMX_TILE_HDR];
     LUMX_TRY(lumx_stream_pread(r->s, hdr, sizeof hdr, off, "tile record"));
-    LUMX_TRY(lmx_tile_hdr_parse(hdr, t, nm(r), off));
+    LUMX_TRY(lmx_tile_hdr_parse(hdr, t, nm(r), off, i, j));
     LUMX_TRY(check_tile(r, t, i, j, off));
     uint64_t limit = k + 1 < r->nidx ? r->index[k + 1] : r->index_off;
     if (off + LMX_TILE_HDR + t->plen != limit)
@@ -446,11 +450,29 @@ static int parse_header(lmx_reader *r)
     if (size >= 0 && (uint64_t)H > (uint64_t)size)
         return lumx_fail(LUMX_ETRUNC, "%s: header claims %u bytes, the file has %lld", nm(r), H,
                          (long long)size);
-    uint8_t *rec = lumx_malloc(H);
+    /* From a pipe the claim cannot be checked against a size: grow the
+     * buffer as the bytes arrive, so that a truncated stream claiming 16 MiB
+     * of metadata costs what it holds, not what it claims. */
+    size_t cap = size >= 0 ? H : LUMX_MIN(H, 64u << 10), have = LMX_HDR_FIXED;
+    uint8_t *rec = lumx_malloc(cap);
     if (!rec)
         return LUMX_ENOMEM;
     memcpy(rec, fx, sizeof fx);
-    int rc = lumx_stream_read_full(r->s, rec + LMX_HDR_FIXED, M + 8, "LMX header metadata");
+    int rc = 0;
+    while (rc == 0 && have < H) {
+        if (have == cap) {
+            size_t ncap = LUMX_MIN((size_t)H, cap * 2);
+            uint8_t *nrec = lumx_realloc(rec, ncap);
+            if (!nrec) {
+                rc = LUMX_ENOMEM;
+                break;
+            }
+            rec = nrec;
+            cap = ncap;
+        }
+        rc = lumx_stream_read_full(r->s, rec + have, cap - have, "LMX header metadata");
+        have = cap;
+    }
     if (rc == 0 && lumx_ld64(rec + LMX_HDR_FIXED + M) != lumx_xxh64(rec, LMX_HDR_FIXED + M, 0))
         rc = lumx_fail(LUMX_ECORRUPT, "%s: header record: checksum mismatch", nm(r));
     if (rc == 0) {
@@ -514,9 +536,12 @@ static int load_index(lmx_reader *r)
     if (nrows > LUMX_MAX_DIM)
         return lumx_fail(LUMX_ECORRUPT, "%s: end record: %llu rows", nm(r),
                          (unsigned long long)nrows);
-    uint64_t ntr = (nrows + h->tile_rows - 1) / h->tile_rows;
-    if (n != ntr * r->ntc || n > ((uint64_t)size - ioff) / 8 ||
-        ioff + LMX_INDEX_FIXED + 8 * n + 8 != (uint64_t)size - LMX_END_SIZE || ioff < r->hdr_len)
+    uint64_t ntr = (nrows + h->tile_rows - 1) / h->tile_rows, want;
+    /* every comparison free of wrap-around: ioff and n come from the file */
+    uint64_t iend = (uint64_t)size - LMX_END_SIZE; /* where the index must end */
+    if (lumx_mul_ok(ntr, r->ntc, &want) < 0 || n != want || ioff < r->hdr_len || ioff > iend ||
+        iend - ioff < LMX_INDEX_FIXED + 8 || n > (iend - ioff - LMX_INDEX_FIXED - 8) / 8 ||
+        ioff + LMX_INDEX_FIXED + 8 * n + 8 != iend)
         return lumx_fail(LUMX_ECORRUPT, "%s: end record: %llu tiles with the index at byte %llu do "
                                         "not fit the file",
                          nm(r), (unsigned long long)n, (unsigned long long)ioff);
@@ -564,6 +589,8 @@ int lumx_lmx_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
         return LUMX_ENOMEM;
     }
     r->s = s;
+    lumx_opts_init(&r->opts);
+    r->opts.mem = lumx_opts_mem(o); /* only the budget: o is borrowed for the call */
     pthread_mutex_init(&r->mu, NULL);
     int seek = lumx_stream_seekable(s);
     int rc = lumx_source_base_init(&r->base, seek ? &lmx_ops : &lmx_seq_ops, lumx_stream_name(s));
@@ -616,7 +643,7 @@ int lumx_lmx_info_get(lumx_source *s, lumx_lmx_info *info)
             uint8_t hdr[LMX_TILE_HDR];
             lmx_tile_hdr t;
             LUMX_TRY(lumx_stream_pread(r->s, hdr, sizeof hdr, r->index[k], "tile record"));
-            LUMX_TRY(lmx_tile_hdr_parse(hdr, &t, nm(r), r->index[k]));
+            LUMX_TRY(lmx_tile_hdr_parse(hdr, &t, nm(r), r->index[k], k / r->ntc, k % r->ntc));
             count_codec(&r->info, &t, raw_size(r, t.rows, t.cols));
         }
     }

@@ -146,7 +146,15 @@ int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
     size_t es = lumx_dtype_size(h->dtype);
     w.maxS = (size_t)h->tile_rows * h->tile_cols * h->ncomp * es;
     int level = o && o->level ? o->level : 1;
-    rc = lumx_pool_new(&w.pool, threads > 1 ? threads : 0);
+    /* Each slot holds a shuffled tile and its compressed record: fewer
+     * tiles in flight when the budget is small, an error only when one
+     * tile does not fit. */
+    uint64_t per_slot = (uint64_t)w.maxS + LMX_TILE_HDR + ZSTD_compressBound(w.maxS);
+    rc = lumx_budget_check(per_slot, o, src->name, "an LMX tile being written");
+    if (rc == 0 && (uint64_t)w.nslots * per_slot > lumx_opts_mem(o))
+        w.nslots = (unsigned)LUMX_MAX(1, lumx_opts_mem(o) / per_slot);
+    if (rc == 0)
+        rc = lumx_pool_new(&w.pool, threads > 1 ? threads : 0);
     if (rc == 0) {
         w.slots = lumx_calloc(w.nslots, sizeof *w.slots);
         rc = w.slots ? 0 : LUMX_ENOMEM;

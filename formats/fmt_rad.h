@@ -9,6 +9,10 @@
 
 #define RAD_MAX_LINE (1u << 20)    /* one header line */
 #define RAD_MAX_HEADER (16u << 20) /* the whole header */
+/* Memory for the kept header lines: text + RAD_LINE_OVERHEAD a line (list
+ * entry, allocator headers) at most this much. */
+#define RAD_LINE_OVERHEAD 64u
+#define RAD_MAX_HEADER_COST (32u << 20)
 
 typedef struct rad_hdr {
     int have_nrows, have_ncols, have_ncomp, have_format, have_endian;

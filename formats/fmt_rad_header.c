@@ -99,6 +99,10 @@ int rad_hdr_read(rad_hdr *h, lumx_stream *s)
                                        "printable)",
                          lumx_stream_name(s), p[0]);
     int line = 0, rc;
+    /* What the kept lines cost in memory: their text plus a list entry and
+     * two allocations each.  16 MiB of one-character lines would otherwise
+     * take some 40 times their size. */
+    uint64_t cost = 0;
     for (;;) {
         const char *l;
         size_t len;
@@ -114,6 +118,11 @@ int rad_hdr_read(rad_hdr *h, lumx_stream *s)
             return lumx_fail(LUMX_ELIMIT, "%s: header longer than 16 MiB", lumx_stream_name(s));
         if (len == 0 || (len == 1 && l[0] == '\r'))
             break;
+        cost += len + RAD_LINE_OVERHEAD;
+        if (cost > RAD_MAX_HEADER_COST)
+            return lumx_fail(LUMX_ELIMIT, "%s: header of %d lines takes too much memory to keep "
+                                          "(at most %u MiB)",
+                             lumx_stream_name(s), line, RAD_MAX_HEADER_COST >> 20);
         if (memchr(l, 0, len))
             return hfail(s, line, "NUL byte in the header (binary data before the blank line?)");
         char *v;

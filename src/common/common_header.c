@@ -215,8 +215,10 @@ int lumx_axis_check(const lumx_axis *a, uint64_t n, const char *what)
     if (a->kind == LUMX_AXIS_TIME && a->sel) {
         uint64_t last = 0;
         for (size_t i = 0; i < a->nsel; i++) {
+            /* first + count can wrap (a range "0-18446744073709551615" has
+             * count 0): compare without adding */
             if (a->sel[i].count == 0 || (i && a->sel[i].first < last) ||
-                a->sel[i].first + a->sel[i].count > a->nfull)
+                a->sel[i].first > a->nfull || a->sel[i].count > a->nfull - a->sel[i].first)
                 return lumx_fail(LUMX_EFORMAT,
                                  "%s: time selection is not increasing within %llu steps",
                                  what, (unsigned long long)a->nfull);
@@ -526,7 +528,9 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
         break;
     case LUMX_AXIS_TIME:
         lumx_sbuf_printf(&tmp, "time n=%llu", (unsigned long long)a->nfull);
-        if (!a->times) {
+        /* without a positive step there is no regular series to write (a
+         * header that lumx_header_check refuses; formatting stays parseable) */
+        if (!a->times && a->step > 0) {
             lumx_time_format(a->start, a->year, t0, sizeof t0);
             lumx_sbuf_printf(&tmp, " start=%s step=%.17g", t0, a->step);
         }
@@ -820,6 +824,10 @@ int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len)
     const char *p = text, *end = text + len;
     int line = 0, rc = 0;
     char *buf = NULL;
+    /* Memory the entries take: text plus a list entry and two allocations
+     * each (64 bytes).  16 MiB of "a=" lines (formats/lmx.md §2) would
+     * otherwise take some 30 times their size: at most 32 MiB. */
+    uint64_t cost = 0;
     while (p < end) {
         line++;
         const char *nl = memchr(p, '\n', (size_t)(end - p));
@@ -828,6 +836,13 @@ int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len)
             break;
         }
         size_t n = (size_t)(nl - p);
+        cost += n + 64;
+        if (cost > (UINT64_C(32) << 20)) {
+            rc = lumx_fail(LUMX_ELIMIT, "metadata: %d lines take too much memory to keep "
+                                        "(at most 32 MiB)",
+                           line);
+            break;
+        }
         if (memchr(p, 0, n)) {
             rc = lumx_fail(LUMX_EFORMAT, "metadata line %d contains a NUL byte", line);
             break;

@@ -442,6 +442,8 @@ int lumx_stream_read(lumx_stream *s, void *buf, size_t n, size_t *got)
     *got = 0;
     if (s->err)
         return s->err;
+    if (n == 0)
+        return 0; /* buf may be NULL (an empty tile payload) */
     uint8_t *d = buf;
     if (s->is_mem) {
         size_t k = LUMX_MIN(n, s->memlen - (size_t)s->pos);
@@ -637,7 +639,8 @@ int lumx_stream_pread(lumx_stream *s, void *buf, size_t n, uint64_t off, const c
         if (off > s->memlen || n > s->memlen - off)
             return lumx_fail(LUMX_ETRUNC, "%s: truncated: %s at byte %llu needs %zu bytes",
                              s->name, what, (unsigned long long)off, n);
-        memcpy(buf, s->mem + off, n);
+        if (n) /* buf may be NULL for an empty payload */
+            memcpy(buf, s->mem + off, n);
         return 0;
     }
     uint8_t *d = buf;

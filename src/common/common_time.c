@@ -27,8 +27,19 @@ double lumx_time_of(int year, int month, int day, double hours)
     return ((double)(d + day - 1) * 24.0 + hours) * 60.0;
 }
 
+/* Beyond this many minutes (about 1900 years) a value is no time of a year:
+ * it is still formatted and split, but without converting it to int. */
+#define TIME_SANE 1e9
+
 void lumx_time_split(double minutes, int year, int *month, int *day, double *hours)
 {
+    if (!(fabs(minutes) <= TIME_SANE)) {
+        /* NaN, Inf or absurd: defined output, no overflowing conversion */
+        *month = 1;
+        *day = 1;
+        *hours = minutes / 60.0;
+        return;
+    }
     double dayf = floor(minutes / 1440.0);
     int d = (int)dayf, m = 1;
     while (m < 12 && d >= days_in(year, m)) {
@@ -40,19 +51,40 @@ void lumx_time_split(double minutes, int year, int *month, int *day, double *hou
     *hours = (minutes - dayf * 1440.0) / 60.0;
 }
 
+static int year_days(int year) { return lumx_is_leap(year) ? 366 : 365; }
+
 void lumx_time_format(double minutes, int year, char *buf, size_t size)
 {
-    int mo, dd;
-    double h;
-    lumx_time_split(minutes, year, &mo, &dd, &h);
-    double secs = h * 3600.0;
-    long s = lround(secs);
-    int hh = (int)(s / 3600), mm = (int)(s / 60 % 60), ss = (int)(s % 60);
-    if (fabs(secs - (double)s) > 1e-6)
-        snprintf(buf, size, "%02d-%02dT%02d:%02d:%09.6f", mo, dd, hh, mm,
-                 fmod(secs, 60.0));
-    else if (ss)
-        snprintf(buf, size, "%02d-%02dT%02d:%02d:%02d", mo, dd, hh, mm, ss);
+    if (!(fabs(minutes) <= TIME_SANE)) {
+        snprintf(buf, size, "%.17g min", minutes);
+        return;
+    }
+    /* Whole microseconds, so that rounding carries into seconds, minutes,
+     * hours and days consistently (59.9999999 s is the next minute, never
+     * "60" or "24:00:59"). */
+    int64_t us = llround(minutes * 60e6);
+    const int64_t usday = INT64_C(86400000000);
+    int64_t dayn = us >= 0 ? us / usday : -((-us + usday - 1) / usday);
+    int64_t rem = us - dayn * usday;
+    int hh = (int)(rem / INT64_C(3600000000));
+    int mm = (int)(rem / 60000000 % 60);
+    int64_t sus = rem % 60000000;
+    int mo = 12, dd = 31;
+    if (dayn == year_days(year) && rem == 0) {
+        hh = 24; /* the end of the year: 12-31T24:00, not a day 32 */
+    } else {
+        int d = (int)dayn;
+        mo = 1;
+        while (mo < 12 && d >= days_in(year, mo)) {
+            d -= days_in(year, mo);
+            mo++;
+        }
+        dd = d + 1;
+    }
+    if (sus % 1000000)
+        snprintf(buf, size, "%02d-%02dT%02d:%02d:%09.6f", mo, dd, hh, mm, (double)sus / 1e6);
+    else if (sus)
+        snprintf(buf, size, "%02d-%02dT%02d:%02d:%02d", mo, dd, hh, mm, (int)(sus / 1000000));
     else
         snprintf(buf, size, "%02d-%02dT%02d:%02d", mo, dd, hh, mm);
 }
@@ -62,6 +94,20 @@ int lumx_time_parse(const char *s, int year, double *minutes)
     int mo, dd, hh, mm = 0, n = 0;
     double ss = 0;
     char sep;
+    /* sscanf's %d has undefined behaviour on overflow: no field of a valid
+     * time has more than a few digits, so refuse long runs up front */
+    for (const char *q = s, *run = NULL; *q || run; q++) {
+        int dig = *q >= '0' && *q <= '9';
+        if (dig && !run)
+            run = q;
+        if (!dig && run) {
+            if (q - run > 9 && !(run > s && run[-1] == '.'))
+                return lumx_fail(LUMX_EARG, "bad time \"%.40s\": number too long", s);
+            run = NULL;
+        }
+        if (!*q)
+            break;
+    }
     /* accepted: MM-DDTHH:MM[:SS], MM-DD HH:MM[:SS], MM DD HH[:MM[:SS]] */
     if (sscanf(s, " %d-%d%c%d:%d%n", &mo, &dd, &sep, &hh, &mm, &n) == 5 &&
         (sep == 'T' || sep == ' ')) {
@@ -73,6 +119,8 @@ int lumx_time_parse(const char *s, int year, double *minutes)
     s += n;
     if (*s == ':') {
         char *end;
+        if (!(s[1] >= '0' && s[1] <= '9'))
+            return lumx_fail(LUMX_EARG, "bad time: seconds expected after \"%.1s\"", s);
         ss = strtod(s + 1, &end);
         s = end;
     }
@@ -80,8 +128,9 @@ int lumx_time_parse(const char *s, int year, double *minutes)
         s++;
     if (*s)
         return lumx_fail(LUMX_EARG, "bad time: trailing \"%s\"", s);
+    /* 24:00 (the end of a day) is the only hour 24 */
     if (mo < 1 || mo > 12 || dd < 1 || dd > days_in(year ? year : 2000, mo) || hh < 0 ||
-        hh > 24 || mm < 0 || mm > 59 || ss < 0 || ss >= 60)
+        hh > 24 || mm < 0 || mm > 59 || !(ss >= 0 && ss < 60) || (hh == 24 && (mm || ss)))
         return lumx_fail(LUMX_EARG, "bad time: %02d-%02d %02d:%02d out of range", mo, dd, hh,
                          mm);
     if (mo == 2 && dd == 29 && year && !lumx_is_leap(year))

@@ -9,11 +9,15 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
+/* Read through, but stop after 2^22 values: a valid file of zero tiles can
+ * legitimately describe terabytes in a few kilobytes (40 bytes a tile), and
+ * decoding them is work, not a bug; the fuzzer would only report timeouts. */
 static void drain(lumx_source *s)
 {
     const lumx_chunk *c;
-    while (lumx_source_next(s, &c) > 0)
-        ;
+    uint64_t done = 0;
+    while (done < (UINT64_C(1) << 22) && lumx_source_next(s, &c) > 0)
+        done += (uint64_t)c->nrows * c->ncols * c->ncomp;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

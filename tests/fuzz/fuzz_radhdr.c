@@ -24,9 +24,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         lumx_source *src;
         if (lumx_rad_open(&src, s, &o) < 0)
             continue;
+        /* stop after 2^22 values: a run-length picture or a pipe without
+         * NROWS can describe far more data than its size (that is work, not
+         * a bug) */
         const lumx_chunk *c;
-        while (lumx_source_next(src, &c) > 0)
-            ;
+        uint64_t done = 0;
+        while (done < (UINT64_C(1) << 22) && lumx_source_next(src, &c) > 0)
+            done += (uint64_t)c->nrows * c->ncols * c->ncomp;
         lumx_source_free(src);
     }
     return 0;

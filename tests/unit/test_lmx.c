@@ -181,6 +181,44 @@ static int read_all(const void *buf, size_t n, int seekable)
     return rc;
 }
 
+/* Open a seekable memory image and read the whole matrix by random access
+ * only (no sequential pass first, so that the region reader meets the
+ * damage itself). */
+static int read_random(const void *buf, size_t n)
+{
+    lumx_stream *s;
+    int rc = lumx_stream_open_mem(&s, buf, n, "mem.lmx");
+    if (rc < 0)
+        return rc;
+    lumx_opts o;
+    lumx_opts_init(&o);
+    o.threads = 1;
+    lumx_source *src;
+    if ((rc = lumx_lmx_open(&src, s, &o)) < 0)
+        return rc;
+    const lumx_header *h = &src->hdr;
+    float *tmp = malloc(h->nrows * h->ncols * h->ncomp * 8 + 8);
+    int z;
+    rc = lumx_source_read(src, 0, 0, h->nrows, h->ncols, tmp, &z);
+    free(tmp);
+    lumx_source_free(src);
+    return rc;
+}
+
+/* Which tile record (canonical index) holds byte `at` of an LMX image, or
+ * -1 outside the tile records. */
+static long tile_of_byte(const uint8_t *img, size_t n, size_t at)
+{
+    size_t off = lumx_ld32(img + 12); /* header length */
+    for (long k = 0; off + 40 <= n && !memcmp(img + off, "LMXT", 4); k++) {
+        size_t end = off + 40 + (size_t)lumx_ld64(img + off + 24);
+        if (at >= off && at < end)
+            return k;
+        off = end;
+    }
+    return -1;
+}
+
 static void test_every_bit_flip(void **state)
 {
     (void)state;
@@ -195,19 +233,42 @@ static void test_every_bit_flip(void **state)
     uint8_t *img = slurp_file(p, &n);
     assert_ok(read_all(img, n, 1));
     assert_ok(read_all(img, n, 0));
-    uint64_t missed = 0;
+    uint64_t missed = 0, in_tiles = 0, unnamed = 0;
+    const uint64_t ntc = (h.ncols + h.tile_cols - 1) / h.tile_cols;
     for (size_t bit = 0; bit < n * 8; bit++) {
+        /* the tile structure of the pristine file says where the bit is */
+        long k = tile_of_byte(img, n, bit / 8);
         img[bit / 8] ^= (uint8_t)(1u << (bit % 8));
-        int r1 = read_all(img, n, 1), r2 = read_all(img, n, 0);
-        if (r1 >= 0 || r2 >= 0) {
+        char want[32] = "";
+        if (k >= 0)
+            snprintf(want, sizeof want, "tile %llu,%llu", (unsigned long long)(k / ntc),
+                     (unsigned long long)(k % ntc));
+        int rc[3];
+        rc[0] = read_all(img, n, 1);
+        int named = k < 0 || strstr(lumx_errmsg(), want) != NULL;
+        rc[1] = read_all(img, n, 0);
+        named &= k < 0 || strstr(lumx_errmsg(), want) != NULL;
+        /* random access alone: the damage may be in a tile, or in the
+         * header, index or end records that the open checks */
+        rc[2] = read_random(img, n);
+        named &= k < 0 || strstr(lumx_errmsg(), want) != NULL;
+        if (rc[0] >= 0 || rc[1] >= 0 || rc[2] >= 0) {
             missed++;
             print_message("undetected flip of bit %zu (byte %zu)\n", bit % 8, bit / 8);
+        } else if (!named) {
+            unnamed++;
+            print_message("flip of bit %zu of byte %zu (in %s) reported without the tile: %s\n",
+                          bit % 8, bit / 8, want, lumx_errmsg());
         }
+        in_tiles += k >= 0;
         img[bit / 8] ^= (uint8_t)(1u << (bit % 8));
     }
-    print_message("bit flips: %zu tried on a %zu-byte file, %llu undetected\n", n * 8, n,
-                  (unsigned long long)missed);
+    print_message("bit flips: %zu tried on a %zu-byte file (%llu inside tile records), %llu "
+                  "undetected, %llu in a tile reported without naming it\n",
+                  n * 8, n, (unsigned long long)in_tiles, (unsigned long long)missed,
+                  (unsigned long long)unnamed);
     assert_int_equal(missed, 0);
+    assert_int_equal(unnamed, 0);
     /* every truncation */
     for (size_t len = 0; len < n; len++) {
         if (read_all(img, len, 1) >= 0 || read_all(img, len, 0) >= 0)
