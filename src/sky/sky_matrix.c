@@ -51,13 +51,14 @@ typedef struct tile_job {
     sky_src *s;
     uint64_t r0, c0;
     uint32_t nr, nc;
+    uint32_t per; /* columns per job: contiguous, so threads do not share cache
+                     lines of the tile (one value is 12 bytes, a line 64) */
     float *dst;
     size_t dst_stride; /* floats per row of dst */
-    int err;
 } tile_job;
 
 /* Whole columns: prepare with the luminances kept, evaluate from them. */
-static int full_col(void *arg, size_t j)
+static int full_cols(void *arg, size_t g)
 {
     tile_job *t = arg;
     sky_src *s = t->s;
@@ -65,30 +66,37 @@ static int full_col(void *arg, size_t j)
     float *L = lumx_malloc_array(n, sizeof(float));
     if (!L)
         return LUMX_ENOMEM;
-    sky_col c;
-    sky_col_prepare(&s->m, &s->steps[t->c0 + j], &c, L);
-    sky_col_eval(&s->m, &c, 0, n, L, t->dst + 3 * j, t->dst_stride);
+    uint32_t j0 = (uint32_t)g * t->per, j1 = LUMX_MIN(j0 + t->per, t->nc);
+    for (uint32_t j = j0; j < j1; j++) {
+        sky_col c;
+        sky_col_prepare(&s->m, &s->steps[t->c0 + j], &c, L);
+        sky_col_eval(&s->m, &c, 0, n, L, t->dst + 3 * (size_t)j, t->dst_stride);
+    }
     free(L);
     return 0;
 }
 
 static void ensure_col(sky_src *s, uint64_t c)
 {
-    /* each column is prepared by exactly one job of a pool_for (columns of a
-     * call are distinct), so no lock is needed */
+    /* each column is prepared by exactly one job of a pool_for (the columns
+     * of a call are distinct), so no lock is needed */
     if (!s->col_done[c]) {
         sky_col_prepare(&s->m, &s->steps[c], &s->cols[c], NULL);
         s->col_done[c] = 1;
     }
 }
 
-static int band_col(void *arg, size_t j)
+static int band_cols(void *arg, size_t g)
 {
     tile_job *t = arg;
     sky_src *s = t->s;
-    uint64_t c = t->c0 + j;
-    ensure_col(s, c);
-    sky_col_eval(&s->m, &s->cols[c], t->r0, t->r0 + t->nr, NULL, t->dst + 3 * j, t->dst_stride);
+    uint32_t j0 = (uint32_t)g * t->per, j1 = LUMX_MIN(j0 + t->per, t->nc);
+    for (uint32_t j = j0; j < j1; j++) {
+        uint64_t c = t->c0 + j;
+        ensure_col(s, c);
+        sky_col_eval(&s->m, &s->cols[c], t->r0, t->r0 + t->nr, NULL, t->dst + 3 * (size_t)j,
+                     t->dst_stride);
+    }
     return 0;
 }
 
@@ -106,12 +114,16 @@ static int alloc_cols(sky_src *s)
 static int compute(sky_src *s, uint64_t r0, uint64_t c0, uint32_t nr, uint32_t nc, float *dst,
                    size_t stride)
 {
-    tile_job t = {.s = s, .r0 = r0, .c0 = c0, .nr = nr, .nc = nc, .dst = dst,
+    /* about 4 jobs per thread for balance, at least 8 columns each */
+    size_t nt = (size_t)lumx_pool_workers(s->pool) + 1;
+    uint32_t per = (uint32_t)LUMX_MAX((size_t)8, (nc + 4 * nt - 1) / (4 * nt));
+    tile_job t = {.s = s, .r0 = r0, .c0 = c0, .nr = nr, .nc = nc, .per = per, .dst = dst,
                   .dst_stride = stride};
+    size_t njobs = (nc + per - 1) / per;
     if (r0 == 0 && nr == s->m.g.n)
-        return lumx_pool_for(s->pool, nc, full_col, &t);
+        return lumx_pool_for(s->pool, njobs, full_cols, &t);
     LUMX_TRY(alloc_cols(s));
-    return lumx_pool_for(s->pool, nc, band_col, &t);
+    return lumx_pool_for(s->pool, njobs, band_cols, &t);
 }
 
 static int sky_next(lumx_source *base, const lumx_chunk **out)
