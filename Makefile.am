@@ -145,7 +145,7 @@ endif
 
 # ---- the default job ---------------------------------------------------------------
 demo: lumx
-	@$(SHELL) $(srcdir)/examples/demo.sh '$(abs_builddir)/lumx' '$(abs_srcdir)'
+	@$(SHELL) $(srcdir)/examples/default/run.sh '$(abs_builddir)/lumx' '$(abs_builddir)/demo-out'
 .PHONY: demo
 
 # =====================================================================================
@@ -164,11 +164,12 @@ liblumx_core_la_SOURCES += \
 	src/ops/op_reduce.c \
 	src/ops/op_slice.c \
 	src/ops/op_transpose.c \
-	src/ops/op_metrics.c
-lumx_SOURCES += src/cli/cmd_metrics.c src/cli/cmd_weather.c
+	src/ops/op_metrics.c \
+	src/ops/op_shade.c
+lumx_SOURCES += src/cli/cmd_metrics.c src/cli/cmd_weather.c src/cli/cmd_shade.c
 lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
-cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst
+cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst tests/cli/shade.tst
 unit_tests += tests/unit/test_ops
 tests_unit_test_ops_SOURCES = tests/unit/test_ops.c tests/unit/testutil.h
 tests_unit_test_ops_CFLAGS = $(UNIT_CFLAGS)

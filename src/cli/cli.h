@@ -191,6 +191,8 @@ void usage_concat(FILE *f);
 int cmd_timestep(int argc, char **argv);
 int cmd_metrics(int argc, char **argv);
 int cmd_weather(int argc, char **argv);
+int cmd_shade(int argc, char **argv);
+void usage_shade(FILE *f);
 void usage_weather(FILE *f);
 void usage_metrics(FILE *f);
 void usage_timestep(FILE *f);

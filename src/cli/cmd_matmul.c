@@ -130,6 +130,22 @@ static int open_xml(cli_state *st, const char *name, const lumx_axis *frame, int
     return rc;
 }
 
+/* One operand: a matrix, or a BSDF XML file as its T in `frame` (the
+ * Klems axis of its neighbour; NULL = Radiance's kbinS).  Exit code. */
+int cli_open_operand(cli_state *st, const char *name, const lumx_axis *frame, lumx_source **out);
+int cli_open_operand(cli_state *st, const char *name, const lumx_axis *frame, lumx_source **out)
+{
+    int rc;
+    if (is_xml(name)) {
+        rc = open_xml(st, name, frame, 0, out);
+    } else {
+        lumx_opts io = st->opts;
+        io.tile_rows = io.tile_cols = 0;
+        rc = lumx_open(out, name, LUMX_STREAM_ALLOW_CMD, &io);
+    }
+    return rc < 0 ? cli_fail(st, rc) : 0;
+}
+
 static int open_operands(cli_state *st, char **names, size_t n, int solar, lumx_source **ops)
 {
     for (size_t i = 0; i < n; i++)

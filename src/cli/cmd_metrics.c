@@ -82,11 +82,9 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
     double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
     uint32_t per_day = (uint32_t)LUMX_MAX(1, lround(1440.0 / step));
     uint32_t days = 366;
-    lumx_image *im;
-    int rc = lumx_image_new(&im, days, per_day, 1, &st->opts);
-    if (rc < 0)
-        return cli_fail(st, rc);
-    im->units = LUMX_UNITS_ILLUMINANCE;
+    double *cell = lumx_calloc((size_t)days * per_day, sizeof *cell);
+    if (!cell)
+        return cli_fail(st, LUMX_ENOMEM);
     uint32_t maxday = 0;
     for (uint64_t c = 0; c < n; c++) {
         double t = ax->kind == LUMX_AXIS_TIME ? lumx_axis_time(ax, c) : 30 + 60.0 * (double)c;
@@ -95,15 +93,23 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
         uint32_t d = (uint32_t)(t / 1440), k = (uint32_t)(fmod(t, 1440) / step);
         if (d >= days || k >= per_day)
             continue;
-        im->data[(size_t)k * days + d] = (float)m->grid_mean[c];
+        cell[(size_t)k * days + d] = m->grid_mean[c];
         if (d + 1 > maxday)
             maxday = d + 1;
     }
-    im->width = maxday ? maxday : 1; /* drop the leap day column of a typical year */
-    if (im->width < days)
-        for (uint32_t k = 1; k < per_day; k++)
-            memmove(im->data + (size_t)k * im->width, im->data + (size_t)k * days,
-                    im->width * sizeof(float));
+    /* a readable picture: 2 pixels a day, about 200 pixels for the day */
+    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)LUMX_MAX(1, 200 / per_day);
+    lumx_image *im;
+    int rc = lumx_image_new(&im, W * sx, per_day * sy, 1, &st->opts);
+    if (rc < 0) {
+        free(cell);
+        return cli_fail(st, rc);
+    }
+    im->units = LUMX_UNITS_ILLUMINANCE;
+    for (uint32_t y = 0; y < per_day * sy; y++)
+        for (uint32_t x = 0; x < W * sx; x++)
+            im->data[(size_t)y * W * sx + x] = (float)cell[(size_t)(y / sy) * days + x / sx];
+    free(cell);
     lumx_png_opts po = {.falsecolor = 1, .multiplier = 1, .scale = top, .label = "lux"};
     lumx_stream *os;
     int ret = cli_open_output(st, path, 0, &os);

@@ -31,6 +31,7 @@ const cli_cmd cli_commands[] = {
     {"concat", cmd_concat, usage_concat, "stack matrices along rows or columns"},
     {"timestep", cmd_timestep, usage_timestep, "the three-phase product V.T.D.S (or DC.S)"},
     {"metrics", cmd_metrics, usage_metrics, "annual metrics: DA, cDA, UDI, sDA, ASE, heat map"},
+    {"shade", cmd_shade, usage_shade, "V.T.D.S with shades scheduled per band and time step"},
     {"weather", cmd_weather, usage_weather, "a clear-sky weather year (WEA) for any site"},
     {"trace", cmd_trace, usage_trace, "trace D and V matrices from a Radiance scene"},
     {"view", cmd_view, usage_view, "Radiance views: show a view, make its rays (as vwrays)"},

@@ -163,6 +163,27 @@ LUMX_NODISCARD int lumx_concat_new(lumx_source **out, lumx_source **in, size_t n
  * first).  Memory: one strip (bounded by --mem).  Takes ownership of `in`. */
 LUMX_NODISCARD int lumx_transpose_new(lumx_source **out, lumx_source *in, const lumx_opts *o);
 
+/* ---- shades that change with time --------------------------------------------
+ * Windows split into bands b, each with its V_b, D_b and T matrices for its
+ * shade states; a schedule says, for each band and time step, which state
+ * the band is in:  I[:, t] = sum_b V_b . T_{b, state(b,t)} . D_b . S[:, t].
+ * Radiance's dctimestep takes one T for the whole year.  Per band and state
+ * the product T.D.S is computed only on the steps in that state (S read by
+ * column slices, so it needs random access: a file), assembled into one
+ * Klems x time matrix per band, and the band products summed.  Class: global;
+ * memory: one Klems x N matrix per band (145 x 8760 x 3 floats = 15 MB).
+ * Takes ownership of every source (even on failure). */
+typedef struct lumx_shade_band {
+    lumx_source *v, *d;
+    lumx_source **t; /* nstates T matrices */
+    size_t nstates;
+} lumx_shade_band;
+
+/* sched: nbands x N state indices (row-major), N = the sky's columns. */
+LUMX_NODISCARD int lumx_shade_new(lumx_source **out, lumx_shade_band *bands, size_t nbands,
+                                  const uint8_t *sched, lumx_source *sky,
+                                  const lumx_matmul_opts *mo, const lumx_opts *o);
+
 /* ---- annual daylight metrics (IES LM-83; DAYSIM; Nabil & Mardaljevic) ---------
  * Over an illuminance matrix (sensors x time steps, lux, one component; or
  * RGB irradiance, turned into lux with 179 lm/W and the exact weights).
