@@ -343,18 +343,24 @@ static void test_sky_threads_and_grids(void **state)
     free(b.s);
 }
 
-/* A one-record WEA. */
-static lumx_weather *one_record(double lat, double lon_w, int mo, int da, double hr, double dir,
-                                double dif)
+/* A one-record WEA of the given units. */
+static lumx_weather *one_record_u(double lat, double lon_w, int mo, int da, double hr, double dir,
+                                  double dif, int units)
 {
     tbuf b = {0};
     tb_printf(&b, "place P_Q\nlatitude %g\nlongitude %g\ntime_zone %g\nsite_elevation 0\n"
-                  "weather_data_file_units 1\n%d %d %.3f %g %g\n",
-              lat, lon_w, 15 * round(lon_w / 15), mo, da, hr, dir, dif);
+                  "weather_data_file_units %d\n%d %d %.3f %g %g\n",
+              lat, lon_w, 15 * round(lon_w / 15), units, mo, da, hr, dir, dif);
     lumx_weather *w;
     assert_ok(read_text(&b, &w, NULL));
     free(b.s);
     return w;
+}
+
+static lumx_weather *one_record(double lat, double lon_w, int mo, int da, double hr, double dir,
+                                double dif)
+{
+    return one_record_u(lat, lon_w, mo, da, hr, dir, dif, 1);
 }
 
 static void column(const lumx_weather *w, const lumx_sky_opts *so, float *v)
@@ -474,6 +480,46 @@ static void test_sky_extremes(void **state)
     lumx_source *s;
     assert_fails(lumx_sky_matrix_new(&s, w, &so, NULL), LUMX_EDIM); /* no daylight step */
     lumx_weather_free(w);
+    /* illuminance input (units 3): the sky carries the given diffuse
+     * illuminance / 179 over the horizontal, and the sun patches the direct
+     * normal illuminance / 179 (3e-3: table sine and patch centres, as above;
+     * 1e-6: float sums) */
+    w = one_record_u(37.7, 122.2, 6, 21, 12.5, 80000, 20000, 3);
+    check_energy(w, 1, "illuminance");
+    {
+        lumx_sky_opts s3;
+        lumx_sky_opts_init(&s3);
+        s3.skycolor[0] = s3.skycolor[1] = s3.skycolor[2] = 1;
+        s3.sky_only = 1;
+        column(w, &s3, v);
+        double e = 0;
+        for (int p = 1; p < 146; p++) {
+            double d[3];
+            lumx_sky_patch_dir(1, (uint64_t)p, d);
+            e += v[3 * p + 1] * d[2] * lumx_sky_patch_omega(1, (uint64_t)p);
+        }
+        assert_near(e * 179, 20000, 3e-3, 0);
+        s3.sky_only = 0;
+        s3.sun_only = 1;
+        column(w, &s3, v);
+        e = 0;
+        for (int p = 1; p < 146; p++)
+            e += v[3 * p + 1] * lumx_sky_patch_omega(1, (uint64_t)p);
+        assert_near(e * 179, 80000, 1e-6, 0);
+    }
+    lumx_weather_free(w);
+    /* direct horizontal input (units 2) is direct normal x sin(altitude) */
+    double a2, z2;
+    lumx_sun_position(37.7, -122.2, -8, lumx_sun_julian(6, 21), 12.5, &a2, &z2);
+    lumx_weather *wn = one_record(37.7, 122.2, 6, 21, 12.5, 700, 100);
+    lumx_weather *wh = one_record_u(37.7, 122.2, 6, 21, 12.5, 700 * sin(a2), 100, 2);
+    float vn[146 * 3], vh[146 * 3];
+    column(wn, &so, vn);
+    column(wh, &so, vh);
+    for (int p = 0; p < 146 * 3; p++)
+        assert_near(vh[p], vn[p], 1e-4, 1e-6); /* 1e-4: the horizontal value went through %g */
+    lumx_weather_free(wn);
+    lumx_weather_free(wh);
     /* a column of darkness is all zero */
     w = one_record(37.7, 122.2, 6, 21, 12.5, 0, 0);
     so.daylight_only = 0;
