@@ -369,3 +369,24 @@ fuzz-replay: liblumx_core.la
 .PHONY: fuzz fuzz-extra fuzz-replay
 cli_tests += tests/fuzz/replay.sh
 EXTRA_DIST += tests/fuzz/run.sh tests/fuzz/replay.c
+
+# ---- MPI (src/mpi) -------------------------------------------------------------------
+# The front end's MPI glue is built always (stubs without MPI); the library's
+# only when ./configure found MPI (--with-mpi).
+lumx_SOURCES += src/cli/cli_mpi.c
+dist_man_MANS += man/lumx-mpi.7
+EXTRA_DIST += tests/mpi/mpi_lib.sh
+if HAVE_MPI
+DEP_CFLAGS += $(MPI_CFLAGS)
+DEP_LIBS += $(MPI_LIBS)
+liblumx_core_la_SOURCES += \
+	src/mpi/mpi_internal.h \
+	src/mpi/mpi_core.c \
+	src/mpi/mpi_product.c \
+	src/mpi/mpi_trace.c
+lumxinclude_HEADERS += src/include/lumx/lumx_mpi.h
+cli_tests += tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh
+else
+EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_core.c \
+	src/mpi/mpi_product.c src/mpi/mpi_trace.c tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh
+endif

@@ -61,6 +61,39 @@ AC_SEARCH_LIBS([sqrt], [m])
 PKG_CHECK_MODULES([CMOCKA], [cmocka >= 1.1], [have_cmocka=yes], [have_cmocka=no])
 AM_CONDITIONAL([HAVE_CMOCKA], [test "x$have_cmocka" = xyes])
 
+# ---- MPI (optional, issue 9): OpenMPI's pkg-config module, else mpicc --showme --
+AC_ARG_WITH([mpi],
+  [AS_HELP_STRING([--with-mpi@<:@=auto|yes|no@:>@],
+    [run matmul/timestep/trace on MPI ranks (OpenMPI: libopenmpi-dev) @<:@auto@:>@])],
+  [], [with_mpi=auto])
+have_mpi=no
+AS_IF([test "x$with_mpi" != xno],
+  [PKG_CHECK_MODULES([MPI], [ompi-c], [have_mpi=yes],
+    [AS_IF([command -v mpicc >/dev/null 2>&1],
+      [MPI_CFLAGS=`mpicc --showme:compile 2>/dev/null`
+       MPI_LIBS=`mpicc --showme:link 2>/dev/null`
+       AS_IF([test -n "$MPI_LIBS"], [have_mpi=yes])])])])
+AS_IF([test "x$have_mpi" = xyes],
+  [mpi_save_CFLAGS=$CFLAGS
+   mpi_save_LIBS=$LIBS
+   CFLAGS="$CFLAGS $MPI_CFLAGS"
+   LIBS="$MPI_LIBS $LIBS"
+   AC_LINK_IFELSE([AC_LANG_PROGRAM([[#include <mpi.h>]],
+                                   [[int f; MPI_Initialized(&f); return MPI_VERSION < 3;]])],
+                  [], [have_mpi=no])
+   CFLAGS=$mpi_save_CFLAGS
+   LIBS=$mpi_save_LIBS])
+AS_IF([test "x$with_mpi" = xyes && test "x$have_mpi" = xno],
+  [AC_MSG_ERROR([--with-mpi: no usable MPI 3 (install libopenmpi-dev)])])
+AC_MSG_CHECKING([whether to build the MPI glue])
+AC_MSG_RESULT([$have_mpi])
+AS_IF([test "x$have_mpi" = xyes],
+  [AC_DEFINE([LUMX_HAVE_MPI], [1], [Built with MPI (src/mpi)])],
+  [MPI_CFLAGS= MPI_LIBS=])
+AC_SUBST([MPI_CFLAGS])
+AC_SUBST([MPI_LIBS])
+AM_CONDITIONAL([HAVE_MPI], [test "x$have_mpi" = xyes])
+
 # ---- options -------------------------------------------------------------------
 AC_ARG_ENABLE([sanitizers],
   [AS_HELP_STRING([--enable-sanitizers], [build with AddressSanitizer and UBSan])],
@@ -101,5 +134,6 @@ lumx $PACKAGE_VERSION configured
   OpenEXRCore: $OPENEXR_LIBS
   BLAS:        $BLAS_LIBS
   cmocka:      $have_cmocka
+  MPI:         $have_mpi
   sanitizers:  $enable_sanitizers   fuzzing: $enable_fuzzing
 "])

@@ -154,6 +154,23 @@ int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src);
  * its LMX metadata text form. */
 int cli_set_header_key(lumx_header *h, const char *key, const char *val);
 
+/* MPI ranks (cli_mpi.c; stubs without MPI).  start/end wrap main; skip: 1
+ * when this rank must not run the command (it is not MPI-aware and this is
+ * not rank 0); wanted: the distributed path applies (under MPI, or
+ * --resume); cli_mpi_product returns an exit code, or -1 when the product
+ * cannot be dealt out (then rank 0 runs it alone). */
+int cli_mpi_start(int *argc, char ***argv);
+void cli_mpi_end(void);
+int cli_mpi_skip(const char *cmd);
+int cli_mpi_rank0(void);
+int cli_mpi_wanted(int resume);
+void cli_strip_resume(cli_state *st);
+int cli_mpi_product(cli_state *st, lumx_source *prod, const char *outp, lumx_format f,
+                    const lumx_header *oh, char **inputs, size_t n, int resume, int verbose);
+int cli_mpi_trace_begin(cli_state *st, const char *outp, char **inputs, size_t n, int resume,
+                        const lumx_trace_opts *to, lumx_trace_dist *dist, void **handle);
+void cli_mpi_trace_end(cli_state *st, void *handle, int ok, int verbose);
+
 /* Command entry points. */
 int cmd_info(int argc, char **argv);
 int cmd_convert(int argc, char **argv);

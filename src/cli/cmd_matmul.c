@@ -18,7 +18,9 @@
     "              float64 for calls with a negative factor]\n"                                \
     "  --force-chain  multiply even when the axis descriptors do not chain\n"                  \
     "  --solar     a BSDF XML operand gives its solar band [visible]\n"                       \
-    "  -v          report the order, the work done and skipped, and the time\n"
+    "  -v          report the order, the work done and skipped, and the time\n"                  \
+    "  --resume    (MPI) reuse the parts an interrupted run left beside the output,\n"          \
+    "              compute only what is missing (see lumx-mpi(7))\n"
 
 void usage_matmul(FILE *f)
 {
@@ -59,7 +61,7 @@ void usage_timestep(FILE *f)
             "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
 }
 
-enum { OPT_TO = 1, OPT_EXACT, OPT_FLOAT, OPT_FORCE_CHAIN, OPT_SOLAR };
+enum { OPT_TO = 1, OPT_EXACT, OPT_FLOAT, OPT_FORCE_CHAIN, OPT_SOLAR, OPT_RESUME };
 
 static double now(void)
 {
@@ -336,6 +338,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
                                           {"float", no_argument, NULL, OPT_FLOAT},
                                           {"force-chain", no_argument, NULL, OPT_FORCE_CHAIN},
                                           {"solar", no_argument, NULL, OPT_SOLAR},
+                                          {"resume", no_argument, NULL, OPT_RESUME},
                                           {"output", required_argument, NULL, 'o'},
                                           {"verbose", no_argument, NULL, 'v'},
                                           CLI_SEL_LONGOPTS,
@@ -347,7 +350,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     cli_sel_init(&sel);
     const char *to = NULL, *outp = "-";
     lumx_matmul_opts mo = {0};
-    int c, ret = EXIT_OK, verbose = 0;
+    int c, ret = EXIT_OK, verbose = 0, resume = 0;
     optind = 1;
     while ((c = getopt_long(argc, argv, "o:vfq", lopts, NULL)) != -1) {
         int g = cli_global_opt(&st, c, optarg);
@@ -365,6 +368,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         case OPT_FLOAT: mo.precision = LUMX_PREC_FLOAT; break;
         case OPT_FORCE_CHAIN: mo.force = 1; break;
         case OPT_SOLAR: solar_band = 1; break;
+        case OPT_RESUME: resume = 1; break;
         case 'o': outp = optarg; break;
         case 'v': verbose = 1; break;
         case OPT_HELP: usage(stdout); goto out;
@@ -395,7 +399,9 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         goto out;
     }
     if (timestep && pp >= 0) {
-        ret = per_step(&st, argv + optind, n, &mo, timestep, &sel, outp, to);
+        /* under MPI, one file per step is written by rank 0 alone */
+        ret = cli_mpi_rank0() ? per_step(&st, argv + optind, n, &mo, timestep, &sel, outp, to)
+                              : 0;
         goto out;
     }
     lumx_format f;
@@ -406,20 +412,34 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     if (f != LUMX_FMT_LMX && !st.opts.tile_cols)
         st.opts.tile_cols = 1u << 24;
     double t0 = now();
+    for (size_t i = 0; i < n && !cli_mpi_rank0(); i++)
+        if (!strcmp(argv[optind + (int)i], "-") || argv[optind + (int)i][0] == '!')
+            goto out; /* a pipe: rank 0 reads it and computes alone */
     lumx_source *prod;
     if ((ret = make_product(&st, argv + optind, n, &mo, timestep, &prod)) != 0)
         goto out;
     if ((ret = cli_sel_apply(&st, &sel, &prod)) != 0)
         goto out;
     lumx_header oh;
+    cli_strip_resume(&st);
     if ((ret = cli_output_header(&st, &prod->hdr, &oh)) != 0) {
         lumx_source_free(prod);
         goto out;
     }
     lumx_stream *os;
-    if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+    /* on MPI ranks (or --resume): dealt out when it can be, else rank 0
+     * computes it alone; pipes are read by rank 0 only */
+    int piped = 0;
+    for (size_t i = 0; i < n; i++)
+        piped |= !strcmp(argv[optind + (int)i], "-") || argv[optind + (int)i][0] == '!';
+    ret = -1;
+    if (cli_mpi_wanted(resume) && !piped)
+        ret = cli_mpi_product(&st, prod, outp, f, &oh, argv + optind, n, resume, verbose);
+    if (ret == -1 && !cli_mpi_rank0())
+        ret = 0;
+    else if (ret == -1 && (ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
         ret = cli_finish_output(&st, os, lumx_write(prod, os, &oh, f, &st.opts));
-    if (verbose && ret == 0) {
+    if (verbose && ret == 0 && cli_mpi_rank0()) {
         lumx_matmul_info mi;
         if (lumx_matmul_info_get(prod, &mi) == 0)
             fprintf(stderr,

@@ -68,6 +68,8 @@ static void on_signal(int sig)
     raise(sig);
 }
 
+static int lumx_main(int argc, char **argv);
+
 int main(int argc, char **argv)
 {
     /* A closed pipe must become an error we report (EPIPE), not a silent
@@ -81,6 +83,18 @@ int main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGHUP, &sa, NULL);
 
+    /* MPI starts only under a launcher (mpirun): one process is as without it */
+    if (cli_mpi_start(&argc, &argv) != 0)
+        return EXIT_DATA;
+    int rc = lumx_main(argc, argv);
+    cli_mpi_end();
+    return rc;
+}
+
+static int lumx_main(int argc, char **argv)
+{
+    if (cli_mpi_skip(argc > 1 ? argv[1] : NULL))
+        return 0; /* rank > 0 of a command that runs on rank 0 alone */
     if (argc < 2) {
         usage(stderr);
         return EXIT_USAGE;

@@ -76,6 +76,7 @@ typedef struct mslot {
     uint64_t *nzrow;
     double macs;
     uint64_t calls64, rows_skipped;
+    uint64_t col_lo, col_hi; /* output columns wanted (distributed runs); 0, N = all */
 } mslot;
 
 typedef struct matmul {
@@ -440,13 +441,24 @@ static int load_leaf(matmul *m, size_t i, mat *x)
     return rc;
 }
 
-/* One accumulation call over a column chunk (run on the pool). */
+/* Accumulating a big right operand: x = L · R, R read tile by tile.
+ *
+ * Tiles are gathered into a panel (planar, compute type) of R's rows
+ * [row0, row0+have) and columns [pc0, pc0+pw), then one GEMM per column chunk
+ * adds L[:, row0..] · panel into the float64 accumulator.  When a band of
+ * ACC_K + tile_rows whole rows fits in the panel budget, panels are whole rows
+ * gathered across bands until ACC_K rows (long calls whatever the tile
+ * height); otherwise (tall tiles: a sky matrix tiled by columns) a panel is one
+ * band over as many whole tiles as fit, so memory stays at the panel, not at a
+ * band of the whole width.  A zero band (wide panels) or a zero tile (narrow
+ * panels: night columns of a sky) ends a panel and is skipped. */
 typedef struct acc_task {
     matmul *m;
     const mat *L;
-    mat *acc;             /* float64 */
-    const uint8_t *blk;   /* planar gathered rows: plane stride kcap*N */
-    uint64_t kcap, have, row0, N;
+    mat *acc;            /* float64, M x N */
+    const uint8_t *blk;  /* the panel: plane k at k * pstride, row stride ld */
+    uint64_t pstride, ld;
+    uint64_t have, row0, pc0, pw, N;
     uint32_t nc, bcomp;
     int blk_nn;
     float *tmp32; /* scratch: M x ACC_COLS for each chunk */
@@ -457,7 +469,7 @@ static int acc_chunk(void *arg, size_t q)
 {
     acc_task *t = arg;
     matmul *m = t->m;
-    uint64_t c0 = q * ACC_COLS, cn = LUMX_MIN(ACC_COLS, t->N - c0);
+    uint64_t c0 = q * ACC_COLS, cn = LUMX_MIN(ACC_COLS, t->pw - c0);
     size_t e = ts(m->ct), le = ts(t->L->t);
     double macs = 0;
     uint64_t c64 = 0;
@@ -466,17 +478,32 @@ static int acc_chunk(void *arg, size_t q)
     for (uint32_t k = 0; k < t->nc; k++) {
         const uint8_t *lk = (const uint8_t *)plane(t->L, k) + t->row0 * le;
         uint32_t kb = t->bcomp == 1 ? 0 : k;
-        const uint8_t *bk = t->blk + (size_t)(kb * t->kcap * t->N + c0) * e;
-        double *ak = (double *)plane(t->acc, k) + c0;
+        const uint8_t *bk = t->blk + (size_t)(kb * t->pstride + c0) * e;
+        double *ak = (double *)plane(t->acc, k) + t->pc0 + c0;
         LUMX_TRY(gemm(&g, t->L->rows, cn, t->have, lk, t->L->t, t->L->cols, t->L->nonneg, bk,
-                      m->ct, t->N, t->blk_nn, ak, LUMX_F64, t->N, 1, tmp, NULL));
+                      m->ct, t->ld, t->blk_nn, ak, LUMX_F64, t->N, 1, tmp, NULL));
     }
     /* multiply-adds are counted by the caller; calls in float64 here */
     __atomic_fetch_add(&t->calls64, c64, __ATOMIC_RELAXED);
     return 0;
 }
 
-/* x = L · ops[j], reading ops[j] by row blocks; sums in float64. */
+static int acc_flush(matmul *m, acc_task *t)
+{
+    int rc = 0;
+    if (t->have && t->pw) {
+        double before = m->info.macs_done;
+        rc = lumx_pool_for(m->pool, (size_t)((t->pw + ACC_COLS - 1) / ACC_COLS), acc_chunk, t);
+        m->info.macs_done = before + (double)t->L->rows * t->pw * t->have * t->nc;
+    }
+    t->have = 0;
+    t->pw = 0;
+    t->blk_nn = 1;
+    return rc;
+}
+
+#define PANEL_MAX (16u << 20) /* bytes of a gathered panel (at most a quarter of --mem) */
+
 static int accumulate(matmul *m, const mat *L, size_t j, mat *x)
 {
     lumx_source *s = m->ops[j];
@@ -484,74 +511,122 @@ static int accumulate(matmul *m, const mat *L, size_t j, mat *x)
     uint32_t nc;
     if (out_ncomp(L->ncomp, h->ncomp, &nc) < 0)
         return lumx_fail(LUMX_EDIM, "%s: %u components against %u", s->name, L->ncomp, h->ncomp);
-    uint64_t M = L->rows, N = h->ncols;
+    uint64_t M = L->rows, N = h->ncols, tr = h->tile_rows, tc = h->tile_cols;
     size_t e = ts(m->ct);
+    if (!tr || tr > h->nrows)
+        tr = h->nrows;
+    if (!tc || tc > N)
+        tc = N;
+    uint64_t rowb = (uint64_t)h->ncomp * e; /* bytes of one element, all components */
+    uint64_t cap = LUMX_MIN((uint64_t)PANEL_MAX, lumx_opts_mem(&m->o) / 4);
+    int wide = (ACC_K + tr) * N * rowb <= cap;
+    uint64_t caprows = wide ? ACC_K + tr : tr, W = N;
+    if (!wide) {
+        W = cap / (tr * rowb) / tc * tc;
+        W = LUMX_MIN(N, LUMX_MAX(W, tc));
+    }
     mat acc = {0};
     LUMX_TRY(mat_alloc(m, &acc, M, N, nc, LUMX_F64, "a product in memory"));
-    uint64_t kcap = (uint64_t)ACC_K + h->tile_rows;
-    uint64_t nchunks = (N + ACC_COLS - 1) / ACC_COLS;
-    int rc = lumx_budget_check(kcap * N * h->ncomp * e + nchunks * M * ACC_COLS * 4, &m->o,
-                               s->name, "accumulating a product");
-    lumx_rowblocks *it = NULL;
+    uint64_t nchunks = (W + ACC_COLS - 1) / ACC_COLS;
+    int rc = lumx_budget_check(caprows * W * rowb + nchunks * M * ACC_COLS * 4, &m->o, s->name,
+                               "accumulating a product");
     uint8_t *blk = NULL;
     float *tmp = NULL;
-    if (rc == 0)
-        rc = lumx_rowblocks_new(&it, s, &m->o);
     if (rc == 0) {
-        blk = lumx_malloc_array((size_t)(kcap * N * h->ncomp), e);
+        blk = lumx_malloc_array((size_t)(caprows * W * h->ncomp), e);
         tmp = lumx_malloc_array((size_t)(nchunks * M * ACC_COLS + 1), 4);
         if (!blk || !tmp)
             rc = LUMX_ENOMEM;
     }
-    acc_task t = {.m = m, .L = L, .acc = &acc, .blk = blk, .kcap = kcap, .N = N, .nc = nc,
-                  .bcomp = h->ncomp, .blk_nn = 1, .tmp32 = tmp};
+    acc_task t = {.m = m, .L = L, .acc = &acc, .blk = blk, .pstride = caprows * W, .ld = W,
+                  .N = N, .nc = nc, .bcomp = h->ncomp, .blk_nn = 1, .tmp32 = tmp};
     uint64_t rows = 0;
+    int band_zero = 1;
+    size_t se = 0;
     while (rc == 0) {
-        const lumx_rowblock *b = NULL;
-        int more = lumx_rowblocks_next(it, &b);
+        const lumx_chunk *c = NULL;
+        int more = lumx_source_next(s, &c);
         if (more < 0) {
             rc = more;
             break;
         }
-        int zero = 0;
-        if (more) {
-            size_t n = (size_t)b->nrows * N * h->ncomp;
-            rows += b->nrows;
-            if ((rc = check_finite(m, s, b->data, b->dtype, n, b->row0, N, h->ncomp)) < 0)
-                break;
-            zero = b->zero || lumx_all_zero(b->data, b->dtype, n);
-            if (zero)
-                m->info.blocks_skipped++;
-        }
-        /* a gathered run ends at the end, at a skipped block, or when full */
-        if (t.have && (!more || zero || t.have + b->nrows > kcap)) {
-            double before = m->info.macs_done;
-            rc = lumx_pool_for(m->pool, (size_t)nchunks, acc_chunk, &t);
-            m->info.macs_done = before + (double)M * N * t.have * nc;
-            t.have = 0;
-            t.blk_nn = 1;
-            if (rc < 0)
-                break;
-        }
-        if (!more)
+        if (!more) {
+            rc = acc_flush(m, &t);
             break;
-        if (zero)
+        }
+        se = ts(c->dtype);
+        size_t n = (size_t)c->nrows * c->ncols * h->ncomp;
+        int zero = c->zero;
+        if (!zero && !c->finite && !m->o.allow_nonfinite) {
+            size_t bad = lumx_find_nonfinite(c->data, c->dtype, n);
+            if (bad < n) {
+                uint64_t q = bad / h->ncomp;
+                rc = lumx_fail(LUMX_ERANGE,
+                               "%s: non-finite value at row %llu column %llu component %u (use "
+                               "--allow-nonfinite to pass it through)",
+                               s->name, (unsigned long long)(c->row0 + q / c->ncols),
+                               (unsigned long long)(c->col0 + q % c->ncols),
+                               (unsigned)(bad % h->ncomp));
+                break;
+            }
+        }
+        if (!zero)
+            zero = lumx_all_zero(c->data, c->dtype, n);
+        int band_end = c->col0 + c->ncols >= N;
+        if (c->col0 == 0)
+            band_zero = 1;
+        uint64_t prow = 0; /* panel row of this tile's first row */
+        if (wide) {
+            if (c->col0 == 0 && t.have == 0) {
+                t.row0 = c->row0;
+                t.pc0 = 0;
+            }
+            prow = t.have;
+            band_zero &= zero;
+        } else if (zero) {
+            m->info.blocks_skipped++;
+            rc = acc_flush(m, &t);
+        } else {
+            if (t.pw + c->ncols > W)
+                rc = acc_flush(m, &t);
+            if (t.pw == 0) {
+                t.row0 = c->row0;
+                t.pc0 = c->col0;
+                t.have = c->nrows;
+            }
+        }
+        if (rc < 0)
+            break;
+        if (!zero || wide) {
+            uint64_t col = c->col0 - t.pc0;
+            for (uint32_t r = 0; r < c->nrows; r++)
+                t.blk_nn &= deinterleave(blk + (size_t)((prow + r) * W + col) * e, m->ct,
+                                         t.pstride,
+                                         (const uint8_t *)c->data +
+                                             (size_t)r * c->ncols * h->ncomp * se,
+                                         c->dtype, c->ncols, h->ncomp);
+            if (!wide)
+                t.pw += c->ncols;
+        }
+        if (!band_end)
             continue;
-        if (!t.have)
-            t.row0 = b->row0;
-        t.blk_nn &= deinterleave(blk + (size_t)(t.have * N) * e, m->ct, kcap * N, b->data,
-                                 b->dtype, (size_t)b->nrows * N, h->ncomp);
-        t.have += b->nrows;
-        if (t.have >= ACC_K) {
-            double before = m->info.macs_done;
-            rc = lumx_pool_for(m->pool, (size_t)nchunks, acc_chunk, &t);
-            m->info.macs_done = before + (double)M * N * t.have * nc;
-            t.have = 0;
-            t.blk_nn = 1;
+        rows += c->nrows;
+        if (wide) {
+            if (band_zero) {
+                /* the band stays out of the panel, which must be contiguous */
+                m->info.blocks_skipped++;
+                rc = acc_flush(m, &t);
+            } else {
+                t.have += c->nrows;
+                t.pw = N;
+                if (t.have >= ACC_K)
+                    rc = acc_flush(m, &t);
+            }
+        } else {
+            rc = acc_flush(m, &t);
         }
     }
     m->info.calls_f64 += t.calls64;
-    lumx_rowblocks_free(it);
     free(blk);
     free(tmp);
     if (rc == 0 && rows != h->nrows)
@@ -663,7 +738,8 @@ static int block_job(void *arg)
     }
     sl->rows_skipped = sl->nrows - nzr;
     sl->out_zero = nzr == 0 || nnz == 0;
-    if (nzr < sl->nrows || nnz < N || sl->out_zero)
+    const int part = sl->col_lo > 0 || sl->col_hi < N;
+    if (nzr < sl->nrows || nnz < N || sl->out_zero || part)
         memset(sl->out, 0, (size_t)sl->nrows * N * nc * oe);
     if (sl->out_zero)
         return 0;
@@ -681,6 +757,14 @@ static int block_job(void *arg)
     size_t ts_t = ts(tt);
     for (uint64_t c0 = 0; c0 < nnz; c0 += OUT_COLS) {
         uint64_t cn = LUMX_MIN(OUT_COLS, nnz - c0);
+        /* a distributed run wants some columns: skip the chunks that hold
+         * none of them (the others are the same calls as in one process) */
+        if (part) {
+            uint64_t first = nnz == N ? c0 : R->nzcol[c0];
+            uint64_t last = nnz == N ? c0 + cn - 1 : R->nzcol[c0 + cn - 1];
+            if (last < sl->col_lo || first >= sl->col_hi)
+                continue;
+        }
         for (uint32_t k = 0; k < nc; k++) {
             uint32_t ka = m->in_comp == 1 ? 0 : k;
             const uint8_t *a = (const uint8_t *)sl->in + (size_t)(ka * pstride) * e;
@@ -779,6 +863,8 @@ static int submit_next(matmul *m)
         return 0;
     sl->nrows = got;
     sl->in_nonneg = nn;
+    sl->col_lo = 0;
+    sl->col_hi = m->base.hdr.ncols;
     sl->busy = 1;
     m->count++;
     lumx_pool_submit(m->pool, &sl->job, block_job, sl);
@@ -891,8 +977,8 @@ static int mm_next(lumx_source *s, const lumx_chunk **out)
     return yield_tile(m, sl->out, sl->row0, sl->nrows, sl->out_zero, out);
 }
 
-/* Choose how to run the root; materialise what must be in memory. */
-static int start(matmul *m)
+/* Choose how to run the root (the order, streaming or not). */
+static int start_plan(matmul *m)
 {
     m->planned = 1;
     lumx_kern_blas_init();
@@ -915,8 +1001,15 @@ static int start(matmul *m)
         snprintf(m->info.order, sizeof m->info.order, "%s", ord);
         free(ord);
     }
-    if (!m->stream_left)
-        return materialize(m, 0, n - 1, &m->P);
+    return 0;
+}
+
+/* Streaming: hold the rest (R), set up the row-block slots. */
+static int start_stream(matmul *m)
+{
+    const lumx_header *h = &m->base.hdr;
+    size_t n = m->nops;
+    unsigned threads = lumx_opts_threads(&m->o);
     LUMX_TRY(materialize(m, 1, n - 1, &m->R));
     LUMX_TRY(compact_cols(&m->R));
     m->info.cols_skipped = m->R.full_cols - m->R.nnz;
@@ -946,6 +1039,15 @@ static int start(matmul *m)
             return LUMX_ENOMEM;
     }
     return 0;
+}
+
+/* Choose how to run the root; materialise what must be in memory. */
+static int start(matmul *m)
+{
+    LUMX_TRY(start_plan(m));
+    if (!m->stream_left)
+        return materialize(m, 0, m->nops - 1, &m->P);
+    return start_stream(m);
 }
 
 static void mm_destroy(lumx_source *s)
@@ -1238,4 +1340,143 @@ int lumx__matmul_nonzero_cols(lumx_source *s, lumx_range **out, size_t *n)
         (*out)[(*n)++] = (lumx_range){c, 1};
     }
     return 1;
+}
+
+/* ---- distributed runs (src/mpi/mpi_product.c) ------------------------------------------ */
+
+int lumx__matmul_dist_start(lumx_source *s, lumx__mm_layout *lay)
+{
+    memset(lay, 0, sizeof *lay);
+    if (s->ops != &mm_ops)
+        return 0;
+    matmul *m = (matmul *)s;
+    if (m->cur || m->count || m->emit_row || m->rbcur)
+        return lumx_fail(LUMX_EARG, "%s: the product has started streaming", nm(m));
+    if (!m->planned) {
+        LUMX_TRY(start_plan(m));
+        if (!m->stream_left || m->ops[0]->hdr.nrows == LUMX_UNKNOWN ||
+            !lumx_source_can_read(m->ops[0])) {
+            /* not dealt out: leave the product as it was, for mm_next */
+            m->planned = 0;
+            lumx_pool_free(m->pool);
+            m->pool = NULL;
+            return 0;
+        }
+    }
+    if (!m->stream_left || m->ops[0]->hdr.nrows == LUMX_UNKNOWN ||
+        !lumx_source_can_read(m->ops[0]))
+        return 0;
+    if (!m->slots)
+        LUMX_TRY(start_stream(m));
+    lay->nrows = m->base.hdr.nrows;
+    lay->block_rows = BLOCK_ROWS;
+    lay->nblocks = (lay->nrows + BLOCK_ROWS - 1) / BLOCK_ROWS;
+    lay->K = m->K;
+    lay->in_row_bytes = m->K * m->in_comp * lumx_dtype_size(m->ops[0]->hdr.dtype);
+    lay->nnz = m->R.nnz;
+    lay->nzcol = m->R.nzcol;
+    lay->ncols = m->base.hdr.ncols;
+    return 1;
+}
+
+/* Read row block b of the first operand (by random access) into a slot, as
+ * submit_next would gather it. */
+static int dist_fill(matmul *m, mslot *sl, uint64_t b, uint8_t *stage)
+{
+    lumx_source *a = m->ops[0];
+    const lumx_header *ah = &a->hdr;
+    uint64_t r0 = b * BLOCK_ROWS;
+    if (r0 >= ah->nrows)
+        return lumx_fail(LUMX_EARG, "%s: row block %llu is past the end", nm(m),
+                         (unsigned long long)b);
+    uint32_t nr = (uint32_t)LUMX_MIN(BLOCK_ROWS, ah->nrows - r0);
+    int zero = 0;
+    LUMX_TRY(lumx_source_read(a, r0, 0, nr, m->K, stage, &zero));
+    size_t n = (size_t)nr * m->K * m->in_comp;
+    LUMX_TRY(check_finite(m, a, stage, ah->dtype, n, r0, m->K, m->in_comp));
+    sl->in_nonneg = deinterleave(sl->in, m->ct, (uint64_t)BLOCK_ROWS * m->K, stage, ah->dtype,
+                                 (size_t)nr * m->K, m->in_comp);
+    sl->row0 = r0;
+    sl->nrows = nr;
+    return 0;
+}
+
+int lumx__matmul_dist_nonzero_rows(lumx_source *s, uint64_t b, uint32_t *nzr)
+{
+    matmul *m = (matmul *)s;
+    *nzr = 0;
+    if (s->ops != &mm_ops || !m->slots)
+        return lumx_fail(LUMX_EARG, "%s: not a distributed product", s->name);
+    lumx_source *a = m->ops[0];
+    uint64_t r0 = b * BLOCK_ROWS;
+    uint32_t nr = (uint32_t)LUMX_MIN(BLOCK_ROWS, a->hdr.nrows - r0);
+    size_t row = (size_t)m->K * m->in_comp;
+    uint8_t *buf = lumx_malloc_array((size_t)nr * row + 1, lumx_dtype_size(a->hdr.dtype));
+    if (!buf)
+        return LUMX_ENOMEM;
+    int zero = 0;
+    int rc = lumx_source_read(a, r0, 0, nr, m->K, buf, &zero);
+    for (uint32_t r = 0; rc == 0 && !zero && r < nr; r++)
+        *nzr += !lumx_all_zero(buf + (size_t)r * row * lumx_dtype_size(a->hdr.dtype),
+                               a->hdr.dtype, row);
+    free(buf);
+    return rc;
+}
+
+int lumx__matmul_dist_run(lumx_source *s, const lumx__mm_unit *u, size_t n, lumx__mm_emit emit,
+                          void *ud)
+{
+    matmul *m = (matmul *)s;
+    if (s->ops != &mm_ops || !m->slots)
+        return lumx_fail(LUMX_EARG, "%s: not a distributed product", s->name);
+    const lumx_header *h = &s->hdr;
+    uint8_t *stage = lumx_malloc_array((size_t)BLOCK_ROWS * m->K * m->in_comp + 1,
+                                       lumx_dtype_size(m->ops[0]->hdr.dtype));
+    if (!stage)
+        return LUMX_ENOMEM;
+    size_t next = 0, done = 0;
+    int rc = 0;
+    while (rc == 0 && done < n) {
+        while (rc == 0 && m->count < m->nslots && next < n) {
+            mslot *sl = &m->slots[(m->head + m->count) % m->nslots];
+            if ((rc = dist_fill(m, sl, u[next].block, stage)) < 0)
+                break;
+            sl->col_lo = LUMX_MIN(u[next].col_lo, h->ncols);
+            sl->col_hi = LUMX_MIN(u[next].col_hi, h->ncols);
+            sl->busy = 1;
+            m->count++;
+            next++;
+            lumx_pool_submit(m->pool, &sl->job, block_job, sl);
+        }
+        if (m->count == 0)
+            break;
+        mslot *sl = &m->slots[m->head];
+        int jrc = lumx_pool_wait(m->pool, &sl->job);
+        sl->busy = 0;
+        m->head = (m->head + 1) % m->nslots;
+        m->count--;
+        m->info.macs_done += sl->macs;
+        m->info.calls_f64 += sl->calls64;
+        m->info.rows_skipped += sl->rows_skipped;
+        if (rc == 0 && jrc < 0)
+            rc = jrc;
+        if (rc == 0) {
+            lumx_chunk c = {.row0 = sl->row0, .col0 = 0, .nrows = sl->nrows,
+                            .ncols = (uint32_t)h->ncols, .ncomp = h->ncomp, .dtype = h->dtype,
+                            .zero = sl->out_zero, .finite = !m->o.allow_nonfinite,
+                            .data = sl->out};
+            rc = emit(ud, done, &c);
+        }
+        done++;
+    }
+    /* on an error, let the jobs still queued finish before the caller frees */
+    while (m->count) {
+        mslot *sl = &m->slots[m->head];
+        (void)lumx_pool_wait(m->pool, &sl->job);
+        sl->busy = 0;
+        m->head = (m->head + 1) % m->nslots;
+        m->count--;
+    }
+    free(stage);
+    return rc;
 }

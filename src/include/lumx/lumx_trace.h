@@ -105,6 +105,28 @@ typedef enum lumx_klems_sampling {
     LUMX_KSAMP_COSINE       /* uniform in cos^2 theta, i.e. projected solid angle (rfluxmtx) */
 } lumx_klems_sampling;
 
+/* Distributed tracing (lumx_mpi.h makes one; NULL: this process traces every
+ * row).  Rows are the rows of the matrices in result order (D: the Klems
+ * bins of all window groups, stacked).  A row's record is its accumulators:
+ * ncols x 3 doubles, then (s2, r1, r2) for each of ngrp statistics.  The
+ * callbacks are made from the thread that called lumx_trace_*, except
+ * row_done (any worker thread, concurrently). */
+typedef struct lumx_trace_dist {
+    void *ud;
+    /* 1 if this process traces row `row` */
+    int (*mine)(void *ud, uint64_t row);
+    /* a row of this process is final (runs of one round: fixed samples) */
+    int (*row_done)(void *ud, uint64_t row, const double *rec, size_t n);
+    /* after the last round: fill every row that is not this process's, in
+     * any order, through put (get reads one of this process's rows) */
+    int (*exchange)(void *ud, uint64_t nrows, size_t n,
+                    int (*get)(void *c, uint64_t row, double *rec),
+                    int (*put)(void *c, uint64_t row, const double *rec), void *c);
+    /* the largest v over all processes (stopping rules agree), the sum */
+    double (*max)(void *ud, double v);
+    uint64_t (*sum)(void *ud, uint64_t v);
+} lumx_trace_dist;
+
 typedef struct lumx_trace_opts {
     uint64_t seed;        /* same seed, same bytes (any thread count) */
     uint64_t samples;     /* per row, rounded up to batches x 2^k; 0 = default */
@@ -118,6 +140,7 @@ typedef struct lumx_trace_opts {
     lumx_klems_sampling ksamp; /* D: direction sampling within a Klems bin */
     lumx_progress_fn progress; /* called from the calling thread, done/total rows x rounds */
     void *progress_ud;
+    const lumx_trace_dist *dist; /* distributed tracing (lumx_mpi.h), NULL = all rows here */
 } lumx_trace_opts;
 
 void lumx_trace_opts_init(lumx_trace_opts *t);

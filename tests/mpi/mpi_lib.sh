@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: MIT
+# Shared by the MPI tests (sourced): mpirun on loopback, a work directory, and
+# checks.  Skips (exit 77) loudly when mpirun is missing.
+set -u
+: "${LUMX:?}"
+if ! command -v mpirun >/dev/null 2>&1; then
+    echo "SKIP: mpirun not found (install openmpi-bin: .ci/setup mpi)"
+    exit 77
+fi
+# as root (CI), OpenMPI wants both of these
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# loopback only, shared memory between the ranks, no single-copy (ptrace
+# may be forbidden in containers), no binding (2 cores, 3 ranks)
+export OMPI_MCA_btl=self,vader,tcp OMPI_MCA_btl_tcp_if_include=lo OMPI_MCA_oob_tcp_if_include=lo
+export OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_hwloc_base_binding_policy=none
+export OMPI_MCA_rmaps_base_oversubscribe=1
+MPIRUN="mpirun --oversubscribe -np"
+work=$(mktemp -d "${TMPDIR:-/tmp}/lumx-mpi.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fails=0 n=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+bad() { n=$((n + 1)); fails=$((fails + 1)); echo "FAIL $n - $1"; }
+# same NAME: run "$@" in dir one/ (one process) and in dir NP/ under
+# mpirun -np NP, both writing NAME; the bytes must be identical.
+same() {
+    np=$1 name=$2
+    shift 2
+    mkdir -p one "np$np"
+    (cd one && [ -f "$name" ] || "$LUMX" "$@") || { bad "one process: $*"; return; }
+    (cd "np$np" && rm -f "$name" && $MPIRUN "$np" "$LUMX" "$@") ||
+        { bad "mpirun -np $np: $*"; return; }
+    if cmp -s "one/$name" "np$np/$name"; then ok "-np $np: $* (bytes identical)"
+    else bad "-np $np: $*: bytes differ"; cmp "one/$name" "np$np/$name" | head -3; fi
+}
+finish() {
+    echo "$n tests, $fails failed"
+    [ "$fails" = 0 ]
+}
