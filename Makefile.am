@@ -368,7 +368,14 @@ fuzz-replay: liblumx_core.la
 	done
 .PHONY: fuzz fuzz-extra fuzz-replay
 cli_tests += tests/fuzz/replay.sh
-EXTRA_DIST += tests/fuzz/run.sh tests/fuzz/replay.c
+EXTRA_DIST += tests/fuzz/run.sh tests/fuzz/replay.c tests/valgrind.sh
+
+# `make check-valgrind`: memcheck over the CLI tests, the unit tests and the
+# fuzz targets replaying fixtures/ (tests/valgrind.sh); run it after any
+# change to a reader.
+check-valgrind: all $(check_PROGRAMS) fuzz-replay
+	$(SHELL) $(srcdir)/tests/valgrind.sh .
+.PHONY: check-valgrind
 
 # ---- MPI (src/mpi) -------------------------------------------------------------------
 # The front end's MPI glue is built always (stubs without MPI); the library's

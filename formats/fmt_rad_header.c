@@ -169,12 +169,14 @@ int rad_hdr_read(rad_hdr *h, lumx_stream *s)
         } else if (!strncmp(l, "COLORCORR=", 10)) {
             double c[3];
             if (sscanf(l + 10, "%lf %lf %lf", &c[0], &c[1], &c[2]) != 3 || !(c[0] > 0) ||
-                !(c[1] > 0) || !(c[2] > 0))
+                !(c[1] > 0) || !(c[2] > 0) || !isfinite(c[0] * c[1] * c[2]))
                 return hfail(s, line, "bad COLORCORR value");
             for (int k = 0; k < 3; k++)
                 h->exposure[k] *= c[k];
         } else if (!strncmp(l, "WAVELENGTH_SPLITS=", 18)) {
-            if (sscanf(l + 18, "%lf %lf %lf %lf", &h->wl[0], &h->wl[1], &h->wl[2], &h->wl[3]) != 4)
+            double *w = h->wl;
+            if (sscanf(l + 18, "%lf %lf %lf %lf", &w[0], &w[1], &w[2], &w[3]) != 4 ||
+                !isfinite(w[0] + w[1] + w[2] + w[3]))
                 return hfail(s, line, "bad WAVELENGTH_SPLITS value");
             h->have_wl = 1;
             LUMX_TRY(lumx_meta_add(&h->keep, LUMX_KEY_RADIANCE, l));

@@ -73,8 +73,17 @@ static int ascii_values(rad_reader *r, void *dst, uint64_t first, size_t n, size
     double *d = h->dtype == LUMX_F64 ? dst : NULL;
     *got = 0;
     for (size_t k = 0; k < n; k++) {
-        if (r->alen - r->apos < AREFILL)
+        /* Skip white space first, refilling as it runs out, so that a number
+         * starts with at least AREFILL bytes (or the end of the input) after
+         * it in the window: else a number after a long run of blanks could
+         * be cut at the window's edge and read as two. */
+        for (;;) {
+            while (r->apos < r->alen && isspace((unsigned char)r->abuf[r->apos]))
+                r->apos++;
+            if (r->alen - r->apos >= AREFILL || r->aeof)
+                break;
             LUMX_TRY(ascii_refill(r));
+        }
         const char *p = r->abuf + r->apos, *end = r->abuf + r->alen;
         double v;
         int rc = lumx_scan_double(&p, end, &v);

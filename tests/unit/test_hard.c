@@ -62,9 +62,9 @@ static void test_failing_command_is_an_error(void **state)
     (void)state;
     /* a complete-looking prefix, then a failure: not a shorter matrix */
     lumx_source *src;
-    assert_ok(lumx_open(&src, "!printf '#?RADIANCE\\nNCOLS=1\\nNCOMP=1\\nFORMAT=ascii\\n\\n1\\n2\\n'; "
-                              "exit 4",
-                        LUMX_STREAM_ALLOW_CMD, NULL));
+    const char *cmd = "!printf '#?RADIANCE\\nNCOLS=1\\nNCOMP=1\\nFORMAT=ascii\\n\\n1\\n2\\n'; "
+                      "exit 4";
+    assert_ok(lumx_open(&src, cmd, LUMX_STREAM_ALLOW_CMD, NULL));
     assert_fails(drain(src), LUMX_EIO);
     assert_non_null(strstr(lumx_errmsg(), "command failed (status 4)"));
     lumx_source_free(src);
@@ -202,6 +202,37 @@ static void test_time_selection_wrap(void **state)
     lumx_header_free(&h);
 }
 
+/* ---- ascii matrices: a number at the edge of the reader's window ------------------ */
+
+static void test_ascii_number_at_window_edge(void **state)
+{
+    (void)state;
+    /* "1", blanks up to 4 bytes before the reader's 1 MiB window ends, then
+     * "12345678": once read as 1, 1234, 5678 (the blanks left more than the
+     * refill margin, the number was cut at the window's edge) */
+    const char *head = "#?RADIANCE\nNCOLS=1\nNCOMP=1\nFORMAT=ascii\n\n";
+    size_t hl = strlen(head), win = 1u << 20;
+    size_t n = hl + win + 16;
+    char *b = malloc(n);
+    memcpy(b, head, hl);
+    memset(b + hl, ' ', win + 16);
+    b[hl] = '1';
+    memcpy(b + hl + win - 4, "12345678\n", 9);
+    for (int seekable = 0; seekable < 2; seekable++) {
+        lumx_source *src;
+        assert_ok(open_mem(b, n, seekable, 0, &src));
+        lumx_opts o;
+        lumx_opts_init(&o);
+        void *v;
+        assert_ok(lumx_source_slurp(src, LUMX_F64, &o, &v));
+        assert_int_equal(src->hdr.nrows, 2);
+        assert_true(((double *)v)[0] == 1 && ((double *)v)[1] == 12345678);
+        free(v);
+        lumx_source_free(src);
+    }
+    free(b);
+}
+
 /* ---- regressions of fuzzing finds ----------------------------------------------- */
 
 static void test_time_format_carries(void **state)
@@ -278,6 +309,7 @@ int main(void)
         cmocka_unit_test(test_tile_offsets_count_against_mem),
         cmocka_unit_test(test_metadata_amplification),
         cmocka_unit_test(test_time_selection_wrap),
+        cmocka_unit_test(test_ascii_number_at_window_edge),
         cmocka_unit_test(test_time_format_carries),
         cmocka_unit_test(test_time_axis_without_step_formats),
     };
