@@ -392,8 +392,9 @@ liblumx_core_la_SOURCES += \
 	src/mpi/mpi_product.c \
 	src/mpi/mpi_trace.c
 lumxinclude_HEADERS += src/include/lumx/lumx_mpi.h
-cli_tests += tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh
+cli_tests += tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh tests/mpi/mpi_trace.sh
 else
 EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_core.c \
-	src/mpi/mpi_product.c src/mpi/mpi_trace.c tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh
+	src/mpi/mpi_product.c src/mpi/mpi_trace.c tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh \
+	tests/mpi/mpi_trace.sh
 endif

@@ -118,7 +118,9 @@ int cli_mpi_trace_begin(cli_state *st, const char *outp, char **inputs, size_t n
                         const lumx_trace_opts *to, lumx_trace_dist *dist, void **handle)
 {
     *handle = NULL;
-    lumx_mpi_opts mo = {.resume = resume, .inputs = (const char *const *)inputs, .ninputs = n};
+    /* the job is the command line (the library drops -v, --threads, ...) */
+    lumx_mpi_opts mo = {.resume = resume, .inputs = (const char *const *)inputs, .ninputs = n,
+                        .signature = st->cmdline};
     fill_hook(&mo);
     lumx_mpi_trace *t;
     int rc = lumx_mpi_trace_begin(&t, outp, &mo, to, dist);

@@ -44,6 +44,8 @@ void usage_trace(FILE *f)
             "  --target-error E   repeat rounds until every row's relative standard error\n"
             "                     of its sum is <= E (floored at 1%% of the brightest row)\n"
             "  --seed N           [1]; same seed, same output for any --threads\n"
+            "  --resume           (MPI) reuse the rows an interrupted run kept beside -o,\n"
+            "                     trace only the missing ones (see lumx-mpi(7))\n"
             "  --bounces N        diffuse bounces, as Radiance -ab [D 1, V 12]\n"
             "  --no-nee           V: blind hemisphere sampling (as rcontrib), no window\n"
             "                     sampling; for comparisons\n"
@@ -69,7 +71,8 @@ enum {
     OPT_MF,
     OPT_KSAMP,
     OPT_VIEW,
-    OPT_RES
+    OPT_RES,
+    OPT_RESUME
 };
 
 #define MAXWIN 256
@@ -219,6 +222,7 @@ int cmd_trace(int argc, char **argv)
                                           {"klems-sampling", required_argument, NULL, OPT_KSAMP},
                                           {"view", required_argument, NULL, OPT_VIEW},
                                           {"res", required_argument, NULL, OPT_RES},
+                                          {"resume", no_argument, NULL, OPT_RESUME},
                                           {"output", required_argument, NULL, 'o'},
                                           CLI_GLOBAL_LONGOPTS,
                                           {NULL, 0, NULL, 0}};
@@ -226,6 +230,9 @@ int cmd_trace(int argc, char **argv)
     cli_init(&st, "trace", argc, argv);
     lumx_trace_opts to;
     lumx_trace_opts_init(&to);
+    int resume = 0;
+    void *mh = NULL; /* distributed tracing (MPI ranks or --resume) */
+    lumx_trace_dist dist;
     int mode = 0, c, ret = EXIT_OK;
     const char *sensors = NULL, *outp = NULL, *fmt = NULL, *view = NULL;
     uint32_t resw = 512, resh = 512;
@@ -262,6 +269,7 @@ int cmd_trace(int argc, char **argv)
             if (c == OPT_VIEW)
                 view = optarg;
             break;
+        case OPT_RESUME: resume = 1; break;
         case OPT_RES: {
             unsigned a, b;
             int nn = 0;
@@ -407,6 +415,20 @@ int cmd_trace(int argc, char **argv)
     pg.on = st.progress || (!st.quiet && isatty(2));
     to.progress = on_progress;
     to.progress_ud = &pg;
+    if (cli_mpi_wanted(resume)) {
+        cli_strip_resume(&st);
+        const char *ins[66];
+        size_t nin = 0;
+        for (int k = optind; k < argc && nin < 64; k++)
+            ins[nin++] = argv[k];
+        if (sensors)
+            ins[nin++] = sensors;
+        if ((ret = cli_mpi_trace_begin(&st, outp, (char **)ins, nin, resume, &to, &dist, &mh)) !=
+            0)
+            goto out;
+        if (mh)
+            to.dist = &dist;
+    }
     if (mode == OPT_DAYLIGHT)
         rc = lumx_trace_daylight(&res, sc, specs, nwin, &to, &st.opts);
     else if (mode == OPT_SENSORS)
@@ -420,7 +442,8 @@ int cmd_trace(int argc, char **argv)
         ret = cli_fail(&st, rc);
         goto out;
     }
-    for (size_t g = 0; g < lumx_trace_ngroups(res) && ret == 0; g++) {
+    /* under MPI every rank has the matrices; rank 0 writes them */
+    for (size_t g = 0; g < lumx_trace_ngroups(res) && ret == 0 && cli_mpi_rank0(); g++) {
         char name[4096];
         if (out_name(name, sizeof name, outp, lumx_trace_group_name(res, g)) < 0) {
             ret = cli_usage_error(&st, NULL, "-o: name too long");
@@ -446,9 +469,15 @@ int cmd_trace(int argc, char **argv)
         }
         lumx_source_free(src);
     }
-    if (ret == 0 && !st.quiet)
+    if (mh) {
+        cli_mpi_trace_end(&st, mh, ret == 0, 0);
+        mh = NULL;
+    }
+    if (ret == 0 && !st.quiet && cli_mpi_rank0())
         report(res, mode == OPT_SENSORS);
 out:
+    if (mh)
+        cli_mpi_trace_end(&st, mh, 0, 0);
     for (size_t k = 0; k < nwin; k++)
         free(win[k].buf);
     lumx_trace_free(res);

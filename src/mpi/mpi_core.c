@@ -561,3 +561,32 @@ void mhook_unit_done(const lumx_mpi_opts *mo, uint64_t *count)
         abort();
     }
 }
+
+void mjob_filter_cmdline(char *line)
+{
+    static const char *const drop1[] = {"-v", "--verbose", "--progress", "-q", "--quiet",
+                                        "--fsync", "--resume"};
+    static const char *const drop2[] = {"--threads", "--mem", "--tmpdir"};
+    char *in = line, *out = line;
+    int skip_next = 0;
+    char *save = NULL;
+    for (char *t = strtok_r(in, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
+        int drop = skip_next;
+        skip_next = 0;
+        for (size_t k = 0; !drop && k < sizeof drop1 / sizeof *drop1; k++)
+            drop = !strcmp(t, drop1[k]);
+        for (size_t k = 0; !drop && k < sizeof drop2 / sizeof *drop2; k++)
+            if (!strcmp(t, drop2[k]))
+                drop = skip_next = 1;
+            else if (!strncmp(t, drop2[k], strlen(drop2[k])) && t[strlen(drop2[k])] == '=')
+                drop = 1;
+        if (drop)
+            continue;
+        size_t n = strlen(t);
+        if (out != line)
+            *out++ = ' ';
+        memmove(out, t, n);
+        out += n;
+    }
+    *out = 0;
+}

@@ -86,6 +86,11 @@ int mwork_read(const char *file, const mloc *l, void *buf);
 void mpart_deal(const uint64_t *cost, const uint8_t *done, uint64_t n, uint64_t group, int ranks,
                 int *owner);
 
+/* Drop from a command line (in place) the options that change how a job
+ * runs but not what it computes: -v, --threads N, --mem N, --progress,
+ * --resume, ...  What remains identifies the job. */
+void mjob_filter_cmdline(char *line);
+
 /* Test hook: abort this process (SIGABRT) when it has finished `n` units. */
 void mhook_unit_done(const lumx_mpi_opts *mo, uint64_t *count);
 

@@ -343,32 +343,8 @@ static int job_text(const lumx_header *oh, lumx_sbuf *b)
     for (size_t i = 0; i < h.meta.n; i++)
         if (!strcmp(h.meta.v[i].key, LUMX_KEY_HISTORY))
             last = &h.meta.v[i];
-    if (last) {
-        static const char *const drop1[] = {"-v", "--verbose", "--progress", "-q", "--quiet",
-                                            "--fsync", "--resume"};
-        static const char *const drop2[] = {"--threads", "--mem", "--tmpdir"};
-        char *in = last->val, *out = last->val;
-        int skip_next = 0;
-        for (char *t = strtok(in, " "); t; t = strtok(NULL, " ")) {
-            int drop = skip_next;
-            skip_next = 0;
-            for (size_t k = 0; !drop && k < sizeof drop1 / sizeof *drop1; k++)
-                drop = !strcmp(t, drop1[k]);
-            for (size_t k = 0; !drop && k < sizeof drop2 / sizeof *drop2; k++)
-                if (!strcmp(t, drop2[k]))
-                    drop = skip_next = 1;
-                else if (!strncmp(t, drop2[k], strlen(drop2[k])) && t[strlen(drop2[k])] == '=')
-                    drop = 1;
-            if (drop)
-                continue;
-            size_t n = strlen(t);
-            if (out != last->val)
-                *out++ = ' ';
-            memmove(out, t, n);
-            out += n;
-        }
-        *out = 0;
-    }
+    if (last)
+        mjob_filter_cmdline(last->val);
     char *meta = NULL;
     size_t mlen = 0;
     int rc = lumx_header_meta_format(&h, &meta, &mlen);

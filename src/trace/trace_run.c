@@ -502,6 +502,7 @@ struct tr_ctx {
     pthread_t caller;
     double last_progress;
     uint64_t mode_tag;
+    int single_round; /* one round: a row is final after its item (distributed runs) */
 };
 
 static const sc_material *mat_of(const tr_ctx *c, int32_t m)
@@ -1242,10 +1243,78 @@ static void progress(tr_ctx *c)
     c->to.progress(c->to.progress_ud, d, c->items_total);
 }
 
+/* ---- distributed tracing (lumx_trace_dist, src/mpi) --------------------------------------
+ * A row's record: x1 (ncols x 3), then s2, r1, r2 of each of the ngrp
+ * statistics.  Rows are independent, so a process that traces some rows
+ * gets exactly their accumulators of one process; the others are copied in. */
+
+static int dist_mine(const tr_ctx *c, uint64_t row)
+{
+    return !c->to.dist || !c->to.dist->mine || c->to.dist->mine(c->to.dist->ud, row);
+}
+
+static size_t rec_len(const tr_ctx *c) { return c->ncols * 3 + 3 * c->ngrp; }
+
+static int rec_get(void *arg, uint64_t row, double *rec)
+{
+    const tr_ctx *c = arg;
+    if (row >= c->nrows)
+        return lumx_fail(LUMX_EARG, "trace: row %llu of %llu", (unsigned long long)row,
+                         (unsigned long long)c->nrows);
+    memcpy(rec, c->x1 + row * c->ncols * 3, c->ncols * 3 * sizeof(double));
+    for (size_t g = 0; g < c->ngrp; g++) {
+        size_t k = row * c->ngrp + g;
+        rec[c->ncols * 3 + 3 * g] = c->s2[k];
+        rec[c->ncols * 3 + 3 * g + 1] = c->r1[k];
+        rec[c->ncols * 3 + 3 * g + 2] = c->r2[k];
+    }
+    return 0;
+}
+
+static int rec_put(void *arg, uint64_t row, const double *rec)
+{
+    tr_ctx *c = arg;
+    if (row >= c->nrows)
+        return lumx_fail(LUMX_EARG, "trace: row %llu of %llu", (unsigned long long)row,
+                         (unsigned long long)c->nrows);
+    memcpy(c->x1 + row * c->ncols * 3, rec, c->ncols * 3 * sizeof(double));
+    for (size_t g = 0; g < c->ngrp; g++) {
+        size_t k = row * c->ngrp + g;
+        c->s2[k] = rec[c->ncols * 3 + 3 * g];
+        c->r1[k] = rec[c->ncols * 3 + 3 * g + 1];
+        c->r2[k] = rec[c->ncols * 3 + 3 * g + 2];
+    }
+    return 0;
+}
+
+/* A row of this process is final: hand its record over (runs of one round). */
+static int dist_row_done(const tr_ctx *c, uint64_t row)
+{
+    const lumx_trace_dist *d = c->to.dist;
+    if (!d || !d->row_done || !c->single_round)
+        return 0;
+    size_t n = rec_len(c);
+    double *rec = lumx_malloc_array(n, sizeof *rec);
+    if (!rec)
+        return LUMX_ENOMEM;
+    int rc = rec_get((void *)(uintptr_t)c, row, rec);
+    if (rc == 0)
+        rc = d->row_done(d->ud, row, rec, n);
+    free(rec);
+    return rc;
+}
+
+static double dist_max(const tr_ctx *c, double v)
+{
+    return c->to.dist && c->to.dist->max ? c->to.dist->max(c->to.dist->ud, v) : v;
+}
+
 static int item_row(void *arg, size_t i)
 {
     worker_arg *wa = arg;
     tr_ctx *c = wa->c;
+    if (!dist_mine(c, i))
+        return 0;
     pstate *ps = get_ps(wa);
     for (uint32_t b = c->round_b0; b < c->round_b0 + c->round_nb; b++) {
         run_batch(c, ps, i, b);
@@ -1254,13 +1323,15 @@ static int item_row(void *arg, size_t i)
     atomic_fetch_add(&c->rays, ps->rays);
     ps->rays = 0;
     progress(c);
-    return 0;
+    return dist_row_done(c, i);
 }
 
 static int item_batch(void *arg, size_t i)
 {
     worker_arg *wa = arg;
     tr_ctx *c = wa->c;
+    if (!dist_mine(c, i / c->round_nb))
+        return 0;
     pstate *ps = get_ps(wa);
     uint64_t row = i / c->round_nb;
     uint32_t b = c->round_b0 + (uint32_t)(i % c->round_nb);
@@ -1691,6 +1762,10 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
     double t0 = now_s();
     double tlim = c->to.time_limit, terr = c->to.target_error;
     uint64_t max_rounds = (tlim > 0 || terr > 0) ? 1u << 20 : 1;
+    c->single_round = max_rounds == 1;
+    const lumx_trace_dist *dist = c->to.dist;
+    if (rc == 0 && dist && dist->begin)
+        rc = dist->begin(dist->ud, c->nrows, rec_len(c), c->single_round);
     c->items_total = c->nrows * (c->per_batch ? B : 1);
     /* --time without --samples: a first round of one sample per batch
      * measures the speed, then batches get the size that makes a round take
@@ -1711,16 +1786,21 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
             break;
         if (c->per_batch) {
             rc = lumx_pool_for(pool, (size_t)(c->nrows * B), item_batch, &wa);
-            for (uint64_t r = 0; r < c->nrows && rc == 0; r++)
+            for (uint64_t r = 0; r < c->nrows && rc == 0; r++) {
+                if (!dist_mine(c, r))
+                    continue;
                 for (uint32_t b = 0; b < B; b++)
                     combine(c, r, c->store + (r * B + b) * c->ncols * 3);
+                rc = dist_row_done(c, r);
+            }
         } else {
             rc = lumx_pool_for(pool, (size_t)c->nrows, item_row, &wa);
         }
         c->batches_done += B;
         if (rc < 0 || max_rounds == 1)
             break;
-        double tnow = now_s(), tround = tnow - tr0;
+        /* processes agree on every stopping decision (the slowest round) */
+        double tnow = now_s(), tround = dist_max(c, tnow - tr0);
         if (calibrate) {
             calibrate = 0;
             double f = tround > 0 ? tlim / 8 / tround : 1 << 20;
@@ -1743,6 +1823,7 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
             double Bd = (double)c->batches_done, maxsum = 0, worst = 0;
             for (uint64_t k = 0; k < c->nrows * c->ngrp; k++)
                 maxsum = fmax(maxsum, fabs(c->r1[k] / Bd));
+            maxsum = dist_max(c, maxsum);
             for (uint64_t k = 0; k < c->nrows * c->ngrp; k++) {
                 double m = fabs(c->r1[k] / Bd);
                 double v = (c->r2[k] - c->r1[k] * c->r1[k] / Bd) / (Bd * (Bd - 1));
@@ -1751,13 +1832,20 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
                 if (den > 0)
                     worst = fmax(worst, se / den);
             }
+            worst = dist_max(c, worst);
             if (worst <= terr)
                 break;
         }
-        if (tlim > 0 && tnow - t0 + tround > tlim)
+        if (tlim > 0 && dist_max(c, tnow - t0 + tround > tlim ? 1 : 0) > 0)
             break;
         c->items_total += c->nrows * (c->per_batch ? B : 1);
     }
+    /* the rows traced elsewhere, copied in (no arithmetic: the bytes of one
+     * process) */
+    if (rc == 0 && dist && dist->exchange)
+        rc = dist->exchange(dist->ud, c->nrows, rec_len(c), rec_get, rec_put, c);
+    if (rc == 0 && dist && dist->sum)
+        atomic_store(&c->rays, dist->sum(dist->ud, atomic_load(&c->rays)));
     *seconds = now_s() - t0;
     for (unsigned i = 0; i < nslots; i++) {
         free(ps[i].acc);

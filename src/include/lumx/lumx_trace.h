@@ -113,6 +113,9 @@ typedef enum lumx_klems_sampling {
  * row_done (any worker thread, concurrently). */
 typedef struct lumx_trace_dist {
     void *ud;
+    /* before tracing: the rows, the record length, 1 if the run has one round
+     * (fixed samples: rows are final one by one) */
+    int (*begin)(void *ud, uint64_t nrows, size_t n, int single_round);
     /* 1 if this process traces row `row` */
     int (*mine)(void *ud, uint64_t row);
     /* a row of this process is final (runs of one round: fixed samples) */
