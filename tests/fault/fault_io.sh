@@ -10,11 +10,10 @@
 set -u
 . "$SRCDIR/tests/fault/fi_lib.sh"
 
-# Inputs: a few MiB, so that outputs take several 1 MiB writes (still
-# several with LUMX_TEST_LIGHT, the sanitizer pass).
-rows=200
-[ -n "${LUMX_TEST_LIGHT:-}" ] && rows=100
-"$LUMX" gen --no-history --shape ${rows}x1000 --seed 7 big.lmx || exit 1
+# Inputs: a few MiB, so that outputs take at least three 1 MiB writes (the
+# size is kept in the sanitizer pass too: with less, the @2/@3 faults would
+# never be reached).
+"$LUMX" gen --no-history --shape 200x1000 --seed 7 big.lmx || exit 1
 "$LUMX" convert --no-history big.lmx big.mtx || exit 1
 "$LUMX" convert --no-history --to ascii "$FIXTURES/ok-small.lmx" small.txt || exit 1
 INPUTS="big.lmx big.mtx small.txt"
