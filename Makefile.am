@@ -207,7 +207,24 @@ tests_unit_test_bsdf_SOURCES = tests/unit/test_bsdf.c tests/unit/testutil.h
 tests_unit_test_bsdf_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_bsdf_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/bsdf.tst tests/cli/bsdf_golden.sh
-
+dist_man_MANS += man/lumx-sky.1 man/lumx-bsdf.1
+EXTRA_DIST += bench/bench_sky.sh tests/fuzz/fuzz_weather.h tests/fuzz/fuzz_bsdf_xml.dict \
+	tests/fuzz/fuzz_epw.dict tests/fuzz/fuzz_wea.dict
+if ENABLE_FUZZING
+noinst_PROGRAMS += tests/fuzz/fuzz_bsdf_xml tests/fuzz/fuzz_epw tests/fuzz/fuzz_wea
+tests_fuzz_fuzz_bsdf_xml_SOURCES = tests/fuzz/fuzz_bsdf_xml.c
+tests_fuzz_fuzz_bsdf_xml_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_bsdf_xml_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_bsdf_xml_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_epw_SOURCES = tests/fuzz/fuzz_epw.c tests/fuzz/fuzz_weather.h
+tests_fuzz_fuzz_epw_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_epw_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_epw_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_wea_SOURCES = tests/fuzz/fuzz_wea.c tests/fuzz/fuzz_weather.h
+tests_fuzz_fuzz_wea_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_wea_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_wea_LDADD = liblumx_core.la $(DEP_LIBS)
+endif
 
 # ---- images: HDR, EXR, views, image assembly (src/image) ----------------------------
 DEP_CFLAGS += $(ZLIB_CFLAGS)
