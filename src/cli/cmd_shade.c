@@ -17,8 +17,9 @@ void usage_shade(FILE *f)
             "BAND is V,D,T0[,T1,...]: the band's view and daylight matrices and one T\n"
             "per shade state (matrix files or WINDOW6 BSDF XML).  SCHEDULE is a matrix\n"
             "of one row per band and one column per time step of SKY, 1 component,\n"
-            "holding the state index (0, 1, ...) of the band at that step.  SKY must\n"
-            "be a file (it is read by column slices, one per band and state).\n\n"
+            "holding the state index (0, 1, ...) of the band at that step.  SKY is\n"
+            "read once, in its own tile order (a pipe will do); each step costs one\n"
+            "product, whatever the number of states, and night steps cost nothing.\n\n"
             "Options:\n"
             "  -o FILE     output [- = stdout]\n"
             "  --to FMT    lmx, ascii, float, double\n"
@@ -129,8 +130,14 @@ int cmd_shade(int argc, char **argv)
     }
     if (ret)
         goto done;
+    /* as timestep: a sensor V gives irradiance, an image V radiance */
+    int sensor_rows = bands[0].v->hdr.rows.kind == LUMX_AXIS_SENSOR;
+    int pixel_rows = bands[0].v->hdr.rows.kind == LUMX_AXIS_PIXEL;
+    int sky_radiance = sky->hdr.units == LUMX_UNITS_RADIANCE;
     lumx_source *r;
     rc = lumx_shade_new(&r, bands, nb, sched, sky, &mo, &st.opts);
+    if (rc == 0 && sky_radiance && (sensor_rows || pixel_rows))
+        r->hdr.units = sensor_rows ? LUMX_UNITS_IRRADIANCE : LUMX_UNITS_RADIANCE;
     sky = NULL;
     for (size_t b = 0; b < nb; b++) {
         free(bands[b].t);

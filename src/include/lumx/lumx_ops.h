@@ -167,11 +167,13 @@ LUMX_NODISCARD int lumx_transpose_new(lumx_source **out, lumx_source *in, const 
  * Windows split into bands b, each with its V_b, D_b and T matrices for its
  * shade states; a schedule says, for each band and time step, which state
  * the band is in:  I[:, t] = sum_b V_b . T_{b, state(b,t)} . D_b . S[:, t].
- * Radiance's dctimestep takes one T for the whole year.  Per band and state
- * the product T.D.S is computed only on the steps in that state (S read by
- * column slices, so it needs random access: a file), assembled into one
- * Klems x time matrix per band, and the band products summed.  Class: global;
- * memory: one Klems x N matrix per band (145 x 8760 x 3 floats = 15 MB).
+ * Radiance's dctimestep takes one T for the whole year.  S is read once, tile
+ * by tile (any source); each tile's columns are split by state, so a step
+ * costs one product whatever the number of states.  With V no taller than
+ * the Klems basis (sensors) V.T.D is formed per state; otherwise (image V)
+ * each band keeps a Klems x time matrix and V_b multiplies it at the end.
+ * Class: global; memory: V rows x N (or Klems x N a band) x 3 float64, one
+ * tile of S per thread.
  * Takes ownership of every source (even on failure). */
 typedef struct lumx_shade_band {
     lumx_source *v, *d;
