@@ -56,3 +56,10 @@
 0 | FRAME=13 | $LUMX gen --shape 6x145 v.lmx && $LUMX gen --shape 145x146 d.lmx && $LUMX gen --shape 146x48 --night --cols 'time n=48 start=01-01T00:30 step=60' s.lmx && $LUMX timestep --daylight v.lmx d.lmx -o x.lmx 2>/dev/null; $LUMX matmul v.lmx d.lmx -o dc.lmx && $LUMX timestep --daylight dc.lmx s.lmx -o step_%02d.mtx && [ $(ls step_*.mtx | wc -l) = 24 ] && [ -e step_13.mtx ] && [ ! -e step_05.mtx ] && head -c 400 step_13.mtx
 0 | same | $LUMX gen --shape 6x145 v.lmx && $LUMX gen --shape 145x40 --seed 9 s.lmx && $LUMX timestep v.lmx s.lmx -o st_%d.txt && $LUMX timestep v.lmx s.lmx --cols 17 | $LUMX cmp --rtol 1e-6 - st_17.txt
 2 | one %d-style | $LUMX gen --shape 2x2 a.lmx && $LUMX timestep a.lmx a.lmx -o 'x%s%d'
+
+# An accumulated right operand (V.T.D first, then S tile by tile): tall tiles of a sky
+# matrix under a small --mem take narrow panels (one band over whole tiles, several per
+# band), all-zero tiles (night) are skipped; wide tiles take whole-row panels.  Every tile
+# grid and budget gives the --exact result within float32 accumulation error (1e-6).
+0 | same | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 6x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 4 --rows "$K" d.lmx && $LUMX gen --shape 146x3000 --seed 5 --night s.lmx && $LUMX timestep --exact v.lmx t.lmx d.lmx s.lmx -o e.lmx && for tile in 146x4 146x16 20x3000 7x100; do for mem in 8M 256M; do $LUMX convert --to lmx --tile $tile s.lmx - | $LUMX timestep --mem $mem v.lmx t.lmx d.lmx - | $LUMX cmp --rtol 1e-6 - e.lmx || exit 1; done; done
+0 | 250 zero blocks skipped | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 6x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 4 --rows "$K" d.lmx && $LUMX gen --shape 146x3000 --seed 5 --night --tile 146x4 s.lmx && $LUMX timestep -v --mem 8M v.lmx t.lmx d.lmx s.lmx -o r.lmx
