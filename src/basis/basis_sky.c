@@ -126,3 +126,56 @@ int lumx_sky_patch_bounds(int mf, uint64_t patch, double *alt0, double *alt1, do
     *az1 = j * inc + inc / 2;
     return 0;
 }
+
+/* The integral over azimuth [a0, a1] of max(0, A + B sin az + C cos az),
+ * exactly: with R cos(az - phi) = B sin az + C cos az the integrand is
+ * positive on the arcs |az - phi - 2 pi k| < t, t = acos(-A / R), and
+ * A az + R sin(az - phi) is its antiderivative there. */
+static double az_integral(double A, double B, double C, double a0, double a1)
+{
+    double R = sqrt(B * B + C * C);
+    if (R <= fabs(A)) /* one sign over the whole circle */
+        return A > 0 ? A * (a1 - a0) + (B * (cos(a0) - cos(a1)) + C * (sin(a1) - sin(a0))) : 0;
+    double phi = atan2(B, C), t = acos(-A / R), sum = 0;
+    double k0 = floor((a0 - phi - t) / (2 * M_PI)), k1 = ceil((a1 - phi + t) / (2 * M_PI));
+    for (double k = k0; k <= k1; k++) {
+        double lo = fmax(a0, phi - t + 2 * M_PI * k), hi = fmin(a1, phi + t + 2 * M_PI * k);
+        if (hi > lo)
+            sum += A * (hi - lo) + R * (sin(hi - phi) - sin(lo - phi));
+    }
+    return sum;
+}
+
+/* One patch: exact in azimuth, the midpoint rule in u = sin(altitude) (the
+ * solid angle is du daz), n.w = n_z u + sqrt(1 - u^2) (n_x sin az + n_y cos az). */
+static double patch_coeff(const double n[3], double alt0, double alt1, double az0, double az1,
+                          int cells)
+{
+    double u0 = sin(alt0), u1 = sin(alt1), du = (u1 - u0) / cells, sum = 0;
+    for (int i = 0; i < cells; i++) {
+        double u = u0 + (i + 0.5) * du, c = sqrt(fmax(0, 1 - u * u));
+        sum += az_integral(n[2] * u, n[0] * c, n[1] * c, az0, az1);
+    }
+    return sum * du;
+}
+
+int lumx_sky_sensor_coeffs(int mf, const double n0[3], double *out)
+{
+    if (mf < 1 || mf > 64)
+        return lumx_fail(LUMX_EARG, "MF %d: need 1..64", mf);
+    double len = sqrt(n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]);
+    if (!(len > 0) || !isfinite(len))
+        return lumx_fail(LUMX_EARG, "sensor direction %g,%g,%g: not a direction", n0[0], n0[1],
+                         n0[2]);
+    double n[3] = {n0[0] / len, n0[1] / len, n0[2] / len};
+    uint64_t np = lumx_sky_count(mf);
+    int cells = mf >= 16 ? 4 : 64 / mf;
+    for (uint64_t p = 1; p < np; p++) {
+        double a0, a1, z0, z1;
+        LUMX_TRY(lumx_sky_patch_bounds(mf, p, &a0, &a1, &z0, &z1));
+        out[p] = patch_coeff(n, a0, a1, z0, z1, cells);
+    }
+    /* the ground: the lower hemisphere */
+    out[0] = patch_coeff(n, -M_PI / 2, 0, 0, 2 * M_PI, 4096);
+    return 0;
+}

@@ -6,21 +6,31 @@
 
 #include "../common/lumx_internal.h"
 #include "cli.h"
+#include "lumx/lumx_basis.h"
 #include "lumx/lumx_sky.h"
+#include "lumx/lumx_trace.h"
 
 void usage_sky(FILE *f)
 {
     fprintf(f,
             "Usage: lumx sky [options] WEATHER OUT\n"
-            "       lumx sky --at \"MM DD HH:MM\" [options] OUT\n\n"
+            "       lumx sky --at \"MM DD HH:MM\" [options] OUT\n"
+            "       lumx sky --sensors FILE [-m N] OUT\n\n"
             "With a weather file (EPW, read directly, or WEA): the annual sky matrix of\n"
             "the Perez all-weather model as gendaymtx makes it: rows = sky patches\n"
             "(ground first), columns = time steps, RGB radiance in W/sr/m2 (x 179 =\n"
             "cd/m2).  An hourly EPW record for hour h is computed and stamped at h-0.5.\n"
             "With --at: one sky vector, a CIE sky as gensky + genskyvec make it, or the\n"
-            "Perez sky of given direct and diffuse values.\n\n"
+            "Perez sky of given direct and diffuse values.\n"
+            "With --sensors: not a sky but the daylight coefficients of unobstructed\n"
+            "sensors (x y z dx dy dz per line), such as one on a roof: rows = sensors,\n"
+            "columns = the patches of MF:N (ground first, the lower hemisphere), the\n"
+            "irradiance per unit patch radiance, integrated exactly over each patch\n"
+            "(a row sums to pi).  `lumx matmul DC SKY | lumx lux -` is the sensors'\n"
+            "illuminance.\n\n"
             "Sky options (gendaymtx's letters):\n"
-            "  -m, --mf N            Reinhart subdivision, 1 = Tregenza [1; with --at 4]\n"
+            "  -m, --mf N            Reinhart subdivision, 1 = Tregenza [1; with --at or\n"
+            "                        --sensors 4]\n"
             "  -g, --ground R[,G,B]  ground reflectance [0.2]\n"
             "  -c, --color R,G,B     sky colour [0.960,1.004,1.118]\n"
             "  -r, --rotate DEG      turn the sky counter-clockwise about the zenith [0]\n"
@@ -54,7 +64,7 @@ void usage_sky(FILE *f)
 }
 
 enum { OPT_DEW = 1, OPT_FILL, OPT_CLAMP, OPT_TO, OPT_AT, OPT_CIE, OPT_PEREZ, OPT_UNITS,
-       OPT_LAT, OPT_LON, OPT_TZ, OPT_TURB, OPT_ZEN, OPT_SOLRAD };
+       OPT_LAT, OPT_LON, OPT_TZ, OPT_TURB, OPT_ZEN, OPT_SOLRAD, OPT_SENSORS };
 
 /* "a", "a,b,c" or "a b c" into 1 or 3 values. */
 static int parse_triple(const char *s, double v[3], int *n)
@@ -98,6 +108,80 @@ static void report(cli_state *st, const lumx_weather *w, const lumx_sky_info *si
                   w->name, (unsigned long long)si->nbright, si->first_bright);
 }
 
+/* lumx sky --sensors: one row of lumx_sky_sensor_coeffs per sensor. */
+static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to,
+                         const char *outp)
+{
+    lumx_format f = lumx_format_from_name(outp);
+    if (to && lumx_format_parse(to, &f) < 0)
+        return cli_usage_error(st, usage_sky, "%s", lumx_errmsg());
+    if (f == LUMX_FMT_AUTO)
+        f = LUMX_FMT_LMX;
+    if (f != LUMX_FMT_LMX && f != LUMX_FMT_RAD_ASCII && f != LUMX_FMT_RAD_FLOAT &&
+        f != LUMX_FMT_RAD_DOUBLE)
+        return cli_usage_error(st, usage_sky, "--to: expected lmx, ascii, float or double");
+    double *pts = NULL, *row = NULL;
+    float *data = NULL;
+    uint64_t n = 0, np = lumx_sky_count(mf);
+    int rc = lumx_points_read(path, &pts, &n, &st->opts);
+    if (rc == 0 && !n)
+        rc = lumx_fail(LUMX_EFORMAT, "%s: no sensors", path);
+    if (rc == 0) {
+        row = lumx_malloc_array((size_t)np, sizeof *row);
+        data = lumx_malloc_array((size_t)(n * np * 3), sizeof *data);
+        if (!row || !data)
+            rc = LUMX_ENOMEM;
+    }
+    for (uint64_t i = 0; rc == 0 && i < n; i++) {
+        rc = lumx_sky_sensor_coeffs(mf, pts + 6 * i + 3, row);
+        if (rc < 0) {
+            char why[256];
+            snprintf(why, sizeof why, "%s", lumx_errmsg());
+            rc = lumx_fail(rc, "%s: sensor %llu: %s", path, (unsigned long long)i + 1, why);
+            break;
+        }
+        for (uint64_t p = 0; p < np; p++)
+            for (int k = 0; k < 3; k++)
+                data[(i * np + p) * 3 + k] = (float)row[p];
+    }
+    free(row);
+    lumx_header h;
+    lumx_header_init(&h);
+    lumx_source *src = NULL;
+    if (rc == 0) {
+        h.nrows = n;
+        h.ncols = np;
+        h.ncomp = 3;
+        h.dtype = LUMX_F32;
+        h.units = LUMX_UNITS_COEFF;
+        h.comps = LUMX_COMPS_RGB;
+        h.rows.kind = LUMX_AXIS_SENSOR;
+        h.rows.points = pts;
+        h.rows.npoints = n;
+        pts = NULL;
+        h.cols.kind = LUMX_AXIS_SKY;
+        h.cols.mf = mf;
+        h.cols.ground = LUMX_GROUND_FIRST;
+        lumx_header_default_tiles(&h, 0);
+        rc = lumx_mem_source_new(&src, &h, data, 1, path);
+        if (rc == 0)
+            data = NULL;
+    }
+    free(pts);
+    free(data);
+    int ret = rc < 0 ? cli_fail(st, rc) : 0;
+    lumx_header oh;
+    if (ret == 0 && (ret = cli_output_header(st, &src->hdr, &oh)) == 0) {
+        lumx_stream *os;
+        if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+            ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
+        lumx_header_free(&oh);
+    }
+    lumx_source_free(src);
+    lumx_header_free(&h);
+    return ret;
+}
+
 int cmd_sky(int argc, char **argv)
 {
     static const struct option lopts[] = {{"mf", required_argument, NULL, 'm'},
@@ -112,6 +196,7 @@ int cmd_sky(int argc, char **argv)
                                           {"clamp", no_argument, NULL, OPT_CLAMP},
                                           {"to", required_argument, NULL, OPT_TO},
                                           {"at", required_argument, NULL, OPT_AT},
+                                          {"sensors", required_argument, NULL, OPT_SENSORS},
                                           {"cie", required_argument, NULL, OPT_CIE},
                                           {"perez", required_argument, NULL, OPT_PEREZ},
                                           {"units", required_argument, NULL, OPT_UNITS},
@@ -130,7 +215,7 @@ int cmd_sky(int argc, char **argv)
     lumx_skyvec_opts vo;
     lumx_skyvec_opts_init(&vo);
     lumx_weather_opts wo = {0};
-    const char *to = NULL, *at = NULL, *cie = NULL;
+    const char *to = NULL, *at = NULL, *cie = NULL, *sensors = NULL;
     int mf = 0, c, ret = EXIT_OK, ng = 0, perez = 0, site = 0;
     double g[3] = {0, 0, 0}, pz[3] = {0, 0, 0}, units = 1;
     optind = 1;
@@ -192,6 +277,7 @@ int cmd_sky(int argc, char **argv)
         case OPT_CLAMP: wo.clamp = 1; break;
         case OPT_TO: to = optarg; break;
         case OPT_AT: at = optarg; break;
+        case OPT_SENSORS: sensors = optarg; break;
         case OPT_CIE: cie = optarg; break;
         case OPT_PEREZ: {
             char *e1, *e2;
@@ -247,6 +333,14 @@ int cmd_sky(int argc, char **argv)
         }
     }
     int nargs = argc - optind;
+    if (sensors) {
+        if (nargs != 1 || at) {
+            ret = cli_usage_error(&st, usage_sky, "with --sensors, expected OUT only");
+            goto out;
+        }
+        ret = sensor_coeffs(&st, sensors, mf ? mf : 4, to, argv[argc - 1]);
+        goto out;
+    }
     if (at ? nargs != 1 : nargs != 2) {
         ret = cli_usage_error(&st, usage_sky, at ? "with --at, expected OUT only"
                                                  : "expected WEATHER and OUT (or --at)");

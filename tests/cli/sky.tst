@@ -39,3 +39,10 @@
 0 | same | (printf '\357\273\277'; sed 's/$/\r/' $FIX/ok-day.epw) > bom.epw && $LUMX sky --dew-point 11 bom.epw a.lmx && $LUMX sky $FIX/ok-day.wea b.lmx && $LUMX cmp --exact a.lmx b.lmx
 # Radiance output over the memory budget: bands of rows, two evaluations per value, same bytes
 0 | same | $LUMX sky --mem 1M -m 4 --to float $FIX/ok-day.epw band.smx && $LUMX sky -m 4 --to float $FIX/ok-day.epw full.smx && $LUMX cmp --exact band.smx full.smx
+
+# daylight coefficients of unobstructed sensors: an upward sensor under a uniform sky of
+# radiance L (ground 0) receives pi L: the row sums to pi (float32: 1e-6)
+0 | 3.14159 | printf '1 2 3 0 0 1\n' > up.pts && $LUMX sky --sensors up.pts -m 2 dc.lmx && $LUMX sum --over cols dc.lmx --to ascii | tail -1
+0 | sky reinhart mf=4 (2306 patches, ground first) | printf '0 0 0 0 -1 0\n0 0 0 1 0 0\n' > v.pts && $LUMX sky --sensors v.pts dc.lmx && $LUMX info dc.lmx
+1 | v.pts: line 2: zero direction | printf '0 0 0 0 -1 0\n0 0 0 0 0 0\n' > v.pts && $LUMX sky --sensors v.pts dc.lmx; test ! -e dc.lmx
+2 | with --sensors, expected OUT only | printf '0 0 0 0 -1 0\n' > v.pts && $LUMX sky --sensors v.pts x.wea dc.lmx

@@ -58,6 +58,55 @@ static void test_sky_consistency(void **state)
     }
 }
 
+/* Unobstructed sensor coefficients: an upward sensor gets the exact
+ * integral of sin(alt) over each patch and nothing from the ground; any
+ * sensor's row sums to pi (the whole sphere, half of it behind); a
+ * downward sensor sees only the ground; a vertical one half of each. */
+static void test_sensor_coeffs(void **state)
+{
+    (void)state;
+    static double c[2306];
+    const double up[3] = {0, 0, 2}, down[3] = {0, 0, -1}, south[3] = {0, -1, 0};
+    const double odd[4][3] = {{1, 1, 1}, {0.3, -0.2, -1}, {0.9, 0, 0.05}, {-0.2, 0.7, 0.1}};
+    for (int mf = 1; mf <= 4; mf *= 2) {
+        uint64_t n = lumx_sky_count(mf);
+        assert_int_equal(lumx_sky_sensor_coeffs(mf, up, c), 0);
+        assert_true(c[0] == 0);
+        double sum = 0;
+        for (uint64_t p = 1; p < n; p++) {
+            double a0, a1, z0, z1;
+            assert_int_equal(lumx_sky_patch_bounds(mf, p, &a0, &a1, &z0, &z1), 0);
+            double exact = (sin(a1) * sin(a1) - sin(a0) * sin(a0)) / 2 * (z1 - z0);
+            assert_near(c[p], exact, 1e-15, 1e-12);
+            sum += c[p];
+        }
+        assert_near(sum, M_PI, 0, 1e-12);
+        assert_int_equal(lumx_sky_sensor_coeffs(mf, down, c), 0);
+        assert_near(c[0], M_PI, 0, 1e-6);
+        for (uint64_t p = 1; p < n; p++)
+            assert_true(c[p] == 0);
+        assert_int_equal(lumx_sky_sensor_coeffs(mf, south, c), 0);
+        assert_near(c[0], M_PI / 2, 0, 1e-6);
+        sum = 0;
+        for (uint64_t p = 1; p < n; p++)
+            sum += c[p];
+        assert_near(sum, M_PI / 2, 0, 2e-6);
+        /* symmetric about the sensor's plane: patch 1 (north) gets nothing */
+        assert_true(c[1] == 0);
+        for (int k = 0; k < 4; k++) {
+            assert_int_equal(lumx_sky_sensor_coeffs(mf, odd[k], c), 0);
+            sum = 0;
+            for (uint64_t p = 0; p < n; p++) {
+                assert_true(c[p] >= 0);
+                sum += c[p];
+            }
+            assert_near(sum, M_PI, 0, 2e-6);
+        }
+    }
+    const double zero[3] = {0, 0, 0};
+    assert_int_equal(lumx_sky_sensor_coeffs(1, zero, c), LUMX_EARG);
+}
+
 static void test_klems_tables(void **state)
 {
     (void)state;
@@ -161,6 +210,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tregenza_table),
         cmocka_unit_test(test_sky_consistency),
+        cmocka_unit_test(test_sensor_coeffs),
         cmocka_unit_test(test_klems_tables),
         cmocka_unit_test(test_frame_and_sampling),
     };

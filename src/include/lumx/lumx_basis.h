@@ -43,6 +43,14 @@ double lumx_sky_patch_omega(int mf, uint64_t patch);
 int lumx_sky_patch_bounds(int mf, uint64_t patch, double *alt0, double *alt1, double *az0,
                           double *az1);
 
+/* Daylight coefficients of an unobstructed sensor facing n (need not be
+ * unit): out[p] = integral over patch p of max(0, n.w) dw, the irradiance
+ * per unit radiance of the patch, for every entry of the basis (the ground
+ * patch 0 is the lower hemisphere).  Exact in azimuth, the midpoint rule in
+ * sin(altitude) (exact for an upward sensor, where n.w is linear in it).
+ * The sum of the row is pi.  out has lumx_sky_count(mf) entries. */
+int lumx_sky_sensor_coeffs(int mf, const double n[3], double *out);
+
 /* ---- Klems bases -------------------------------------------------------------- */
 
 #define LUMX_KLEMS_MAX_BANDS 46
