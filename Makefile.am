@@ -147,6 +147,15 @@ endif
 demo: lumx
 	@$(SHELL) $(srcdir)/examples/default/run.sh '$(abs_builddir)/lumx' '$(abs_builddir)/demo-out'
 .PHONY: demo
+# the examples (run by tests/cli/examples.sh) and the scene they share
+cli_tests += tests/cli/examples.sh
+EXTRA_DIST += examples/lib.sh examples/default/run.sh \
+	examples/room/grid.pts examples/room/outside.rad examples/room/room.mat \
+	examples/room/room.rad examples/room/room.vf examples/room/window.rad \
+	examples/one-window/run.sh examples/one-window/sensors.pts examples/one-window/roof.pts \
+	examples/two-facades/run.sh examples/two-facades/room2.rad \
+	examples/two-facades/windows.rad examples/two-facades/sensors.pts \
+	examples/bands/run.sh examples/bands/bands.rad examples/bands/overhang.rad
 
 # =====================================================================================
 # Per-area sections.  Each area appends its files here, in its own block, with +=
