@@ -34,6 +34,9 @@ void lmx_tile_hdr_pack(uint8_t out[LMX_TILE_HDR], const lmx_tile_hdr *t);
 /* Check tag and reserved bytes; fill t.  Messages name the tile expected at
  * this place, (ei, ej), and its byte offset (the record's own i, j may be
  * what is corrupt). */
+/* The header record of a file (formats/lmx.md §3) with its checksum; *out is
+ * malloc'd.  unknown_rows: a stream whose row count comes at its end. */
+int lmx_header_record(const lumx_header *h, int unknown_rows, uint8_t **out, size_t *len);
 int lmx_tile_hdr_parse(const uint8_t in[LMX_TILE_HDR], lmx_tile_hdr *t, const char *name,
                        uint64_t off, uint64_t ei, uint64_t ej);
 uint64_t lmx_tile_sum(const uint8_t hdr[LMX_TILE_HDR], const void *payload, size_t plen);

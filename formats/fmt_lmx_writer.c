@@ -44,7 +44,7 @@ typedef struct writer {
     size_t maxS;
 } writer;
 
-static int header_record(const lumx_header *h, int unknown_rows, uint8_t **out, size_t *len)
+int lmx_header_record(const lumx_header *h, int unknown_rows, uint8_t **out, size_t *len)
 {
     char *meta;
     size_t mlen;
@@ -133,7 +133,7 @@ int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
     int unknown = sh->nrows == LUMX_UNKNOWN;
     uint8_t *hrec = NULL;
     size_t hlen = 0;
-    LUMX_TRY(header_record(h, unknown, &hrec, &hlen));
+    LUMX_TRY(lmx_header_record(h, unknown, &hrec, &hlen));
     int rc = lumx_stream_write(s, hrec, hlen);
     free(hrec);
     if (rc < 0)

@@ -139,41 +139,6 @@ typedef struct where {
     mloc l;
 } where;
 
-/* LMX header record (formats/lmx.md §3), as the LMX writer makes it. */
-static int lmx_header_bytes(const lumx_header *h, uint8_t **out, size_t *len)
-{
-    char *meta;
-    size_t mlen;
-    LUMX_TRY(lumx_header_meta_format(h, &meta, &mlen));
-    if (mlen > LMX_MAX_META) {
-        free(meta);
-        return lumx_fail(LUMX_ELIMIT, "metadata of %zu bytes exceeds 16 MiB", mlen);
-    }
-    size_t H = LMX_HDR_FIXED + mlen + 8;
-    uint8_t *r = lumx_calloc(1, H);
-    if (!r) {
-        free(meta);
-        return LUMX_ENOMEM;
-    }
-    memcpy(r, LMX_MAGIC, 8);
-    lumx_st16(r + 8, 1);
-    lumx_st16(r + 10, 0);
-    lumx_st32(r + 12, (uint32_t)H);
-    r[16] = h->dtype == LUMX_F64 ? 2 : 1;
-    lumx_st32(r + 20, h->ncomp);
-    lumx_st64(r + 24, h->nrows);
-    lumx_st64(r + 32, h->ncols);
-    lumx_st32(r + 40, h->tile_rows);
-    lumx_st32(r + 44, h->tile_cols);
-    lumx_st32(r + 48, (uint32_t)mlen);
-    memcpy(r + LMX_HDR_FIXED, meta, mlen);
-    free(meta);
-    lumx_st64(r + LMX_HDR_FIXED + mlen, lumx_xxh64(r, LMX_HDR_FIXED + mlen, 0));
-    *out = r;
-    *len = H;
-    return 0;
-}
-
 static int merge_lmx(const char *path, const lumx_header *oh, const where *wh, uint64_t U,
                      const lumx_opts *o, uint64_t *moved)
 {
@@ -182,7 +147,7 @@ static int merge_lmx(const char *path, const lumx_header *oh, const where *wh, u
     uint8_t *hrec = NULL, *buf = NULL;
     size_t hlen = 0, cap = 0;
     uint64_t *offs = lumx_malloc_array(U + 1, sizeof *offs);
-    int rc = offs ? lmx_header_bytes(oh, &hrec, &hlen) : LUMX_ENOMEM;
+    int rc = offs ? lmx_header_record(oh, 0, &hrec, &hlen) : LUMX_ENOMEM;
     if (rc == 0)
         rc = lumx_stream_write(s, hrec, hlen);
     for (uint64_t u = 0; rc == 0 && u < U; u++) {
