@@ -122,6 +122,7 @@ int lumx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_form
 
 int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o)
 {
+    int rc0;
     *out = NULL;
     if (lumx_source_can_read(in)) {
         *out = in;
@@ -135,9 +136,10 @@ int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o)
     int fd = mkstemp(path);
     if (fd < 0) {
         int e = errno;
+        rc0 = lumx_fail(lumx_errno_code(e), "cannot spill %s to %s: %s", in->name, dir,
+                        strerror(e));
         lumx_source_free(in);
-        return lumx_fail(lumx_errno_code(e), "cannot spill %s to %s: %s", in->name, dir,
-                         strerror(e));
+        return rc0;
     }
     close(fd);
     lumx_stream *ws;
@@ -171,4 +173,17 @@ int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o)
     }
     *out = back;
     return 0;
+}
+
+int lumx_spill_tiled(lumx_source **out, lumx_source *in, uint32_t tile_rows, uint32_t tile_cols,
+                     const lumx_opts *o)
+{
+    *out = NULL;
+    if (lumx_source_can_read(in) || (!tile_rows && !tile_cols))
+        return lumx_spill(out, in, o);
+    uint64_t tr = tile_rows ? tile_rows : in->hdr.tile_rows;
+    uint64_t tc = LUMX_MIN(tile_cols ? (uint64_t)tile_cols : in->hdr.tile_cols, in->hdr.ncols);
+    lumx_source *rt = NULL;
+    LUMX_TRY(lumx_retile_new(&rt, in, (uint32_t)(tr ? tr : 1), (uint32_t)(tc ? tc : 1), o));
+    return lumx_spill(out, rt, o);
 }

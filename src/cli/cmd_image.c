@@ -253,7 +253,7 @@ static int open_random(cli_state *st, const char *path, lumx_source **out)
     uint32_t tc = 64;
     uint64_t per_row = (uint64_t)tc * (*out)->hdr.ncomp * 4;
     uint32_t tr = (uint32_t)LUMX_MAX(1, LUMX_MIN((1u << 20) / per_row, 1u << 16));
-    int rc = lumx_spill_new(out, *out, tr, tc, &st->opts);
+    int rc = lumx_spill_tiled(out, *out, tr, tc, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
     return 0;

@@ -381,54 +381,6 @@ int lumx_images_source_new(lumx_source **out, const char *const *paths, size_t n
     return 0;
 }
 
-/* ---- spill: random access for any source ------------------------------------------------ */
-
-int lumx_spill_new(lumx_source **out, lumx_source *in, uint32_t tile_rows, uint32_t tile_cols,
-                   const lumx_opts *o)
-{
-    *out = NULL;
-    if (lumx_source_can_read(in)) {
-        *out = in;
-        return 0;
-    }
-    const char *dir = o && o->tmpdir ? o->tmpdir : getenv("TMPDIR");
-    if (!dir || !*dir)
-        dir = "/tmp";
-    char path[4096];
-    snprintf(path, sizeof path, "%s/.lumx-spill.XXXXXX", dir);
-    int fd = mkstemp(path);
-    if (fd < 0) {
-        int e = errno;
-        lumx_source_free(in);
-        return lumx_fail(lumx_errno_code(e), "%s: cannot create a spill file: %s", dir,
-                         strerror(e));
-    }
-    close(fd);
-    lumx_source *rt = NULL;
-    uint32_t tc = (uint32_t)LUMX_MIN((uint64_t)tile_cols, in->hdr.ncols);
-    int rc = lumx_retile_new(&rt, in, tile_rows, tc ? tc : 1, o);
-    lumx_stream *s = NULL;
-    if (rc == 0)
-        rc = lumx_stream_open_write(&s, path, LUMX_STREAM_NO_ATOMIC);
-    if (rc == 0) {
-        lumx_opts so = o ? *o : (lumx_opts){0};
-        so.level = 1;
-        rc = lumx_lmx_write(rt, s, &rt->hdr, &so);
-        if (rc == 0)
-            rc = lumx_stream_commit(s);
-        lumx_stream_close(s);
-    }
-    lumx_source_free(rt);
-    lumx_source *rd = NULL;
-    if (rc == 0)
-        rc = lumx_open(&rd, path, 0, o);
-    unlink(path); /* the open reader keeps the data until it is freed */
-    if (rc < 0)
-        return lumx_fail_prefix(rc, "spilling to %s", dir);
-    *out = rd;
-    return 0;
-}
-
 /* ---- columns as pictures -------------------------------------------------------------- */
 
 static int pixel_dims(const lumx_source *src, uint32_t width, uint32_t height, uint32_t *w,
@@ -548,7 +500,7 @@ int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo, const lumx_o
     uint32_t w, h;
     if (!lumx_source_can_read(src) || src->hdr.nrows == LUMX_UNKNOWN)
         return lumx_fail(LUMX_ENOTSUP, "%s: writing pictures needs random access (use "
-                                       "lumx_spill_new)",
+                                       "lumx_spill_tiled)",
                          src->name);
     LUMX_TRY(pixel_dims(src, fo->width, fo->height, &w, &h));
     const lumx_header *hd = &src->hdr;

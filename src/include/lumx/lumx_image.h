@@ -218,7 +218,7 @@ typedef struct lumx_frames_opts {
 } lumx_frames_opts;
 
 /* Write one picture per selected column of src (rows = pixels).  src must
- * have random access (wrap a stream in lumx_spill_new() first); columns are
+ * have random access (wrap a stream in lumx_spill_tiled() first); columns are
  * read in blocks within a quarter of the budget.  Each file is written under a temporary name and renamed when
  * complete.  *nwritten (may be NULL) gets the number of files written. */
 LUMX_NODISCARD int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo,
@@ -233,16 +233,10 @@ LUMX_NODISCARD int lumx_image_from_column(lumx_image **out, lumx_source *src, ui
  * side by side, `across` per row (0 = about square), each reduced by an
  * integer factor `shrink` (box average; 0 or 1 = none), separated by `gap`
  * black pixels.  The source needs random access (wrap a stream in
- * lumx_spill_new first). */
+ * lumx_spill_tiled first). */
 LUMX_NODISCARD int lumx_sheet_make(lumx_image **out, lumx_source *src, const uint64_t *cols,
                                    size_t n, uint32_t width, uint32_t height, uint32_t across,
                                    uint32_t shrink, uint32_t gap, const lumx_opts *o);
-
-/* A random-access copy of a source: the source itself when it has random
- * access (then *out == in), else a temporary LMX file in o->tmpdir holding
- * its data, removed when *out is freed.  Takes ownership of `in`. */
-LUMX_NODISCARD int lumx_spill_new(lumx_source **out, lumx_source *in, uint32_t tile_rows,
-                                  uint32_t tile_cols, const lumx_opts *o);
 
 /* ---- view rays as a matrix (src/image/image_rays.c) ------------------------------
  * rows = the W x H pixels in Radiance's order (PIXEL axis with the view),

@@ -147,6 +147,10 @@ void lumx_rowreader_free(lumx_rowreader *rr);
  * a non-seekable input.  Sources that already have random access are
  * returned unchanged. */
 LUMX_NODISCARD int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o);
+/* The same, re-tiled on the way into tile_rows x tile_cols tiles (0: keep
+ * the input's) for a consumer that reads narrow column strips. */
+LUMX_NODISCARD int lumx_spill_tiled(lumx_source **out, lumx_source *in, uint32_t tile_rows,
+                                    uint32_t tile_cols, const lumx_opts *o);
 
 /* Read a whole source into memory as `dtype` (checking the budget).  *data is
  * malloc'd, owned by the caller.  nrows becomes known. */
