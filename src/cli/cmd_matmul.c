@@ -7,6 +7,7 @@
 
 #include "../common/lumx_internal.h"
 #include "cli.h"
+#include "lumx/lumx_image.h"
 
 #define PRODUCT_OPTS_HELP                                                                      \
     "  -o FILE     output [- = stdout]; format from the extension or --to\n"                   \
@@ -54,7 +55,9 @@ void usage_timestep(FILE *f)
             "The result has V's rows and S's columns; with a sensor V its units are\n"
             "irradiance (lux after `lumx lux`), with an image V radiance.\n"
             "With -o NAME containing %%d (e.g. step_%%04d.mtx) one file per time step is\n"
-            "written, named by the step's index in S (operands must then be files).\n\n"
+            "written, named by the step's index in S (operands must then be files); with\n"
+            "an image V and a name ending .hdr, .exr or .png, one picture per step\n"
+            "(EXR: half, zip; PNG: a tone-mapped preview).\n\n"
             "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
 }
 
@@ -196,6 +199,33 @@ static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul
     return 0;
 }
 
+/* One step as a picture: EXR half with zip (as lumx image), HDR run-length,
+ * or a tone-mapped PNG preview.  Takes ownership of cs. */
+static int emit_picture(cli_state *st, lumx_source *cs, const char *name, lumx_image_format f)
+{
+    lumx_image *im = NULL;
+    int rc = lumx_image_from_column(&im, cs, 0, 0, 0, &st->opts);
+    lumx_source_free(cs);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    if (!st->no_history && st->cmdline && (rc = lumx_meta_add(&im->meta, LUMX_KEY_HISTORY,
+                                                               st->cmdline)) < 0) {
+        lumx_image_free(im);
+        return cli_fail(st, rc);
+    }
+    lumx_stream *os;
+    int ret = cli_open_output(st, name, 1, &os);
+    if (ret == 0) {
+        lumx_image_wopts wo = {.compression = LUMX_EXR_ZIP};
+        lumx_png_opts po = {0};
+        rc = f == LUMX_IMG_PNG ? lumx_png_write(os, im, &po, &st->opts)
+                               : lumx_image_write(os, im, f, &wo, &st->opts);
+        ret = cli_finish_output(st, os, rc);
+    }
+    lumx_image_free(im);
+    return ret;
+}
+
 /* One file per kept column of the product: in groups that fit in --mem,
  * each group a fresh product restricted to its columns. */
 static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
@@ -238,6 +268,7 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
         for (uint64_t k = 0; k < cnt; k++)
             keep[q++] = a + k;
     }
+    lumx_axis_kind p_rows_kind = p->hdr.rows.kind;
     lumx_source_free(p);
     p = NULL;
     uint64_t per_col = (R ? R : 1) * 3 * 8;
@@ -246,8 +277,16 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
         G = 1;
     if (G > 1024)
         G = 1024;
+    /* pictures (.hdr .exr .png) for an image view matrix, else matrices */
     lumx_format f = LUMX_FMT_AUTO;
-    if ((ret = cli_output_format(st, pattern, to, &f)) != 0)
+    lumx_image_format pic = to ? LUMX_IMG_AUTO : lumx_image_format_from_name(pattern);
+    if (pic != LUMX_IMG_AUTO && p_rows_kind != LUMX_AXIS_PIXEL) {
+        ret = cli_usage_error(st, NULL, "-o %s: pictures need an image view matrix (rows = "
+                                        "pixels); name the steps .mtx, .txt or .lmx",
+                              pattern);
+        goto done;
+    }
+    if (pic == LUMX_IMG_AUTO && (ret = cli_output_format(st, pattern, to, &f)) != 0)
         goto done;
     for (uint64_t g0 = 0; g0 < total && !ret; g0 += G) {
         uint64_t gn = LUMX_MIN(G, total - g0);
@@ -314,6 +353,8 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
             lumx_header_free(&ch);
             if (rc < 0)
                 ret = cli_fail(st, rc);
+            else if (pic != LUMX_IMG_AUTO)
+                ret = emit_picture(st, cs, name, pic);
             else
                 ret = cli_emit(st, cs, name, f);
         }
