@@ -9,20 +9,20 @@
 
 static void usage_common(FILE *f, const char *name, const char *what, const char *args)
 {
+    int scale = !strcmp(name, "scale"), by_one = !strcmp(name, "mul") || !strcmp(name, "div");
     fprintf(f,
-            "Usage: lumx %s [options] %s\n\n%s\n"
-            "Inputs must have equal dimensions%s.  Arithmetic in float64, one rounding\n"
-            "to the output type (float64 if any input is).\n\n"
+            "Usage: lumx %s [options] %s\n\n%s\n%s"
+            "Arithmetic in float64, one rounding to the output type (float64 if any\n"
+            "input is).\n\n"
             "Options:\n"
             "  -o FILE    output [- = stdout]; format from the extension or --to\n"
             "  --to FMT   lmx, ascii, float, double [lmx for stdout]\n%s\n" CLI_GLOBAL_HELP,
             name, args, what,
-            !strcmp(name, "mul") || !strcmp(name, "div")
-                ? "; B may have one component, which applies to all"
-                : "",
-            !strcmp(name, "scale")
-                ? "  -s F[,F...] factor, one for all components or one per component\n"
-                : "");
+            scale    ? ""
+            : by_one ? "Inputs must have equal dimensions; B may have one component, which\n"
+                       "applies to all.  "
+                     : "Inputs must have equal dimensions.  ",
+            scale ? "  -s F[,F...] factor, one for all components or one per component\n" : "");
 }
 
 void usage_add(FILE *f)

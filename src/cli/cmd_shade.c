@@ -23,10 +23,12 @@ void usage_shade(FILE *f)
             "Options:\n"
             "  -o FILE     output [- = stdout]\n"
             "  --to FMT    lmx, ascii, float, double\n"
-            "  --exact     float64 throughout\n\n" CLI_GLOBAL_HELP);
+            "  --exact     float64 throughout\n"
+            "  --force-chain  multiply even when the axis descriptors do not chain\n\n"
+            CLI_GLOBAL_HELP);
 }
 
-enum { OPT_TO = 1, OPT_EXACT };
+enum { OPT_TO = 1, OPT_EXACT, OPT_FORCE_CHAIN };
 
 int cli_open_operand(cli_state *st, const char *name, const lumx_axis *frame, lumx_source **out);
 
@@ -34,6 +36,7 @@ int cmd_shade(int argc, char **argv)
 {
     static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
                                           {"exact", no_argument, NULL, OPT_EXACT},
+                                          {"force-chain", no_argument, NULL, OPT_FORCE_CHAIN},
                                           {"output", required_argument, NULL, 'o'},
                                           CLI_GLOBAL_LONGOPTS,
                                           {NULL, 0, NULL, 0}};
@@ -54,6 +57,7 @@ int cmd_shade(int argc, char **argv)
         switch (c) {
         case OPT_TO: to = optarg; break;
         case OPT_EXACT: mo.precision = LUMX_PREC_EXACT; break;
+        case OPT_FORCE_CHAIN: mo.force = 1; break;
         case 'o': outp = optarg; break;
         case OPT_HELP: usage_shade(stdout); goto out;
         default: ret = cli_usage_error(&st, usage_shade, "bad option"); goto out;
@@ -110,8 +114,10 @@ int cmd_shade(int argc, char **argv)
         for (char *tok = strtok(spec, ","); tok && n < 260; tok = strtok(NULL, ","))
             names[n++] = tok;
         if (n < 3) {
-            ret = cli_usage_error(&st, usage_shade, "band %zu: expected V,D,T0[,T1...], got \"%s\"",
-                                  b + 1, argv[optind + 2 + (int)b]);
+            ret = cli_usage_error(&st, usage_shade,
+                                  "band %zu (bands count from 0): expected V,D,T0[,T1...], "
+                                  "got \"%s\"",
+                                  b, argv[optind + 2 + (int)b]);
             free(spec);
             break;
         }

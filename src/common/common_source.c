@@ -33,9 +33,9 @@ int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, cons
 {
     size_t budget = lumx_opts_mem(o);
     if (bytes > budget)
-        return lumx_fail(LUMX_ELIMIT, "%s: %s needs %llu MiB, over the memory budget of %zu MiB "
+        return lumx_fail(LUMX_ELIMIT, "%s: %llu MiB for %s, over the memory budget of %zu MiB "
                                       "(--mem)",
-                         name, what, (unsigned long long)(bytes >> 20), budget >> 20);
+                         name, (unsigned long long)(bytes >> 20), what, budget >> 20);
     return 0;
 }
 

@@ -1123,7 +1123,7 @@ int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n, const lumx_m
                                ops[i]->name, (unsigned long long)hi->nrows);
             else if (!m->mo.force &&
                      lumx_axis_chain(&hp->cols, hp->ncols, &hi->rows, hi->nrows) < 0)
-                rc = lumx_fail_prefix(LUMX_EDIM, "%s . %s (use --force to multiply anyway)",
+                rc = lumx_fail_prefix(LUMX_EDIM, "%s . %s (use --force-chain to multiply anyway)",
                                       ops[i - 1]->name, ops[i]->name);
         }
     }

@@ -329,7 +329,7 @@ static int band_setup(band *b, lumx_shade_band *in, lumx_source *sky, lumx_dtype
     }
     if (rc == 0 && !mo->force &&
         lumx_axis_chain(&D.h.cols, D.h.ncols, &sky->hdr.rows, sky->hdr.nrows) < 0)
-        rc = lumx_fail_prefix(LUMX_EDIM, "D . %s (use --force to multiply anyway)", sky->name);
+        rc = lumx_fail_prefix(LUMX_EDIM, "D . %s (use --force-chain to multiply anyway)", sky->name);
     if (rc == 0 && !b->absorbed) {
         /* M's header: T's rows, the sky's columns */
         lumx_header_init(&b->mh);
