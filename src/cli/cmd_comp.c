@@ -87,10 +87,22 @@ static int run(int argc, char **argv, int lux)
         switch (c) {
         case OPT_TO: to = optarg; break;
         case 'o': outp = optarg; break;
-        case OPT_LUM: force_units = 1; break;
-        case OPT_ILL: force_units = 2; break;
-        case 'm': mtx = optarg; break;
-        case OPT_TOCOMPS: tocomps = optarg; break;
+        case OPT_LUM:
+        case OPT_ILL:
+            if (!lux) {
+                ret = cli_usage_error(&st, usage, "--luminance/--illuminance are options of lux");
+                goto out;
+            }
+            force_units = c == OPT_LUM ? 1 : 2;
+            break;
+        case 'm':
+        case OPT_TOCOMPS:
+            if (lux) {
+                ret = cli_usage_error(&st, usage, "-m and --to-comps are options of comp");
+                goto out;
+            }
+            *(c == 'm' ? &mtx : &tocomps) = optarg;
+            break;
         case OPT_HELP: usage(stdout); goto out;
         default: ret = cli_usage_error(&st, usage, "bad option"); goto out;
         }
@@ -110,8 +122,20 @@ static int run(int argc, char **argv, int lux)
     double m[4096];
     lumx_comps comps = LUMX_COMPS_UNKNOWN;
     lumx_units units = in->hdr.units;
+    lumx_comps cin = in->hdr.comps;
+    if (lux && (units == LUMX_UNITS_ILLUMINANCE || units == LUMX_UNITS_LUMINANCE)) {
+        lumx_source_free(in);
+        ret = cli_fail(&st, lumx_fail(LUMX_EARG, "%s: already photometric (units %s): lux "
+                                                 "would multiply by 179 again",
+                                      argv[optind], lumx_units_name(units)));
+        goto out;
+    }
     if (lux) {
-        if (nin == 3) {
+        if (nin == 3 && cin == LUMX_COMPS_XYZ) {
+            /* Y is the luminous component already */
+            m[0] = m[2] = 0;
+            m[1] = LUMX_WHTEFFICACY;
+        } else if (nin == 3) {
             m[0] = LUMX_WHTEFFICACY * LUMX_CIE_RF;
             m[1] = LUMX_WHTEFFICACY * LUMX_CIE_GF;
             m[2] = LUMX_WHTEFFICACY * LUMX_CIE_BF;
@@ -135,7 +159,26 @@ static int run(int argc, char **argv, int lux)
             ret = cli_usage_error(&st, NULL, "%s: --to-comps needs 3 components", argv[optind]);
             goto out;
         }
-        if (!strcmp(tocomps, "Y")) {
+        /* from what the input says it holds (unlabelled: RGB, or XYZ for
+         * --to-comps RGB, as before labels existed) */
+        lumx_comps want = !strcmp(tocomps, "Y")     ? LUMX_COMPS_Y
+                          : !strcmp(tocomps, "XYZ") ? LUMX_COMPS_XYZ
+                          : !strcmp(tocomps, "RGB") ? LUMX_COMPS_RGB
+                                                    : LUMX_COMPS_UNKNOWN;
+        if (want != LUMX_COMPS_UNKNOWN &&
+            (cin == want ||
+             (cin != LUMX_COMPS_UNKNOWN && cin != LUMX_COMPS_RGB && cin != LUMX_COMPS_XYZ))) {
+            lumx_source_free(in);
+            ret = cli_fail(&st, lumx_fail(LUMX_EARG, "%s: components %s cannot become %s",
+                                          argv[optind], lumx_comps_name(cin), tocomps));
+            goto out;
+        }
+        if (!strcmp(tocomps, "Y") && cin == LUMX_COMPS_XYZ) {
+            m[0] = m[2] = 0;
+            m[1] = 1;
+            nout = 1;
+            comps = LUMX_COMPS_Y;
+        } else if (!strcmp(tocomps, "Y")) {
             memcpy(m, lumx_rgb2xyz + 3, 3 * sizeof *m);
             nout = 1;
             comps = LUMX_COMPS_Y;
