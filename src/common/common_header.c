@@ -65,6 +65,20 @@ void lumx_meta_free(lumx_meta *m)
     memset(m, 0, sizeof *m);
 }
 
+void lumx_meta_keep_history(lumx_meta *m)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < m->n; i++) {
+        if (!strcmp(m->v[i].key, LUMX_KEY_HISTORY)) {
+            m->v[k++] = m->v[i];
+        } else {
+            free(m->v[i].key);
+            free(m->v[i].val);
+        }
+    }
+    m->n = k;
+}
+
 int lumx_meta_add(lumx_meta *m, const char *key, const char *val)
 {
     if (m->n == m->cap) {

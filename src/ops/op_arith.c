@@ -182,7 +182,7 @@ int lumx_arith_new(lumx_source **out, lumx_arith op, lumx_source **in, size_t n,
     if (rc == 0)
         rc = lumx_header_copy(h, h0);
     if (rc == 0) {
-        lumx_meta_free(&h->meta);
+        lumx_meta_keep_history(&h->meta);
         int any64 = 0;
         for (size_t i = 0; i < n && rc == 0; i++) {
             const lumx_header *hi = &in[i]->hdr;
@@ -211,7 +211,7 @@ int lumx_arith_new(lumx_source **out, lumx_arith op, lumx_source **in, size_t n,
     }
     if (rc == 0 && op == LUMX_SCALE) {
         if (nfactors != 1 && nfactors != h0->ncomp)
-            rc = lumx_fail(LUMX_EARG, "scale: %zu factors for %u components (give 1 or %u)",
+            rc = lumx_fail(LUMX_EARG, "%zu factors for %u components (give 1 or %u)",
                            nfactors, h0->ncomp, h0->ncomp);
         for (size_t k = 0; rc == 0 && k < nfactors; k++) {
             if (!isfinite(factors[k]))

@@ -128,7 +128,7 @@ int lumx_comp_new(lumx_source **out, lumx_source *in, const double *m, uint32_t 
     if (rc == 0)
         rc = lumx_header_copy(h, &in->hdr);
     if (rc == 0) {
-        lumx_meta_free(&h->meta);
+        lumx_meta_keep_history(&h->meta);
         h->ncomp = nout;
         h->comps = comps;
         h->units = units;

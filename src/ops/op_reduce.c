@@ -156,7 +156,7 @@ int lumx_reduce_new(lumx_source **out, lumx_source *in, lumx_reduce_op op, lumx_
     if (rc == 0)
         rc = lumx_header_copy(h, ih);
     if (rc == 0) {
-        lumx_meta_free(&h->meta);
+        lumx_meta_keep_history(&h->meta);
         if (axis == LUMX_OVER_ROWS) {
             h->nrows = 1;
             lumx_axis_free(&h->rows);

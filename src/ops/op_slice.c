@@ -316,7 +316,7 @@ int lumx_slice_new(lumx_source **out, lumx_source *in, const lumx_range *rows, s
     if (rc == 0)
         rc = lumx_header_copy(h, ih);
     if (rc == 0) {
-        lumx_meta_free(&h->meta);
+        lumx_meta_keep_history(&h->meta);
         lumx_axis_free(&h->rows);
         lumx_axis_free(&h->cols);
         if (rows)
@@ -585,7 +585,7 @@ int lumx_concat_new(lumx_source **out, lumx_source **in, size_t n, int along_col
             total += along_cols ? hi->ncols : hi->nrows;
     }
     if (rc == 0) {
-        lumx_meta_free(&h->meta);
+        lumx_meta_keep_history(&h->meta);
         h->dtype = o && o->dtype ? o->dtype : any64 ? LUMX_F64 : LUMX_F32;
         if (along_cols) {
             h->ncols = total;

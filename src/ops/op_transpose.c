@@ -123,7 +123,7 @@ int lumx_transpose_new(lumx_source **out, lumx_source *in, const lumx_opts *o)
         rc = lumx_header_copy(h, ih);
     size_t el = ih->ncomp * lumx_dtype_size(ih->dtype);
     if (rc == 0) {
-        lumx_meta_free(&h->meta);
+        lumx_meta_keep_history(&h->meta);
         h->nrows = ih->ncols;
         h->ncols = ih->nrows;
         lumx_axis tmp = h->rows;

@@ -164,6 +164,9 @@ typedef struct lumx_meta {
 } lumx_meta;
 
 void lumx_meta_free(lumx_meta *m);
+/* Drop every entry but the history lines (what a derived matrix keeps of
+ * its input: how it was made, not claims about its values). */
+void lumx_meta_keep_history(lumx_meta *m);
 LUMX_NODISCARD int lumx_meta_copy(lumx_meta *dst, const lumx_meta *src);
 /* Append (duplicates allowed: history and radiance lines repeat). */
 LUMX_NODISCARD int lumx_meta_add(lumx_meta *m, const char *key, const char *val);
