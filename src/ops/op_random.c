@@ -1,8 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * Deterministic random matrices.  Element (r, c, k) = lo + (hi-lo) * u where
- * u is the top 53 bits of splitmix64(seed ^ index) / 2^53: a pure function of
- * the position, so tiles can be made in any order on any thread.
+ * u is the top 53 bits of splitmix64(splitmix64(seed) ^ index) / 2^53 (the seed
+ * mixed first, so that seeds differ in values, not only in order): a pure
+ * function of the position, so tiles can be made in any order on any thread.
  * Class: chunk-local; memory: one tile.
  */
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 typedef struct rnd {
     lumx_source base;
     lumx_random_opts ro;
+    uint64_t seedmix; /* splitmix(seed) */
     uint64_t ti, tj;
     void *tile;
     lumx_chunk chunk;
@@ -47,7 +49,7 @@ static void fill(const rnd *g, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t n
                 double v = 0;
                 if (!z) {
                     uint64_t idx = (r * h->ncols + c) * h->ncomp + k;
-                    v = g->ro.lo + span * (double)(splitmix(g->ro.seed ^ idx) >> 11) * 0x1p-53;
+                    v = g->ro.lo + span * (double)(splitmix(g->seedmix ^ idx) >> 11) * 0x1p-53;
                 }
                 if (h->dtype == LUMX_F32)
                     ((float *)dst)[o] = (float)v;
@@ -115,6 +117,7 @@ int lumx_random_new(lumx_source **out, const lumx_header *h, const lumx_random_o
         rc = lumx_header_check(gh);
     if (rc == 0) {
         g->ro = *ro;
+        g->seedmix = splitmix(ro->seed);
         g->tile = lumx_malloc_array((size_t)gh->tile_rows * gh->tile_cols,
                                     gh->ncomp * lumx_dtype_size(gh->dtype));
         if (!g->tile)
