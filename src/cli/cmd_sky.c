@@ -108,18 +108,28 @@ static void report(cli_state *st, const lumx_weather *w, const lumx_sky_info *si
                   w->name, (unsigned long long)si->nbright, si->first_bright);
 }
 
+/* The output format: --to, else OUT's extension, else LMX; matrices only. */
+static int out_format(cli_state *st, const char *to, const char *outp, lumx_format *f)
+{
+    *f = lumx_format_from_name(outp);
+    if (to && lumx_format_parse(to, f) < 0)
+        return cli_usage_error(st, usage_sky, "%s", lumx_errmsg());
+    if (*f == LUMX_FMT_AUTO)
+        *f = LUMX_FMT_LMX;
+    if (*f != LUMX_FMT_LMX && *f != LUMX_FMT_RAD_ASCII && *f != LUMX_FMT_RAD_FLOAT &&
+        *f != LUMX_FMT_RAD_DOUBLE)
+        return cli_usage_error(st, usage_sky, "--to: expected lmx, ascii, float or double");
+    return 0;
+}
+
 /* lumx sky --sensors: one row of lumx_sky_sensor_coeffs per sensor. */
 static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to,
                          const char *outp)
 {
-    lumx_format f = lumx_format_from_name(outp);
-    if (to && lumx_format_parse(to, &f) < 0)
-        return cli_usage_error(st, usage_sky, "%s", lumx_errmsg());
-    if (f == LUMX_FMT_AUTO)
-        f = LUMX_FMT_LMX;
-    if (f != LUMX_FMT_LMX && f != LUMX_FMT_RAD_ASCII && f != LUMX_FMT_RAD_FLOAT &&
-        f != LUMX_FMT_RAD_DOUBLE)
-        return cli_usage_error(st, usage_sky, "--to: expected lmx, ascii, float or double");
+    lumx_format f;
+    int ret = out_format(st, to, outp, &f);
+    if (ret)
+        return ret;
     double *pts = NULL, *row = NULL;
     float *data = NULL;
     uint64_t n = 0, np = lumx_sky_count(mf);
@@ -169,7 +179,7 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
     }
     free(pts);
     free(data);
-    int ret = rc < 0 ? cli_fail(st, rc) : 0;
+    ret = rc < 0 ? cli_fail(st, rc) : 0;
     lumx_header oh;
     if (ret == 0 && (ret = cli_output_header(st, &src->hdr, &oh)) == 0) {
         lumx_stream *os;
@@ -351,18 +361,9 @@ int cmd_sky(int argc, char **argv)
         goto out;
     }
     const char *outp = argv[argc - 1];
-    lumx_format f = lumx_format_from_name(outp);
-    if (to && lumx_format_parse(to, &f) < 0) {
-        ret = cli_usage_error(&st, usage_sky, "%s", lumx_errmsg());
+    lumx_format f;
+    if ((ret = out_format(&st, to, outp, &f)) != 0)
         goto out;
-    }
-    if (f == LUMX_FMT_AUTO)
-        f = LUMX_FMT_LMX;
-    if (f != LUMX_FMT_LMX && f != LUMX_FMT_RAD_ASCII && f != LUMX_FMT_RAD_FLOAT &&
-        f != LUMX_FMT_RAD_DOUBLE) {
-        ret = cli_usage_error(&st, usage_sky, "--to: expected lmx, ascii, float or double");
-        goto out;
-    }
     if (ng) {
         memcpy(so.ground, g, sizeof g);
         memcpy(vo.ground, g, sizeof g);
