@@ -70,8 +70,27 @@ lumx_SOURCES = \
 	src/cli/cmd_info.c \
 	src/cli/cmd_convert.c \
 	src/cli/cmd_cmp.c \
-	src/cli/cmd_gen.c
+	src/cli/cmd_gen.c \
+	src/cli/cli_man.c
 lumx_LDADD = liblumx_core.la $(DEP_LIBS)
+
+# ---- manual pages: installed, and built into lumx for `lumx help CMD` ------------------
+dist_man_MANS = man/lumx.1 \
+	man/lumx-info.1 man/lumx-convert.1 man/lumx-cmp.1 man/lumx-gen.1 \
+	man/lumx-transpose.1 man/lumx-concat.1 man/lumx-slice.1 \
+	man/lumx-matmul.1 man/lumx-timestep.1 man/lumx-shade.1 \
+	man/lumx-add.1 man/lumx-sub.1 man/lumx-mul.1 man/lumx-div.1 man/lumx-scale.1 \
+	man/lumx-lux.1 man/lumx-comp.1 \
+	man/lumx-sum.1 man/lumx-mean.1 man/lumx-max.1 man/lumx-min.1 \
+	man/lumx-metrics.1 man/lumx-weather.1 \
+	man/lumx-sky.1 man/lumx-bsdf.1 man/lumx-trace.1 man/lumx-view.1 man/lumx-image.1 \
+	man/lumx-mpi.7
+nodist_lumx_SOURCES = man_pages.c
+BUILT_SOURCES = man_pages.c
+CLEANFILES = man_pages.c
+man_pages.c: $(dist_man_MANS) $(srcdir)/man/man2c.sh
+	$(AM_V_GEN)cd $(srcdir) && $(SHELL) man/man2c.sh $(dist_man_MANS) > $(abs_builddir)/$@.tmp && \
+	mv $(abs_builddir)/$@.tmp $(abs_builddir)/$@
 
 # ---- tests ------------------------------------------------------------------------
 TEST_EXTENSIONS = .tst .sh
@@ -124,9 +143,7 @@ tests_unit_test_basis_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_basis_LDADD = $(UNIT_LDADD)
 
 EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh \
-	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run
-# man pages: each area adds its own with +=
-dist_man_MANS =
+	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run man/man2c.sh
 
 # ---- fuzz targets (./configure --enable-fuzzing CC=clang) -------------------------
 if ENABLE_FUZZING
@@ -147,6 +164,10 @@ endif
 demo: lumx
 	@$(SHELL) $(srcdir)/examples/default/run.sh '$(abs_builddir)/lumx' '$(abs_builddir)/demo-out'
 .PHONY: demo
+# every manual page renders, documents every option of its command, and its
+# examples run, with README's (tests/doc/examples.sh)
+cli_tests += tests/doc/examples.sh
+EXTRA_DIST += tests/doc/sandbox.sh
 # the examples (run by tests/cli/examples.sh) and the scene they share
 cli_tests += tests/cli/examples.sh
 EXTRA_DIST += examples/lib.sh examples/default/run.sh \
@@ -216,7 +237,6 @@ tests_unit_test_bsdf_SOURCES = tests/unit/test_bsdf.c tests/unit/testutil.h
 tests_unit_test_bsdf_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_bsdf_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/bsdf.tst tests/cli/bsdf_golden.sh
-dist_man_MANS += man/lumx-sky.1 man/lumx-bsdf.1
 EXTRA_DIST += bench/bench_sky.sh tests/fuzz/fuzz_weather.h tests/fuzz/fuzz_bsdf_xml.dict \
 	tests/fuzz/fuzz_epw.dict tests/fuzz/fuzz_wea.dict
 if ENABLE_FUZZING
@@ -259,7 +279,6 @@ tests_unit_test_image_SOURCES = tests/unit/test_image.c tests/unit/testutil.h
 tests_unit_test_image_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_image_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/image.tst
-EXTRA_DIST += man/lumx-view.1 man/lumx-image.1
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_hdr tests/fuzz/fuzz_exr tests/fuzz/fuzz_view
 tests_fuzz_fuzz_hdr_SOURCES = tests/fuzz/fuzz_hdr.c
@@ -295,7 +314,6 @@ tests_unit_test_trace_ref_SOURCES = tests/unit/test_trace_ref.c tests/unit/testu
 tests_unit_test_trace_ref_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_trace_ref_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/trace.tst
-dist_man_MANS += man/lumx-trace.1
 EXTRA_DIST += bench/bench_trace.sh bench/trace_err.c
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_scene
@@ -407,7 +425,6 @@ check-valgrind: all $(check_PROGRAMS) fuzz-replay
 # The front end's MPI glue is built always (stubs without MPI); the library's
 # only when ./configure found MPI (--with-mpi).
 lumx_SOURCES += src/cli/cli_mpi.c
-dist_man_MANS += man/lumx-mpi.7
 EXTRA_DIST += tests/mpi/mpi_lib.sh
 if HAVE_MPI
 DEP_CFLAGS += $(MPI_CFLAGS)

@@ -19,6 +19,19 @@ typedef struct cli_cmd {
 } cli_cmd;
 
 extern const cli_cmd cli_commands[];
+
+/* The manual pages, built in (man_pages.c, made by man/man2c.sh): name is
+ * the command ("" for lumx(1), "mpi" for lumx-mpi(7)), roff the page. */
+typedef struct cli_man_page {
+    const char *name, *roff;
+} cli_man_page;
+extern const cli_man_page cli_man_pages[];
+extern const size_t cli_nman_pages;
+/* The page of a command, or NULL. */
+const char *cli_man_find(const char *name);
+/* Render a page as plain text (cli_man.c): -1 on roff outside the subset
+ * the pages are written in (reported on stderr, naming PAGE). */
+int cli_man_render(const char *page, const char *roff, FILE *out);
 extern const size_t cli_ncommands;
 
 /* Global options every command accepts.  Long-only codes start at 1000. */

@@ -46,7 +46,7 @@ static void usage(FILE *f)
                "three-phase method.\n\nCommands:\n");
     for (size_t i = 0; i < cli_ncommands; i++)
         fprintf(f, "  %-10s %s\n", cli_commands[i].name, cli_commands[i].summary);
-    fprintf(f, "\n  lumx help <command>   options of a command\n"
+    fprintf(f, "\n  lumx help <command>   the manual page of a command (lumx help: lumx(1))\n"
                "  lumx --version        versions of lumx and its libraries\n\n"
                "Exit status: 0 success, 1 data or runtime error (or, for cmp, a\n"
                "difference), 2 usage error.  \"-\" names stdin or stdout.\n");
@@ -109,17 +109,22 @@ static int lumx_main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(c, "help")) {
-        if (argc < 3) {
-            usage(stdout);
-            return 0;
-        }
-        const cli_cmd *cmd = find(argv[2]);
-        if (!cmd) {
-            fprintf(stderr, "lumx: unknown command \"%s\"\n", argv[2]);
+        /* the manual page (the same text as man/lumx-CMD.1); a command's
+         * usage when it has none */
+        const char *name = argc < 3 ? "" : argv[2];
+        const cli_cmd *cmd = argc < 3 ? NULL : find(name);
+        const char *page = cli_man_find(name);
+        if (!page && !cmd) {
+            fprintf(stderr, "lumx: unknown command \"%s\": no manual page (see lumx --help)\n", name);
             return EXIT_USAGE;
         }
-        cmd->usage(stdout);
-        return 0;
+        if (!page) {
+            cmd->usage(stdout);
+            return 0;
+        }
+        char title[64];
+        snprintf(title, sizeof title, "lumx%s%s", *name ? "-" : "", name);
+        return cli_man_render(title, page, stdout) < 0 ? EXIT_DATA : 0;
     }
     const cli_cmd *cmd = find(c);
     if (!cmd) {
