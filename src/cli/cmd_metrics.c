@@ -34,6 +34,10 @@ void usage_metrics(FILE *f)
             "  --direct FILE        direct-sun-only illuminance, for ASE\n"
             "  --weights FILE       area per sensor (N x 1 matrix) for sDA and ASE\n"
             "  --strict             thresholds with > instead of >=\n"
+            "  --absent zero|skip   occupied steps of the time axis that the input does\n"
+            "                       not hold (a daylight-only sky, lumx sky -u or slice\n"
+            "                       --daylight): count them as 0 lux, or leave them out\n"
+            "                       (a deliberate slice, e.g. --months) [zero]\n"
             "  --csv                a comma-separated table\n"
             "  -o FILE              the table [- = stdout]\n"
             "  --heatmap FILE.png   the grid's mean illuminance, day of year x hour of day,\n"
@@ -51,6 +55,7 @@ enum {
     OPT_DIRECT,
     OPT_WEIGHTS,
     OPT_STRICT,
+    OPT_ABSENT,
     OPT_CSV,
     OPT_HEATMAP,
     OPT_HMAX
@@ -130,6 +135,7 @@ int cmd_metrics(int argc, char **argv)
                                           {"direct", required_argument, NULL, OPT_DIRECT},
                                           {"weights", required_argument, NULL, OPT_WEIGHTS},
                                           {"strict", no_argument, NULL, OPT_STRICT},
+                                          {"absent", required_argument, NULL, OPT_ABSENT},
                                           {"csv", no_argument, NULL, OPT_CSV},
                                           {"heatmap", required_argument, NULL, OPT_HEATMAP},
                                           {"heatmap-max", required_argument, NULL, OPT_HMAX},
@@ -195,6 +201,13 @@ int cmd_metrics(int argc, char **argv)
         case OPT_DIRECT: directf = optarg; break;
         case OPT_WEIGHTS: weightf = optarg; break;
         case OPT_STRICT: mo.strict = 1; break;
+        case OPT_ABSENT:
+            if (strcmp(optarg, "zero") && strcmp(optarg, "skip")) {
+                ret = cli_usage_error(&st, usage_metrics, "--absent: zero or skip");
+                goto out;
+            }
+            mo.skip_absent = optarg[0] == 's';
+            break;
         case OPT_CSV: csv = 1; break;
         case OPT_HEATMAP: hm = optarg; break;
         case OPT_HMAX:
@@ -260,11 +273,23 @@ int cmd_metrics(int argc, char **argv)
     const double *pts = hcopy.rows.kind == LUMX_AXIS_SENSOR ? hcopy.rows.points : NULL;
     const char *sep = csv ? "," : " ";
     if (!csv)
-        lumx_sbuf_printf(&t, "# lumx metrics: %llu sensors, %llu of %llu steps occupied (%g-%g h), "
+    {
+        char absent[160] = "";
+        if (m.absent)
+            snprintf(absent, sizeof absent,
+                     " (%llu of them absent from the input: 0 lux, see --absent)",
+                     (unsigned long long)m.absent);
+        lumx_sbuf_printf(&t, "# lumx metrics: %llu sensors, %llu of %llu steps occupied%s (%g-%g h), "
                              "%g h a step; DA%g, UDI %g-%g-%g lux%s\n",
                          (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
-                         (unsigned long long)m.nsteps, mo.occ_h0, mo.occ_h1, m.step_hours, mo.da,
-                         mo.udi_lo, mo.udi_split, mo.udi_hi, mo.strict ? ", strict" : "");
+                         (unsigned long long)(hcopy.cols.kind == LUMX_AXIS_TIME && hcopy.cols.sel &&
+                                                      !mo.skip_absent
+                                                  ? hcopy.cols.nfull
+                                                  : m.nsteps),
+                         absent, mo.occ_h0, mo.occ_h1,
+                         m.step_hours, mo.da, mo.udi_lo, mo.udi_split, mo.udi_hi,
+                         mo.strict ? ", strict" : "");
+    }
     lumx_sbuf_printf(&t, "%ssensor%s%sDA%scDA%sUDI_below%sUDI_s%sUDI_a%sUDI_above%smean_lux%s\n",
                      csv ? "" : "# ", sep, pts ? (csv ? "x,y,z," : "x y z ") : "", sep, sep, sep,
                      sep, sep, sep, dir ? (csv ? ",ASE_hours" : " ASE_hours") : "");

@@ -108,8 +108,27 @@ int lumx_metrics_compute(lumx_source *ill, lumx_source *direct, const lumx_metri
         occ[c] = hr >= mo->occ_h0 && hr < mo->occ_h1 && (!mo->occ || mo->occ[c]);
         nocc += occ[c];
     }
+    /* occupied steps of the axis that the input does not hold (a daylight-
+     * only sky drops the dark ones): 0 lux unless told to leave them out */
+    uint64_t absent = 0;
+    if (rc == 0 && ax->sel && !mo->skip_absent) {
+        size_t r = 0;
+        for (uint64_t k = 0; k < ax->nfull; k++) {
+            while (r < ax->nsel && k >= ax->sel[r].first + ax->sel[r].count)
+                r++;
+            if (r < ax->nsel && k >= ax->sel[r].first)
+                continue; /* present */
+            double t = ax->times ? ax->times[k] : ax->start + (double)k * ax->step;
+            int mo_, d;
+            double hr;
+            lumx_time_split(t, ax->year, &mo_, &d, &hr);
+            absent += hr >= mo->occ_h0 && hr < mo->occ_h1;
+        }
+    }
     out->step_hours = ax->times ? 1.0 : ax->step / 60.0;
     out->nsteps = N;
+    out->absent = absent;
+    nocc += absent;
     out->occupied = nocc;
     if (rc == 0 && nocc == 0)
         rc = lumx_fail(LUMX_EARG, "%s: no occupied time step (occupancy %g-%g h)", ill->name,
@@ -183,6 +202,7 @@ int lumx_metrics_compute(lumx_source *ill, lumx_source *direct, const lumx_metri
                     }
                 doff++;
             }
+            r->udi_below += (double)absent; /* 0 lux falls short */
             double inv = 1.0 / (double)nocc;
             r->da *= inv;
             r->cda *= inv;

@@ -20,3 +20,7 @@
 0 | . | $LUMX gen --shape 3x8760x1 --night --range 0:2000 a.lmx && $LUMX metrics --heatmap map.png a.lmx > /dev/null && [ "$(head -c 8 map.png | od -An -c | tr -d ' ')" = "211PNG\r\n032\n" ]
 2 | no time axis | $LUMX gen --shape 2x10x1 a.lmx && $LUMX metrics a.lmx
 1 | not lux | $LUMX gen --shape 2x8760x1 --units radiance a.lmx && $LUMX metrics a.lmx
+
+# a daylight-only sky (lumx sky -u) holds no dark steps: their occupied hours count as 0 lux,
+# so the metrics equal the full year's; --absent skip leaves them out (DA rises)
+0 | . | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX weather --clear w.wea && $LUMX sky -q -m 1 w.wea s.lmx && $LUMX sky -q -u -m 1 w.wea su.lmx && $LUMX gen --shape 3x145 --seed 1 --range 0:0.02 --cols "$K" --rows sensor v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 3 --range 0:0.05 --rows "$K" --cols "sky mf=1 ground=first" d.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx | $LUMX lux - | $LUMX metrics - | sed 1d > full.txt && $LUMX timestep v.lmx t.lmx d.lmx su.lmx | $LUMX lux - | $LUMX metrics - > day.txt && grep -q "absent from the input" day.txt && sed 1d day.txt | cmp - full.txt && $LUMX timestep v.lmx t.lmx d.lmx su.lmx | $LUMX lux - | $LUMX metrics --absent skip - | sed 1d > skip.txt && ! cmp -s skip.txt full.txt

@@ -202,6 +202,9 @@ typedef struct lumx_metrics_opts {
     double occ_h0, occ_h1; /* [8, 18) */
     const uint8_t *occ;    /* per column 0/1, or NULL */
     const double *weights; /* per sensor area weights, or NULL (equal) */
+    int skip_absent;       /* time steps of the axis absent from the input (a
+                              daylight-only sky, a slice): 0 = occupied ones
+                              count as 0 lux (they are dark), 1 = left out */
 } lumx_metrics_opts;
 
 void lumx_metrics_opts_init(lumx_metrics_opts *mo);
@@ -215,6 +218,8 @@ typedef struct lumx_metrics_row {
 
 typedef struct lumx_metrics {
     uint64_t nsensors, occupied, nsteps;
+    uint64_t absent;        /* occupied steps of the time axis absent from the input,
+                               counted as 0 lux (included in `occupied`) */
     double step_hours;      /* hours a step stands for */
     lumx_metrics_row *row;  /* nsensors entries (malloc'd, lumx_metrics_free) */
     double sda;             /* weighted fraction of sensors with da >= sda_frac */
