@@ -166,6 +166,10 @@ int lmx_tile_encode(lmx_tile_hdr *t, int zero, const uint8_t *shuf, size_t S, si
     if (zero) {
         t->codec = LMX_CODEC_ZERO;
         t->plen = 0;
+    } else if (level == LUMX_LEVEL_RAW) { /* the writer did not shuffle */
+        t->codec = LMX_CODEC_RAW;
+        t->plen = S;
+        memcpy(payload, shuf, S);
     } else {
         size_t cap = ZSTD_compressBound(S);
         size_t c = ZSTD_compressCCtx(cctx, payload, cap, shuf, S, level);

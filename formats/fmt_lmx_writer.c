@@ -206,7 +206,9 @@ int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
         sl->es = es;
         sl->level = level;
         sl->zero = c->zero || lumx_all_zero(c->data, c->dtype, sl->S / es);
-        if (!sl->zero)
+        if (!sl->zero && level == LUMX_LEVEL_RAW)
+            memcpy(sl->shuf, c->data, sl->S);
+        else if (!sl->zero)
             lmx_shuffle(sl->shuf, c->data, sl->S / es, es);
         sl->th = (lmx_tile_hdr){.i = (uint32_t)ti, .j = (uint32_t)tj, .rows = c->nrows,
                                 .cols = c->ncols};

@@ -120,11 +120,12 @@ int cli_global_opt(cli_state *st, int c, const char *arg)
         return 1;
     case OPT_TMPDIR: st->opts.tmpdir = arg; return 1;
     case OPT_LEVEL:
-        if (lumx_parse_int(arg, &i) < 0 || i < -7 || i > 22 || i == 0) {
-            cli_error(st, "--level: expected a zstd level -7..22 (not 0), got \"%s\"", arg);
+        if (lumx_parse_int(arg, &i) < 0 || i < -7 || i > 22) {
+            cli_error(st, "--level: expected a zstd level -7..22, or 0 for raw tiles, got \"%s\"",
+                      arg);
             return -1;
         }
-        st->opts.level = i;
+        st->opts.level = i ? i : LUMX_LEVEL_RAW;
         return 1;
     case OPT_TILE:
         if (parse_tile(arg, &st->opts.tile_rows, &st->opts.tile_cols) < 0) {

@@ -68,7 +68,7 @@ enum {
     "  --threads N        worker threads [all cores]\n"                                        \
     "  --mem SIZE         memory budget, e.g. 512M [1/8 of RAM, 256M..4G]\n"                   \
     "  --tmpdir DIR       where to spill [$TMPDIR or /tmp]\n"                                  \
-    "  --level N          zstd level of LMX output [1]\n"                                      \
+    "  --level N          zstd level of LMX output, 0 = raw tiles [1]\n"                      \
     "  --tile RxC         tile grid of LMX output [about 1 MiB tiles]\n"                       \
     "  --dtype T          element type: float32 or float64 [as the input]\n"                 \
     "  --allow-nonfinite  pass NaN/Inf through instead of failing\n"                           \

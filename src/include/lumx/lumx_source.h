@@ -47,11 +47,15 @@ typedef void (*lumx_progress_fn)(void *ud, uint64_t done, uint64_t total);
 
 /* Options shared by readers, writers and operators.  Zero-initialise and set
  * what you need (lumx_opts_init gives the defaults). */
+/* opts.level: LMX tiles stored raw (checksummed, zero tiles still elided):
+ * no shuffle, no compression, the fastest to write and to read. */
+#define LUMX_LEVEL_RAW (-1000)
+
 typedef struct lumx_opts {
     unsigned threads;        /* worker threads, 0 = all cores */
     size_t mem;              /* memory budget in bytes, 0 = default */
     const char *tmpdir;      /* spill directory, NULL = $TMPDIR or /tmp */
-    int level;               /* zstd level for LMX output */
+    int level;               /* zstd level for LMX output; LUMX_LEVEL_RAW: tiles raw */
     uint32_t tile_rows;      /* requested tile grid, 0 = the default */
     uint32_t tile_cols;
     unsigned stream_flags;   /* LUMX_STREAM_* for outputs */
