@@ -4,7 +4,8 @@
 # matrix (145 Klems bins), a blind's T, a daylight matrix of MF:4 and a year of
 # skies with the nights zero (8760 steps, 4380 lit), the product
 #     Vimg 65536x145 . T 145x145 . D 145x2306 . S 2306x8760    (3 components)
-# written (a) as one compressed pixels x time steps LMX matrix, (b) as 8760
+# written (a) as one pixels x time steps LMX matrix, zstd level 1 and raw
+# tiles (--level 0), (b) as 8760
 # EXR frames (half, zip; dark frames written too, as pictures of zeros), and
 # (c) what Radiance's dctimestep writes, 8760 HDR frames.  For each: wall
 # time, peak RSS and bytes written; next to them, in the same run, the
@@ -46,6 +47,8 @@ gb=$("$W/gemm_bare" 65536 "$lit" 145 2 | awk '{print $2}')
 bound=$(awk -v a="$gb" 'BEGIN { printf "%.2f", 3 * a }')
 
 rm -rf lmx exr hdr && mkdir lmx exr hdr
+r_0=$(run "$L" timestep --level 0 V.lmx T.lmx D.lmx S.lmx -o lmx/year.lmx)
+b_0=$(bytes lmx)
 r_l=$(run "$L" timestep V.lmx T.lmx D.lmx S.lmx -o lmx/year.lmx)
 b_l=$(bytes lmx)
 r_e=$(run "$L" timestep V.lmx T.lmx D.lmx S.lmx -o 'exr/frame_%04d.exr')
@@ -64,7 +67,7 @@ echo "Vimg.T.D.S: 65536 pixels x 8760 steps x 3 ($raw raw bytes of float; $lit s
 printf '  bare cblas_sgemm, 3 x 65536 x %s x 145 (the lit steps): %7.2f s  %5.1f GFLOP/s\n' \
     "$lit" "$bound" "$(awk -v f="$FLOP" -v t="$bound" 'BEGIN { print f / t / 1e9 }')"
 printf '  cat of the LMX result to a file:                      %7.2f s\n' "$(secs "$t_cat")"
-for x in "one LMX matrix:$r_l:$b_l:1" "EXR frames (half, zip):$r_e:$b_e:$n_e" \
+for x in "one LMX matrix (zstd 1):$r_l:$b_l:1" "one LMX matrix (raw tiles):$r_0:$b_0:1" "EXR frames (half, zip):$r_e:$b_e:$n_e" \
     "HDR frames (as dctimestep):$r_h:$b_h:$n_h"; do
     n=$(echo "$x" | cut -d: -f1) r=$(echo "$x" | cut -d: -f2) b=$(echo "$x" | cut -d: -f3)
     f=$(echo "$x" | cut -d: -f4)
