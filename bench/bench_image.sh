@@ -11,7 +11,7 @@
 # time, peak RSS and bytes written; next to them, in the same run, the
 # bound: a bare cblas_sgemm doing the multiply-adds of the lit steps
 # (3 x 65536 x 4380 x 145, OpenBLAS on all cores), and writing the same
-# bytes with cat.  Goal of the issue: LMX within 2x of the GEMM bound, peak
+# bytes with dd.  Goal of the issue: LMX within 2x of the GEMM bound, peak
 # RSS under 512 MB.
 #   bench/bench_image.sh [path/to/lumx]    (BENCH_DIR: where; about 12 GB free)
 set -eu
@@ -47,6 +47,8 @@ gb=$("$W/gemm_bare" 65536 "$lit" 145 2 | awk '{print $2}')
 bound=$(awk -v a="$gb" 'BEGIN { printf "%.2f", 3 * a }')
 
 rm -rf lmx exr hdr && mkdir lmx exr hdr
+r_n=$(run "$L" timestep V.lmx T.lmx D.lmx S.lmx -o /dev/null --to float)
+r_z=$(run "$L" timestep V.lmx T.lmx D.lmx S.lmx -o /dev/null --to lmx)
 r_0=$(run "$L" timestep --level 0 V.lmx T.lmx D.lmx S.lmx -o lmx/year.lmx)
 b_0=$(bytes lmx)
 r_l=$(run "$L" timestep V.lmx T.lmx D.lmx S.lmx -o lmx/year.lmx)
@@ -59,15 +61,19 @@ r_h=$(run "$L" timestep V.lmx T.lmx D.lmx S.lmx -o 'hdr/frame_%04d.hdr')
 b_h=$(bytes hdr)
 n_h=$(find hdr -name '*.hdr' | wc -l)
 rm -rf hdr
-t_cat=$(run sh -c "cat lmx/year.lmx > lmx/copy && rm lmx/copy")
+t_cat=$(run sh -c "dd if=lmx/year.lmx of=lmx/copy bs=4M 2>/dev/null && rm lmx/copy")
 raw=$(awk 'BEGIN { printf "%.0f", 65536 * 8760 * 3 * 4 }')
 
 echo
 echo "Vimg.T.D.S: 65536 pixels x 8760 steps x 3 ($raw raw bytes of float; $lit steps lit)"
 printf '  bare cblas_sgemm, 3 x 65536 x %s x 145 (the lit steps): %7.2f s  %5.1f GFLOP/s\n' \
     "$lit" "$bound" "$(awk -v f="$FLOP" -v t="$bound" 'BEGIN { print f / t / 1e9 }')"
-printf '  cat of the LMX result to a file:                      %7.2f s\n' "$(secs "$t_cat")"
-for x in "one LMX matrix (zstd 1):$r_l:$b_l:1" "one LMX matrix (raw tiles):$r_0:$b_0:1" "EXR frames (half, zip):$r_e:$b_e:$n_e" \
+printf '  dd copy of the LMX result to a file:                  %7.2f s\n' "$(secs "$t_cat")"
+printf '  the product alone (Radiance float to /dev/null):      %7.2f s = %4.2fx the GEMM bound\n' \
+    "$(secs "$r_n")" "$(awk -v a="$(secs "$r_n")" -v b="$bound" 'BEGIN { print a / b }')"
+printf '  the product as LMX (zstd 1) to /dev/null:              %7.2f s = %4.2fx the GEMM bound\n' \
+    "$(secs "$r_z")" "$(awk -v a="$(secs "$r_z")" -v b="$bound" 'BEGIN { print a / b }')"
+for x in "one LMX matrix (zstd 1):$r_l:$b_l:1" "one LMX matrix (raw tiles):$r_0:$b_0:1" "EXR frames (half, PIZ):$r_e:$b_e:$n_e" \
     "HDR frames (as dctimestep):$r_h:$b_h:$n_h"; do
     n=$(echo "$x" | cut -d: -f1) r=$(echo "$x" | cut -d: -f2) b=$(echo "$x" | cut -d: -f3)
     f=$(echo "$x" | cut -d: -f4)
@@ -76,5 +82,4 @@ for x in "one LMX matrix (zstd 1):$r_l:$b_l:1" "one LMX matrix (raw tiles):$r_0:
         "$n" "$t" "$(awk -v a="$t" -v b="$bound" 'BEGIN { print a / b }')" "$(mib "$r")" \
         "$(awk -v b="$b" 'BEGIN { print b / 1e6 }')" "$f"
 done
-"$L" timestep -v V.lmx T.lmx D.lmx S.lmx -o /dev/null --to float 2>&1 | sed 's/^/  /'
 rm -rf lmx

@@ -11,7 +11,7 @@
 #  ooc       the same product with 65536 rows of V (an image), 6.9 GB of float output,
 #            under --mem 512M and ulimit -v 1 GiB: peak RSS and throughput against the
 #            in-memory rate
-#  transpose a 1 GB matrix under --mem 256M, MB/s next to cat of the same file
+#  transpose a 1 GB matrix under --mem 256M, MB/s next to a dd copy of the same file
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 L=${1:-$here/../build/lumx}
@@ -55,11 +55,13 @@ case $STAGES in *product*)
     bare=$(awk -v a="$g1" -v b="$g2" 'BEGIN { printf "%.3f", 3 * (a + b) }')
     r_f=$(best "$L" timestep V.mtx T.mtx D.mtx S.mtx -o out.mtx)
     r_l=$(best "$L" timestep V.mtx T.mtx D.mtx S.mtx -o out.lmx)
-    t_cat=$(best sh -c "cat out.mtx > copy.mtx"); rm -f copy.mtx
+    # dd, not cat: coreutils' cat may copy file to file without moving the
+    # bytes through user space (copy_file_range); a writer cannot
+    t_cat=$(best sh -c "dd if=out.mtx of=copy.mtx bs=4M 2>/dev/null"); rm -f copy.mtx
     echo
     echo "V.T.D.S, 10000 x 8760 x 3 output ($(wc -c < out.mtx) bytes as Radiance float, $(wc -c < out.lmx) as LMX)"
     echo "  bare cblas_sgemm, same shapes (3 x (10000x8760x145 + 145x8760x2306)): $bare s, $(awk -v f=$FLOP -v t=$bare 'BEGIN{printf "%.1f", f/t/1e9}') GFLOP/s"
-    echo "  writing the output alone (cat out.mtx > file):                     $(secs "$t_cat") s"
+    echo "  copying the output alone (dd bs=4M out.mtx to a file):             $(secs "$t_cat") s"
     for x in "Radiance float:$r_f" "LMX:$r_l"; do
         n=${x%%:*}; r=${x#*:}; t=$(secs "$r")
         printf '  lumx timestep -> %-15s %6.3f s  peak RSS %6.1f MiB  %5.1f GFLOP/s = %3.0f%% of the bare GEMM\n' \
@@ -67,8 +69,11 @@ case $STAGES in *product*)
             "$(awk -v b=$bare -v t=$t 'BEGIN{print 100*b/t}')"
     done
     "$L" matmul -v V.mtx T.mtx D.mtx S.mtx -o /dev/null --to float 2>&1 | sed 's/^/  /'
-    r1=$(run "$L" timestep --threads 1 V.mtx T.mtx D.mtx S.mtx -o out1.mtx)
-    if cmp -s out1.mtx out.mtx; then same=identical; else same=DIFFERENT; fi
+    # the history line names --threads: compare without it
+    "$L" timestep --no-history V.mtx T.mtx D.mtx S.mtx -o out2.mtx
+    r1=$(run "$L" timestep --no-history --threads 1 V.mtx T.mtx D.mtx S.mtx -o out1.mtx)
+    if cmp -s out1.mtx out2.mtx; then same=identical; else same=DIFFERENT; fi
+    rm -f out2.mtx
     echo "  1 thread: $(secs "$r1") s; output bytes $same to 2 threads"
     rm -f out1.mtx
 ;; esac
@@ -111,14 +116,14 @@ case $STAGES in *ooc*)
 case $STAGES in *transpose*)
     [ -f T1g.mtx ] || "$L" gen --no-history --shape 10000x8760 --seed 7 --to float T1g.mtx
     b=$(wc -c < T1g.mtx)
-    t_cat=$(best sh -c "cat T1g.mtx > copy.mtx"); rm -f copy.mtx
+    t_cat=$(best sh -c "dd if=T1g.mtx of=copy.mtx bs=4M 2>/dev/null"); rm -f copy.mtx
     r_t=$(best "$L" transpose --mem 256M T1g.mtx -o Tt.mtx)
     r_tl=$(best "$L" transpose --mem 256M T1g.mtx -o Tt.lmx)
     "$L" convert T1g.mtx T1g.lmx
     r_ll=$(best "$L" transpose --mem 256M T1g.lmx -o Tt2.lmx)
     echo
     echo "transpose of a 10000 x 8760 x 3 float matrix ($b bytes) under --mem 256M:"
-    for x in "cat file > file:$t_cat" "Radiance -> Radiance:$r_t" "Radiance -> LMX:$r_tl" "LMX -> LMX:$r_ll"; do
+    for x in "dd file to file:$t_cat" "Radiance -> Radiance:$r_t" "Radiance -> LMX:$r_tl" "LMX -> LMX:$r_ll"; do
         n=${x%%:*}; r=${x#*:}
         printf '  %-22s %6.3f s  %6.0f MB/s  peak RSS %6.1f MiB\n' "$n" "$(secs "$r")" \
             "$(awk -v b=$b -v t="$(secs "$r")" 'BEGIN{print b/t/1e6}')" "$(mib "$r")"

@@ -445,10 +445,11 @@ static int load_leaf(matmul *m, size_t i, mat *x)
  *
  * Tiles are gathered into a panel (planar, compute type) of R's rows
  * [row0, row0+have) and columns [pc0, pc0+pw), then one GEMM per column chunk
- * adds L[:, row0..] · panel into the float64 accumulator.  When a band of
- * ACC_K + tile_rows whole rows fits in the panel budget, panels are whole rows
- * gathered across bands until ACC_K rows (long calls whatever the tile
- * height); otherwise (tall tiles: a sky matrix tiled by columns) a panel is one
+ * adds L[:, row0..] · panel into the float64 accumulator.  When at least two
+ * bands of whole rows fit in the panel budget, panels are whole
+ * rows gathered across bands until ACC_K rows, or as many as fit (long calls
+ * whatever the tile height: a Radiance matrix comes a few rows at a time);
+ * otherwise (tall tiles: a sky matrix tiled by columns) a panel is one
  * band over as many whole tiles as fit, so memory stays at the panel, not at a
  * band of the whole width.  A zero band (wide panels) or a zero tile (narrow
  * panels: night columns of a sky) ends a panel and is skipped. */
@@ -519,8 +520,12 @@ static int accumulate(matmul *m, const mat *L, size_t j, mat *x)
         tc = N;
     uint64_t rowb = (uint64_t)h->ncomp * e; /* bytes of one element, all components */
     uint64_t cap = LUMX_MIN((uint64_t)PANEL_MAX, lumx_opts_mem(&m->o) / 4);
-    int wide = (ACC_K + tr) * N * rowb <= cap;
-    uint64_t caprows = wide ? ACC_K + tr : tr, W = N;
+    /* wide panels gather bands until kflush rows (at most ACC_K, fewer when
+     * whole rows are long), as long as a panel holds at least one band */
+    uint64_t rows_fit = cap / (N * rowb);
+    uint64_t kflush = rows_fit > tr ? LUMX_MIN((uint64_t)ACC_K, rows_fit - tr) : 0;
+    int wide = kflush >= tr;
+    uint64_t caprows = wide ? kflush + tr : tr, W = N;
     if (!wide) {
         W = cap / (tr * rowb) / tc * tc;
         W = LUMX_MIN(N, LUMX_MAX(W, tc));
@@ -619,7 +624,7 @@ static int accumulate(matmul *m, const mat *L, size_t j, mat *x)
             } else {
                 t.have += c->nrows;
                 t.pw = N;
-                if (t.have >= ACC_K)
+                if (t.have >= kflush)
                     rc = acc_flush(m, &t);
             }
         } else {
