@@ -69,8 +69,8 @@ frames=$(awk 'BEGIN { split("0 31 59 90 120 151 181 212 243 273 304 334", f);
     for (m = 1; m <= 12; m++) printf "%s%d", (m > 1 ? "," : ""), (f[m] + 20) * 24 + 12 }')
 
 step "rooftop: illuminance on Dec 21 15:00 and over the year" \
-    sh -c "'$L' matmul DC_roof.lmx dec21.lmx | '$L' lux - --to ascii -o dec21_roof.txt &&
-           '$L' matmul DC_roof.lmx year.lmx | '$L' lux - -o year_roof.lmx"
+    sh -c "'$L' timestep DC_roof.lmx dec21.lmx | '$L' lux - --to ascii -o dec21_roof.txt &&
+           '$L' timestep DC_roof.lmx year.lmx | '$L' lux - -o year_roof.lmx"
 for F in clear blinds fabric; do
     step "$F: illuminance on Dec 21 15:00" \
         sh -c "'$L' timestep V.lmx T_$F.lmx D.lmx dec21.lmx | '$L' lux - --to ascii -o dec21_$F.txt"

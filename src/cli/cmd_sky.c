@@ -26,7 +26,7 @@ void usage_sky(FILE *f)
             "sensors (x y z dx dy dz per line), such as one on a roof: rows = sensors,\n"
             "columns = the patches of MF:N (ground first, the lower hemisphere), the\n"
             "irradiance per unit patch radiance, integrated exactly over each patch\n"
-            "(a row sums to pi).  `lumx matmul DC SKY | lumx lux -` is the sensors'\n"
+            "(a row sums to pi).  `lumx timestep DC SKY | lumx lux -` is the sensors'\n"
             "illuminance.\n\n"
             "Sky options (gendaymtx's letters):\n"
             "  -m, --mf N            Reinhart subdivision, 1 = Tregenza [1; with --at or\n"
@@ -226,6 +226,7 @@ int cmd_sky(int argc, char **argv)
     lumx_skyvec_opts_init(&vo);
     lumx_weather_opts wo = {0};
     const char *to = NULL, *at = NULL, *cie = NULL, *sensors = NULL;
+    int sky_opt = 0; /* the last sky option given (refused with --sensors) */
     int mf = 0, c, ret = EXIT_OK, ng = 0, perez = 0, site = 0;
     double g[3] = {0, 0, 0}, pz[3] = {0, 0, 0}, units = 1;
     optind = 1;
@@ -238,6 +239,9 @@ int cmd_sky(int argc, char **argv)
         if (gl)
             continue;
         int n;
+        /* everything but -m, --to and --sensors describes a sky */
+        if (c != 'm' && c != OPT_TO && c != OPT_SENSORS && c != OPT_HELP && c != '?')
+            sky_opt = c;
         switch (c) {
         case 'm':
             if (lumx_parse_int(optarg, &mf) < 0 || mf < 1 || mf > 30) {
@@ -348,6 +352,11 @@ int cmd_sky(int argc, char **argv)
             ret = cli_usage_error(&st, usage_sky, "with --sensors, expected OUT only");
             goto out;
         }
+        if (sky_opt) {
+            ret = cli_usage_error(&st, usage_sky, "--sensors takes -m and --to only (the "
+                                                  "coefficients do not depend on a sky)");
+            goto out;
+        }
         ret = sensor_coeffs(&st, sensors, mf ? mf : 4, to, argv[argc - 1]);
         goto out;
     }
@@ -396,6 +405,11 @@ int cmd_sky(int argc, char **argv)
             vo.dir = pz[0];
             vo.dif = pz[1];
             vo.units = (lumx_weather_units)(int)units;
+            vo.sky_only = so.sky_only;
+            if (so.daylight_only) {
+                ret = cli_usage_error(&st, usage_sky, "-u is for annual skies, not one vector");
+                goto out;
+            }
             if (vo.solar_time) {
                 ret = cli_usage_error(&st, usage_sky, "--perez takes a standard time");
                 goto out;

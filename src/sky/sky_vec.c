@@ -328,6 +328,7 @@ static int perez_vector(const lumx_skyvec_opts *vo, double *out, lumx_skyvec_inf
         so.skycolor[k] = vo->skycolor[k];
     }
     so.sun_only = vo->sun_only;
+    so.sky_only = vo->sky_only;
     so.rotation = vo->rotation;
     so.solar = vo->solar;
     sky_model m;

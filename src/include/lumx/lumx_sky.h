@@ -171,6 +171,7 @@ typedef struct lumx_skyvec_opts {
     int mf;               /* genskyvec -m [4] */
     double skycolor[3];   /* genskyvec -c [0.960 1.004 1.118] */
     int sun_only;         /* genskyvec -d: sky patches 0, sun kept */
+    int sky_only;         /* Perez: no direct sun in the patches (gendaymtx -s) */
     double rotation;      /* degrees counter-clockwise about the zenith [0] */
     /* Perez: values as for a WEA record of `units`, the dew point, the ground */
     lumx_weather_units units;
