@@ -252,6 +252,20 @@ int cmd_metrics(int argc, char **argv)
         }
         if ((ret = read_vector(&st, weightf, ill->hdr.nrows, &wv)) != 0)
             goto done;
+        double wsum = 0;
+        for (uint64_t k = 0; k < ill->hdr.nrows; k++) {
+            if (!(wv[k] >= 0) || !isfinite(wv[k])) {
+                ret = cli_fail(&st, lumx_fail(LUMX_ERANGE, "%s: weight %llu is %g: areas are "
+                                                           "finite and >= 0",
+                                              weightf, (unsigned long long)k, wv[k]));
+                goto done;
+            }
+            wsum += wv[k];
+        }
+        if (!(wsum > 0)) {
+            ret = cli_fail(&st, lumx_fail(LUMX_ERANGE, "%s: the weights sum to 0", weightf));
+            goto done;
+        }
         mo.weights = wv;
     }
     lumx_axis ax;
@@ -263,7 +277,7 @@ int cmd_metrics(int argc, char **argv)
     lumx_metrics m;
     int rc = lumx_metrics_compute(ill, dir, &mo, &st.opts, &m);
     if (rc < 0) {
-        ret = rc == LUMX_EARG ? cli_usage_error(&st, NULL, "%s", lumx_errmsg()) : cli_fail(&st, rc);
+        ret = cli_fail(&st, rc); /* about the data: exit 1 */
         lumx_axis_free(&ax);
         goto done;
     }

@@ -56,6 +56,9 @@ static int check_input(const lumx_source *s, const char *what)
     if (h->ncomp != 1 && h->ncomp != 3)
         return lumx_fail(LUMX_EDIM, "%s: %s has %u components (1: lux, or 3: RGB irradiance)",
                          s->name, what, h->ncomp);
+    if (h->units == LUMX_UNITS_RADIANCE || h->units == LUMX_UNITS_LUMINANCE)
+        return lumx_fail(LUMX_EDIM, "%s: %s is %s (an image?), not illuminance or irradiance",
+                         s->name, what, lumx_units_name(h->units));
     if (h->ncomp == 1 && h->units != LUMX_UNITS_ILLUMINANCE && h->units != LUMX_UNITS_UNKNOWN)
         return lumx_fail(LUMX_EDIM, "%s: %s is in %s, not lux", s->name, what,
                          lumx_units_name(h->units));

@@ -18,9 +18,12 @@
 0 | 0 0.0000 0.5967 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48 --range 1:1 --cols "$T" --units irradiance a.lmx && $LUMX metrics a.lmx
 0 | sensor,DA,cDA | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48x1 --cols "$T" a.lmx && $LUMX metrics --csv a.lmx
 0 | . | $LUMX gen --shape 3x8760x1 --night --range 0:2000 a.lmx && $LUMX metrics --heatmap map.png a.lmx > /dev/null && [ "$(head -c 8 map.png | od -An -c | tr -d ' ')" = "211PNG\r\n032\n" ]
-2 | no time axis | $LUMX gen --shape 2x10x1 a.lmx && $LUMX metrics a.lmx
-1 | not lux | $LUMX gen --shape 2x8760x1 --units radiance a.lmx && $LUMX metrics a.lmx
+1 | no time axis | $LUMX gen --shape 2x10x1 a.lmx && $LUMX metrics a.lmx
+1 | not illuminance or irradiance | $LUMX gen --shape 2x8760x1 --units radiance a.lmx && $LUMX metrics a.lmx
 
 # a daylight-only sky (lumx sky -u) holds no dark steps: their occupied hours count as 0 lux,
 # so the metrics equal the full year's; --absent skip leaves them out (DA rises)
 0 | . | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX weather --clear w.wea && $LUMX sky -q -m 1 w.wea s.lmx && $LUMX sky -q -u -m 1 w.wea su.lmx && $LUMX gen --shape 3x145 --seed 1 --range 0:0.02 --cols "$K" --rows sensor v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 3 --range 0:0.05 --rows "$K" --cols "sky mf=1 ground=first" d.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx | $LUMX lux - | $LUMX metrics - | sed 1d > full.txt && $LUMX timestep v.lmx t.lmx d.lmx su.lmx | $LUMX lux - | $LUMX metrics - > day.txt && grep -q "absent from the input" day.txt && sed 1d day.txt | cmp - full.txt && $LUMX timestep v.lmx t.lmx d.lmx su.lmx | $LUMX lux - | $LUMX metrics --absent skip - | sed 1d > skip.txt && ! cmp -s skip.txt full.txt
+# bad weights are data errors; an image (radiance) is not an illuminance matrix
+1 | weight 1 is -1 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48x1 --range 500:500 --cols "$T" a.lmx && printf '#?RADIANCE\nNROWS=2\nNCOLS=1\nNCOMP=1\nFORMAT=ascii\n\n1\n-1\n' > w.txt && $LUMX metrics --weights w.txt a.lmx
+1 | not illuminance or irradiance | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48 --units radiance --cols "$T" a.lmx && $LUMX metrics a.lmx
