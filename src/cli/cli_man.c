@@ -35,7 +35,7 @@ static const special specials[] = {
     {"*g", "\xce\xb3"},     {"*D", "\xce\x94"},     {"*h", "\xce\xb8"},  {"*l", "\xce\xbb"},
     {"*m", "\xce\xbc"},     {"*p", "\xcf\x80"},     {"*r", "\xcf\x81"},  {"*s", "\xcf\x83"},
     {"*t", "\xcf\x84"},     {"*W", "\xce\xa9"},     {"*w", "\xcf\x89"},  {"*L", "\xce\x9b"},
-    {"*e", "\xce\xb5"},     {"*z", "\xce\xb6"},     {"sc", "\xc2\xa7"},
+    {"*e", "\xce\xb5"},     {"*z", "\xce\xb6"},     {"sc", "\xc2\xa7"},  {"*S", "\xce\xa3"},
 };
 
 typedef struct {

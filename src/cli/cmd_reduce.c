@@ -11,12 +11,15 @@ static void usage_red(FILE *f, const char *name)
             "Usage: lumx %s [options] --over rows|cols IN\n\n"
             "The %s over the rows (one value per column: a 1 x N result, e.g. over all\n"
             "sensors for each hour) or over the columns (one value per row: N x 1,\n"
-            "e.g. over the year for each sensor), per component.  Sums in float64.\n\n"
+            "e.g. over the year for each sensor), per component.\n%s\n\n"
             "Options:\n"
             "  --over rows|cols   which axis disappears [required]\n"
             "  -o FILE            output [- = stdout]\n"
             "  --to FMT           lmx, ascii, float, double\n\n" CLI_GLOBAL_HELP,
-            name, name);
+            name, name,
+            !strcmp(name, "max") || !strcmp(name, "min")
+                ? "A NaN in the input is an error, as in a sum (--allow-nonfinite: NaN out)."
+                : "Sums in float64.");
 }
 void usage_sum(FILE *f) { usage_red(f, "sum"); }
 void usage_mean(FILE *f) { usage_red(f, "mean"); }

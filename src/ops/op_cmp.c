@@ -73,8 +73,9 @@ int lumx_cmp(lumx_source *a, lumx_source *b, const lumx_cmp_opts *co, const lumx
                 int same = memcmp(&x, &y, sizeof x) == 0;
                 d = same ? 0 : isnan(x) || isnan(y) ? INFINITY : fabs(x - y);
                 excess = same ? 0 : INFINITY;
-                if (same && isfinite(x)) {
-                    sval2 += x * x;
+                if (isfinite(x) && isfinite(y)) {
+                    sdiff2 += (x - y) * (x - y);
+                    sval2 += (x * x + y * y) / 2;
                 }
             } else if (isnan(x) || isnan(y) || isinf(x) || isinf(y)) {
                 int same = (isnan(x) && isnan(y)) || (isinf(x) && x == y);

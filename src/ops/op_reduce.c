@@ -36,8 +36,10 @@ static inline double get(const lumx_rowblock *b, size_t i)
 static void combine(lumx_reduce_op op, double *acc, double v)
 {
     switch (op) {
-    case LUMX_RED_MAX: *acc = v > *acc ? v : *acc; break;
-    case LUMX_RED_MIN: *acc = v < *acc ? v : *acc; break;
+    /* a NaN wins (then stays), so that it reaches the output check as
+     * it does in a sum, instead of being skipped by the comparison */
+    case LUMX_RED_MAX: *acc = v > *acc || isnan(v) ? v : *acc; break;
+    case LUMX_RED_MIN: *acc = v < *acc || isnan(v) ? v : *acc; break;
     default: *acc += v; break;
     }
 }
