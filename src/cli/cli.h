@@ -75,6 +75,7 @@ enum {
     "  --no-history       do not append this command line to the output header\n"             \
     "  --fsync            fsync outputs before renaming them into place\n"                     \
     "  -f, --force        write binary data to a terminal\n"                                   \
+    "  --progress         progress on stderr (commands that report it: trace)\n"                  \
     "  -q, --quiet        no report on stderr\n"                                               \
     "  --help             this text\n"
 

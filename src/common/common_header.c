@@ -598,8 +598,21 @@ int lumx_header_meta_format(const lumx_header *h, char **text, size_t *len)
     if (h->comps == LUMX_COMPS_SPECTRAL)
         lumx_sbuf_printf(&b, "wavelengths=%.17g %.17g %.17g %.17g\n", h->wavelengths[0],
                          h->wavelengths[1], h->wavelengths[2], h->wavelengths[3]);
-    for (size_t i = 0; i < h->meta.n; i++)
-        put_kv(&b, h->meta.v[i].key, h->meta.v[i].val);
+    for (size_t i = 0; i < h->meta.n; i++) {
+        /* what a reader accepts (lumx_header_meta_parse): refuse to write
+         * a file that could not be read back */
+        const char *k = h->meta.v[i].key;
+        int ok = *k != 0;
+        for (const char *q = k; *q && ok; q++)
+            ok = isalnum((unsigned char)*q) || *q == '.' || *q == '_' || *q == '-';
+        if (!ok) {
+            free(lumx_sbuf_take(&b, NULL));
+            return lumx_fail(LUMX_EARG, "metadata key \"%s\": letters, digits, '.', '_' and "
+                                        "'-' only",
+                             k);
+        }
+        put_kv(&b, k, h->meta.v[i].val);
+    }
     *text = lumx_sbuf_take(&b, len);
     return *text ? 0 : LUMX_ENOMEM;
 }
