@@ -46,8 +46,10 @@ static int info_one(cli_state *st, const char *path, int stats)
     if (stats) {
         sv = lumx_calloc(h->ncomp, sizeof *sv);
         rc = sv ? lumx_stats_compute(s, &st->opts, sv) : LUMX_ENOMEM;
-    } else if (f == LUMX_FMT_LMX && !lumx_source_can_read(s)) {
-        /* a pipe: the tile statistics come from reading it through */
+    } else if (!lumx_source_can_read(s)) {
+        /* a pipe: read it through (an LMX stream's tile statistics and
+         * final row count are at its end; and a writer upstream must not
+         * see the pipe close under it) */
         const lumx_chunk *c;
         while ((rc = lumx_source_next(s, &c)) > 0)
             ;
