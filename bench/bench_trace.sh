@@ -16,8 +16,10 @@
 # "est." is the tracer's own estimate (meta.trace.rms_error, absolute); abs.rms
 # the measured absolute RMS.  Times are wall times: compare ratios within a run.
 set -eu
-L=${1:-${LUMX:-build/lumx}}
-SHARED=${SHARED:-$(dirname "$0")/../../shared}
+here=$(cd "$(dirname "$0")" && pwd)
+L=${1:-${LUMX:-$here/../build/lumx}}
+L=$(cd "$(dirname "$L")" && pwd)/$(basename "$L")
+SHARED=${SHARED:-$here/../../shared}
 S=$SHARED/reference/room1
 if [ ! -d "$S/scene" ]; then
     echo "bench_trace: $S not found (set SHARED)" >&2
@@ -49,7 +51,7 @@ run() {
     sed -n 's/.*, \([0-9.]*\) s, \([0-9.e+]*\) rays (\([0-9.e+]*\) Mrays\/s).*/\1 \2 \3/p' \
         "$work/$name.err" | head -1
 }
-${CC:-cc} -O2 -o "$work/trace_err" "$(cd "$(dirname "$0")" && pwd)/trace_err.c" -lm
+${CC:-cc} -O2 -o "$work/trace_err" "$here/trace_err.c" -lm
 # errs A B: "global row rowsum" relative errors of A against B
 errs() {
     "$L" convert --to float "$1" "$work/ea.mtx" && "$L" convert --to float "$2" "$work/eb.mtx" &&
@@ -86,7 +88,7 @@ printf '%8s %8s %8s %8s %8s %9s | %7s %8s %8s %6s %6s\n' samples seconds Mrays/s
     "no-nee" global row ratio ratio
 for n in $V_N; do
     set -- $(run v$n --sensors photocells.pts --window windowglow --samples $n $V_SCENE)
-    t=$1
+    t=$(awk -v t="$1" 'BEGIN { printf "%.3f", t < 0.01 ? 0.01 : t }') # --time needs > 0
     set -- $t $3 $(errs "$work/v$n.lmx" "$work/vconv.lmx")
     run b$n --no-nee --sensors photocells.pts --window windowglow --samples 16 --time "$t" \
         $V_SCENE > /dev/null
@@ -105,7 +107,7 @@ printf '%8s %8s %8s %8s %8s %9s | %7s %8s %8s %6s %6s\n' samples seconds Mrays/s
     "no-nee" global row ratio ratio
 for n in $I_N; do
     set -- $(run i$n --batches 4 --view room.vf --res $I_RES --window windowglow --samples $n $V_SCENE)
-    t=$1
+    t=$(awk -v t="$1" 'BEGIN { printf "%.3f", t < 0.01 ? 0.01 : t }') # --time needs > 0
     set -- $t $3 $(errs "$work/i$n.lmx" "$work/iconv.lmx")
     run j$n --no-nee --batches 4 --view room.vf --res $I_RES --window windowglow --samples 4 --time "$t" \
         $V_SCENE > /dev/null
