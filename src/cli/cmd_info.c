@@ -46,10 +46,12 @@ static int info_one(cli_state *st, const char *path, int stats)
     if (stats) {
         sv = lumx_calloc(h->ncomp, sizeof *sv);
         rc = sv ? lumx_stats_compute(s, &st->opts, sv) : LUMX_ENOMEM;
-    } else if (!lumx_source_can_read(s)) {
+    } else if (!lumx_source_can_read(s) && (f == LUMX_FMT_LMX || path[0] != '!')) {
         /* a pipe: read it through (an LMX stream's tile statistics and
          * final row count are at its end; and a writer upstream must not
-         * see the pipe close under it) */
+         * see the pipe close under it).  A Radiance !command is not waited
+         * for: the header says what info prints, and lumx ends the command
+         * it started (it may never end by itself) */
         const lumx_chunk *c;
         while ((rc = lumx_source_next(s, &c)) > 0)
             ;
