@@ -17,6 +17,11 @@ export OMPI_MCA_rmaps_base_oversubscribe=1
 MPIRUN="mpirun --oversubscribe -np"
 work=$(mktemp -d "${TMPDIR:-/tmp}/lumx-mpi.XXXXXX")
 trap 'rm -rf "$work"' EXIT
+# OpenMPI's session directory per test: two tests under make -j share
+# /tmp/ompi.HOST.UID otherwise, and the first mpirun to finish removes it
+# under the other ("mkdir ... No such file or directory", orte_init failed)
+mkdir "$work/ompi"
+export OMPI_MCA_orte_tmpdir_base="$work/ompi"
 cd "$work"
 fails=0 n=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
