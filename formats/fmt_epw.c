@@ -205,6 +205,8 @@ int lumx_epw_parse(weather_build *b, lumx_stream *s, const char *first)
             if ((rc = num(w, lineno, f[7], "dew point", &dew)) < 0)
                 break;
             r.dew = dew >= 99.9 - 1e-9 ? NAN : (float)dew;
+            if (!isnan(r.dew) && (rc = weather_dew(b, &r.dew, lineno)) < 0)
+                break;
         }
         /* empty irradiance fields count as missing */
         if (is_blank(f[14])) {

@@ -82,7 +82,9 @@ int lumx_wea_parse(weather_build *b, lumx_stream *s, const char *first)
                              "%s: line %llu: expected \"month day hour value value\" (5 to 7 "
                              "numbers)",
                              w->name, (unsigned long long)lineno);
-        if (x[0] != floor(x[0]) || x[1] != floor(x[1]) || !weather_date_ok((int)x[0], (int)x[1]))
+        /* range first: a huge value must not reach the (int) conversion */
+        if (x[0] != floor(x[0]) || x[1] != floor(x[1]) || !(x[0] >= 1 && x[0] <= 12) ||
+            !(x[1] >= 1 && x[1] <= 31) || !weather_date_ok((int)x[0], (int)x[1]))
             return lumx_fail(LUMX_EFORMAT, "%s: line %llu: bad date %g %g", w->name,
                              (unsigned long long)lineno, x[0], x[1]);
         if (!(x[2] >= 0 && x[2] <= 24))

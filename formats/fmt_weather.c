@@ -49,6 +49,24 @@ static void note_problem(weather_build *b, uint64_t line, const char *fmt, doubl
                  (unsigned long long)line, what, fmt, v);
 }
 
+int weather_dew(weather_build *b, float *dew, uint64_t line)
+{
+    /* EPW's documented range (the fits of the luminous efficacies behave
+     * only for real dew points; found by fuzzing: 80 C made a negative sky) */
+    double x = *dew;
+    if (x >= -70 && x <= 70)
+        return 0;
+    if (!b->wo || !b->wo->clamp)
+        return lumx_fail(LUMX_ERANGE,
+                         "%s: line %llu: dew point of %g C is impossible (EPW: -70 to 70); "
+                         "--clamp clamps such values",
+                         b->w->name, (unsigned long long)line, x);
+    note_problem(b, line, "clamped from", x, "dew point");
+    b->w->nclamped++;
+    *dew = x < -70 ? -70.0f : 70.0f;
+    return 0;
+}
+
 int weather_value(weather_build *b, float *v, uint64_t line, const char *what)
 {
     lumx_weather *w = b->w;

@@ -30,6 +30,8 @@ int weather_push(weather_build *b, const lumx_weather_rec *r);
  * negative and impossible values become errors, or are fixed and counted
  * under the options.  `what` names the field in messages. */
 int weather_value(weather_build *b, float *v, uint64_t line, const char *what);
+/* A dew point (not missing): -70..70 C, else an error or, with --clamp, clamped. */
+int weather_dew(weather_build *b, float *dew, uint64_t line);
 
 /* Check the site (latitude, longitude east, time zone east, elevation). */
 int weather_site_check(const lumx_weather *w, uint64_t line);

@@ -281,8 +281,9 @@ int cmd_sky(int argc, char **argv)
             so.solar = vo.solar = optarg[0] == '1';
             break;
         case OPT_DEW:
-            if (parse_num(optarg, &so.dew_point) < 0 || so.dew_point < -100 || so.dew_point > 100) {
-                ret = cli_usage_error(&st, usage_sky, "--dew-point: expected deg C");
+            if (parse_num(optarg, &so.dew_point) < 0 ||
+                !(so.dew_point >= -70 && so.dew_point <= 70)) {
+                ret = cli_usage_error(&st, usage_sky, "--dew-point: expected deg C, -70..70");
                 goto out;
             }
             vo.dew_point = so.dew_point;

@@ -372,8 +372,10 @@ void sky_col_prepare(const sky_model *m, const sky_step *st, sky_col *c, float *
         p.clearness = sky_clearness(&p);
         clamp_params(&p, 11.9);
         index = category(p.clearness);
-        p.diff_illum = p.diff_irrad * diffuse_ratio(&p, index);
-        p.dir_illum = p.dir_irrad * direct_ratio(&p, index);
+        /* the efficacy fits go negative only far outside weather (a dew
+         * point near 70 C makes W over 100 cm): no negative light */
+        p.diff_illum = p.diff_irrad * fmax(0.0, diffuse_ratio(&p, index));
+        p.dir_illum = p.dir_irrad * fmax(0.0, direct_ratio(&p, index));
     }
     if (m->solar) {
         p.diff_illum = p.diff_irrad * SKY_EFFICACY;

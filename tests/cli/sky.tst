@@ -46,3 +46,10 @@
 0 | sky reinhart mf=4 (2306 patches, ground first) | printf '0 0 0 0 -1 0\n0 0 0 1 0 0\n' > v.pts && $LUMX sky --sensors v.pts dc.lmx && $LUMX info dc.lmx
 1 | v.pts: line 2: zero direction | printf '0 0 0 0 -1 0\n0 0 0 0 0 0\n' > v.pts && $LUMX sky --sensors v.pts dc.lmx; test ! -e dc.lmx
 2 | with --sensors, expected OUT only | printf '0 0 0 0 -1 0\n' > v.pts && $LUMX sky --sensors v.pts x.wea dc.lmx
+
+# found by fuzzing: a dew point of 80 C (EPW allows -70..70) made the luminous efficacies,
+# and a night-time sky, negative; refused, or clamped with --clamp (the sky stays >= 0)
+1 | dew point of 80 C is impossible | $LUMX sky -m 1 $FIX/epw-dew-80.epw s.lmx
+0 | . | $LUMX sky -q --clamp -m 1 $FIX/epw-dew-80.epw s.lmx && $LUMX min --over cols s.lmx | $LUMX min --over rows - --to ascii | tail -1 | awk '{ exit !($1 >= 0 && $2 >= 0 && $3 >= 0) }'
+# found by fuzzing (UBSan): a month of 1e300 reached an int conversion
+1 | bad date | printf 'place x\nlatitude 37.7\nlongitude 122.2\ntime_zone 120\nsite_elevation 0\nweather_data_file_units 1\n1e300 1 12.5 100 100\n' > w.wea && $LUMX sky -m 1 w.wea s.lmx
