@@ -6,29 +6,6 @@
 
 /* ---- XML text builder ---------------------------------------------------------------- */
 
-typedef struct tbuf {
-    char *s;
-    size_t n, cap;
-} tbuf;
-
-static void tb_printf(tbuf *b, const char *fmt, ...) LUMX_PRINTF(2, 3);
-static void tb_printf(tbuf *b, const char *fmt, ...)
-{
-    va_list ap;
-    for (;;) {
-        va_start(ap, fmt);
-        int k = vsnprintf(b->s ? b->s + b->n : NULL, b->s ? b->cap - b->n : 0, fmt, ap);
-        va_end(ap);
-        if (b->s && (size_t)k < b->cap - b->n) {
-            b->n += (size_t)k;
-            return;
-        }
-        b->cap = (b->cap + (size_t)k + 1) * 2;
-        b->s = realloc(b->s, b->cap);
-        assert_non_null(b->s);
-    }
-}
-
 static const char *std_name(const lumx_klems_basis *kb) { return kb->name; }
 
 /* An AngleBasis element; `swap` puts nPhis after ThetaBounds. */

@@ -110,4 +110,28 @@ static inline void write_file(const char *path, const void *p, size_t n)
     assert_int_equal(fclose(f), 0);
 }
 
+/* A growing text buffer for building input files in memory. */
+typedef struct tbuf {
+    char *s;
+    size_t n, cap;
+} tbuf;
+
+static inline void tb_printf(tbuf *b, const char *fmt, ...) LUMX_PRINTF(2, 3);
+static inline void tb_printf(tbuf *b, const char *fmt, ...)
+{
+    va_list ap;
+    for (;;) {
+        va_start(ap, fmt);
+        int k = vsnprintf(b->s ? b->s + b->n : NULL, b->s ? b->cap - b->n : 0, fmt, ap);
+        va_end(ap);
+        if (b->s && (size_t)k < b->cap - b->n) {
+            b->n += (size_t)k;
+            return;
+        }
+        b->cap = (b->cap + (size_t)k + 1) * 2;
+        b->s = realloc(b->s, b->cap);
+        assert_non_null(b->s);
+    }
+}
+
 #endif
