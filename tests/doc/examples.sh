@@ -52,6 +52,8 @@ else
     pages="lumx $(lumx --help | awk '/^Commands:/ { on = 1; next } on && /^  [a-z]/ { print $1 } on && /^$/ { exit }') readme"
 fi
 lumx help > "$work/lumx.txt" 2> "$work/err" || bad "lumx(1) does not render: $(cat "$work/err")"
+# the common options (described once, on lumx(1)): what every usage lists after "Common options:"
+common=$(lumx info --help | sed -n '/^Common options:/,$p' | grep -o -- '--[a-z][a-z0-9-]*' | sort -u)
 for p in $pages; do
     if [ "$p" = readme ]; then
         awk '/^```sh/ { on = 1; next } /^```/ { on = 0 } on && /^\$ / { sub(/^\$ /, ""); print }' \
@@ -70,10 +72,15 @@ for p in $pages; do
             continue
         fi
         ok "lumx help $p renders man/lumx-$p.1"
-        # every option of the usage on the page (common ones on lumx(1))
+        # every option of the usage on the page; only the common ones may be
+        # left to lumx(1)
         missing=
         for o in $(lumx "$p" --help | grep -o -- '--[a-z][a-z0-9-]*' | sort -u); do
-            grep -q -- "$o" "$txt" || grep -q -- "$o" "$work/lumx.txt" || missing="$missing $o"
+            grep -qE -- "$o([^a-z0-9-]|$)" "$txt" && continue
+            if printf '%s\n' $common | grep -qx -- "$o"; then
+                grep -qE -- "$o([^a-z0-9-]|$)" "$work/lumx.txt" && continue
+            fi
+            missing="$missing $o"
         done
         if [ -z "$missing" ]; then ok "$p: every option of --help is documented"
         else bad "$p: options of --help missing from the page:$missing"; fi
