@@ -261,19 +261,14 @@ static int open_random(cli_state *st, const char *path, lumx_source **out)
     return 0;
 }
 
-static int write_picture(cli_state *st, const char *outp, const lumx_image *im,
-                         const img_args *a)
+/* Write a picture under outp (atomic, with this command line in its history):
+ * HDR or EXR with wo, or a PNG preview with po.  Shared with timestep's
+ * per-step pictures. */
+int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
+                      const lumx_image_wopts *wo, const lumx_png_opts *po);
+int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
+                      const lumx_image_wopts *wo, const lumx_png_opts *po)
 {
-    lumx_image_format f = lumx_image_format_from_name(outp);
-    if (a->to) {
-        f = !strcmp(a->to, "hdr") ? LUMX_IMG_HDR : !strcmp(a->to, "exr") ? LUMX_IMG_EXR
-            : !strcmp(a->to, "png")                                      ? LUMX_IMG_PNG
-                                                                         : LUMX_IMG_AUTO;
-        if (f == LUMX_IMG_AUTO)
-            return cli_usage_error(st, NULL, "--to: expected hdr, exr or png");
-    }
-    if (f == LUMX_IMG_AUTO)
-        return cli_usage_error(st, NULL, "%s: name the output .hdr, .exr or .png (or --to)", outp);
     lumx_stream *os;
     int ret = cli_open_output(st, outp, 1, &os);
     if (ret)
@@ -287,10 +282,26 @@ static int write_picture(cli_state *st, const char *outp, const lumx_image *im,
         rc = lumx_meta_add(&m, LUMX_KEY_HISTORY, st->cmdline);
     tmp.meta = m;
     if (rc == 0)
-        rc = f == LUMX_IMG_PNG ? lumx_png_write(os, &tmp, &a->fo.png, &st->opts)
-                   : lumx_image_write(os, &tmp, f, &a->fo.w, &st->opts);
+        rc = f == LUMX_IMG_PNG ? lumx_png_write(os, &tmp, po, &st->opts)
+                               : lumx_image_write(os, &tmp, f, wo, &st->opts);
     lumx_meta_free(&m);
     return cli_finish_output(st, os, rc);
+}
+
+static int write_picture(cli_state *st, const char *outp, const lumx_image *im,
+                         const img_args *a)
+{
+    lumx_image_format f = lumx_image_format_from_name(outp);
+    if (a->to) {
+        f = !strcmp(a->to, "hdr") ? LUMX_IMG_HDR : !strcmp(a->to, "exr") ? LUMX_IMG_EXR
+            : !strcmp(a->to, "png")                                      ? LUMX_IMG_PNG
+                                                                         : LUMX_IMG_AUTO;
+        if (f == LUMX_IMG_AUTO)
+            return cli_usage_error(st, NULL, "--to: expected hdr, exr or png");
+    }
+    if (f == LUMX_IMG_AUTO)
+        return cli_usage_error(st, NULL, "%s: name the output .hdr, .exr or .png (or --to)", outp);
+    return cli_write_picture(st, outp, im, f, &a->fo.w, &a->fo.png);
 }
 
 static int do_split(cli_state *st, img_args *a, const char *in, const char *pattern)

@@ -199,6 +199,10 @@ static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul
     return 0;
 }
 
+/* cmd_image.c */
+int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
+                      const lumx_image_wopts *wo, const lumx_png_opts *po);
+
 /* One step as a picture: EXR half with PIZ (on noisy renderings faster than
  * zip and as small: 100 frames of 256 x 256 in 0.89 s and 11.4 MB, zip 1.47 s
  * and 12.3 MB), HDR run-length, or a tone-mapped PNG preview.  Takes ownership of cs. */
@@ -209,20 +213,9 @@ static int emit_picture(cli_state *st, lumx_source *cs, const char *name, lumx_i
     lumx_source_free(cs);
     if (rc < 0)
         return cli_fail(st, rc);
-    if (!st->no_history && st->cmdline && (rc = lumx_meta_add(&im->meta, LUMX_KEY_HISTORY,
-                                                               st->cmdline)) < 0) {
-        lumx_image_free(im);
-        return cli_fail(st, rc);
-    }
-    lumx_stream *os;
-    int ret = cli_open_output(st, name, 1, &os);
-    if (ret == 0) {
-        lumx_image_wopts wo = {.compression = LUMX_EXR_PIZ};
-        lumx_png_opts po = {0};
-        rc = f == LUMX_IMG_PNG ? lumx_png_write(os, im, &po, &st->opts)
-                               : lumx_image_write(os, im, f, &wo, &st->opts);
-        ret = cli_finish_output(st, os, rc);
-    }
+    lumx_image_wopts wo = {.compression = LUMX_EXR_PIZ};
+    lumx_png_opts po = {0};
+    int ret = cli_write_picture(st, name, im, f, &wo, &po);
     lumx_image_free(im);
     return ret;
 }
