@@ -26,29 +26,76 @@ static void quote_arg(lumx_sbuf *b, const char *a)
     lumx_sbuf_putc(b, q);
 }
 
+/* The history line: "lumx CMD" and the arguments in their original order,
+ * less those cli_global_opt marked as not affecting the output (--threads:
+ * the bytes of an output are the same for any thread count, README). */
+static char *history_line(const cli_state *st)
+{
+    lumx_sbuf b;
+    lumx_sbuf_init(&b);
+    lumx_sbuf_puts(&b, "lumx ");
+    lumx_sbuf_puts(&b, st->cmd);
+    for (int i = 0; i < st->nargs; i++) {
+        int drop = 0;
+        for (int k = 0; k < st->ndrop && !drop; k++)
+            drop = st->args[i] == st->drop[k];
+        if (drop)
+            continue;
+        lumx_sbuf_putc(&b, ' ');
+        quote_arg(&b, st->args[i]);
+    }
+    return lumx_sbuf_take(&b, NULL);
+}
+
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
 {
     memset(st, 0, sizeof *st);
     st->cmd = cmd;
     lumx_opts_init(&st->opts);
-    lumx_sbuf b;
-    lumx_sbuf_init(&b);
-    lumx_sbuf_puts(&b, "lumx ");
-    lumx_sbuf_puts(&b, cmd);
-    for (int i = 1; i < argc; i++) {
-        lumx_sbuf_putc(&b, ' ');
-        quote_arg(&b, argv[i]);
+    /* getopt_long permutes argv: keep the original order for the history */
+    st->nargs = argc > 1 ? argc - 1 : 0;
+    st->args = lumx_calloc(st->nargs ? (size_t)st->nargs : 1, sizeof *st->args);
+    if (st->args) {
+        for (int i = 0; i < st->nargs; i++)
+            st->args[i] = argv[i + 1];
+        st->cmdline = history_line(st);
     }
-    st->cmdline = lumx_sbuf_take(&b, NULL);
     const char *fa = getenv("LUMX_FAIL_ALLOC");
     if (fa && *fa)
         lumx_alloc_fail_after(strtoull(fa, NULL, 10));
+}
+
+/* Leave the option whose argument getopt_long returned in arg out of the
+ * history line: the word holding arg ("--threads=N"), or the word arg is and
+ * the option word before it ("--threads N").  Found by address among the
+ * original arguments, so neither getopt's permutation nor a subcommand's
+ * shifted argv matters. */
+static void drop_from_history(cli_state *st, const char *arg)
+{
+    if (!st->args || !arg || st->ndrop + 2 > (int)(sizeof st->drop / sizeof *st->drop))
+        return;
+    for (int i = 0; i < st->nargs; i++) {
+        char *w = st->args[i];
+        if (arg == w && i > 0) {
+            st->drop[st->ndrop++] = st->args[i - 1];
+            st->drop[st->ndrop++] = w;
+            break;
+        }
+        if (arg > w && arg <= w + strlen(w)) {
+            st->drop[st->ndrop++] = w;
+            break;
+        }
+    }
+    free(st->cmdline);
+    st->cmdline = history_line(st);
 }
 
 void cli_done(cli_state *st)
 {
     free(st->cmdline);
     st->cmdline = NULL;
+    free(st->args);
+    st->args = NULL;
 }
 
 void cli_error(const cli_state *st, const char *fmt, ...)
@@ -111,6 +158,7 @@ int cli_global_opt(cli_state *st, int c, const char *arg)
             return -1;
         }
         st->opts.threads = (unsigned)u;
+        drop_from_history(st, arg);
         return 1;
     case OPT_MEM:
         if (lumx_parse_size(arg, &st->opts.mem) < 0 || st->opts.mem < (1u << 20)) {

@@ -83,7 +83,11 @@ typedef struct cli_state {
     const char *cmd; /* command name for messages */
     lumx_opts opts;
     int force, quiet, no_history, progress;
-    char *cmdline; /* history line: "lumx <cmd> args..." */
+    char *cmdline; /* history line: "lumx <cmd> args...", without --threads */
+    /* for the history line: the arguments in their order before getopt_long
+     * permuted argv, and those to leave out */
+    char **args, *drop[8];
+    int nargs, ndrop;
 } cli_state;
 
 /* Initialise from argv (records the command line). */
