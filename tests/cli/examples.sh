@@ -36,9 +36,10 @@ E=$SRCDIR/examples
 work=$(mktemp -d "${TMPDIR:-/tmp}/lumx-ex.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 cd "$work"
-fails=0 n=0
+fails=0 n=0 skips=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
 bad() { n=$((n + 1)); fails=$((fails + 1)); echo "FAIL $n - $1"; }
+skip() { n=$((n + 1)); skips=$((skips + 1)); echo "SKIP $n - $1"; echo "SKIPPED: $1" >&2; }
 check() { # NAME AWK-CONDITION-PROGRAM FILE...: the program exits 0 when it holds
     name=$1 prog=$2
     shift 2
@@ -95,15 +96,19 @@ if DSAMPLES=1024 QUICK=1 RES=48x36 SAMPLES=16 sh "$E/one-window/run.sh" "$LUMX" 
     done
     vals dec21_roof.txt > roof.v
     check "example 1: the rooftop ($(cat roof.v)) above every workplane sensor" \
-        'NR == FNR { r = $1; next } $1 >= r { bad = 1 } END { exit bad || !(r > 0) }' roof.v d_clear.v
-    check "example 1: blind and fabric below clear, sensor by sensor" \
-        'FILENAME ~ /clear/ { c[FNR] = $1; next } !($1 < c[FNR]) { bad = 1 } END { exit bad }' \
-        d_clear.v d_blinds.v d_fabric.v m_clear.v
+        'NR == FNR { r = $1; next } $1 >= r { bad = 1 } END { exit bad || !(r > 0) || NR != 6 }' roof.v d_clear.v
+    # the first file is the clear pane's five values, each next file five of a shade's
+    below='FNR == NR { c[FNR] = $1; next } FNR == 1 { nf++ } !($1 < c[FNR]) { bad = 1 } FNR > 5 { bad = 1 }
+        END { exit bad || NR != 5 * (nf + 1) || nf != 2 }'
+    check "example 1: blind and fabric below clear, sensor by sensor, Dec 21 15:00" "$below" \
+        d_clear.v d_blinds.v d_fabric.v
+    check "example 1: blind and fabric below clear, sensor by sensor, annual mean" "$below" \
+        m_clear.v m_blinds.v m_fabric.v
     if [ -d "${SHARED:-}/reference/room1" ] && [ -f "$SHARED/data/frads/blinds30.xml" ]; then
         check "example 1 against Radiance (room1): blind, Dec 21 15:00, $(tr '\n' ' ' < d_blinds.v | cut -c1-50) vs 1962 1016 371 219 175 within 8 %" \
             'BEGIN { split("1962 1016 371 219 175", w) } { d = $1 / w[NR] - 1; if (d < -0.08 || d > 0.08) bad = 1 } END { exit bad || NR != 5 }' d_blinds.v
     else
-        echo "SKIPPED: ../shared/ is not present (expected at ${SHARED:-?}): example 1 was not compared with Radiance's room1 results" >&2
+        skip "example 1 against Radiance (room1): ../shared/ is not present (expected at ${SHARED:-?})"
     fi
     # the frames are named by their time step in the year (Jan 21 12:30 is step 492, Dec 21 12:30 step 8508)
     for f in moment_clear.hdr moment_clear.png sheet_clear.png seq_clear_0492.hdr seq_clear_8508.hdr; do
@@ -140,7 +145,7 @@ if QUICK=1 sh "$E/bands/run.sh" "$LUMX" bands > bands.log 2>&1; then
     done
     check "bands: scheduled between all-shaded and all-clear at every sensor ($(tr '\n' ' ' < scheduled.v))" \
         'FILENAME ~ /clear/ { c[FNR] = $1; next } FILENAME ~ /^shade/ { s[FNR] = $1; next }
-         !($1 <= c[FNR] && $1 >= s[FNR] && s[FNR] < c[FNR]) { bad = 1 } END { exit bad || FNR != 5 }' \
+         !($1 <= c[FNR] && $1 >= s[FNR] && s[FNR] < c[FNR]) { bad = 1 } END { exit bad || NR != 15 || FNR != 5 }' \
         clear.v shade.v scheduled.v
     cd ..
 else
@@ -148,5 +153,5 @@ else
     tail -20 bands.log
 fi
 
-echo "$n checks, $fails failed"
+echo "$n checks, $fails failed, $skips skipped"
 [ "$fails" = 0 ]

@@ -15,21 +15,20 @@ cd "$work"
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-# Independent sum of all values: awk over ascii, od over float data.
-indep_sum() {
+# Independent parse of the values, one a line in file order: awk over ascii,
+# od over float data (od prints 7 or more significant digits of a float32).
+indep_vals() {
     f=$1
     fmt=$(sed -n '/^$/q; s/^FORMAT= *//p' "$f" | tr -d ' ')
     hdr=$(awk 'BEGIN{n=0} {n += length($0) + 1} /^$/{print n; exit}' "$f")
     case ${fmt:-ascii} in
-    ascii) tail -c +$((hdr + 1)) "$f" | awk '{for (i = 1; i <= NF; i++) s += $i} END {printf "%.10g\n", s}' ;;
-    float) tail -c +$((hdr + 1)) "$f" | od -An -v -tf4 | awk '{for (i = 1; i <= NF; i++) s += $i} END {printf "%.10g\n", s}' ;;
+    ascii) tail -c +$((hdr + 1)) "$f" | awk '{for (i = 1; i <= NF; i++) print $i}' ;;
+    float) tail -c +$((hdr + 1)) "$f" | od -An -v -tf4 | awk '{for (i = 1; i <= NF; i++) print $i}' ;;
     esac
 }
-
-lumx_sum() {
-    "$LUMX" info --stats "$1" | awk '/^ +[0-9]+ / && NF == 7 {
-        # mean * count: count = values per component = rows * cols
-        s += $4 * n } /^dimensions:/ { n = $2 * $4 } END {printf "%.10g\n", s}'
+# What lumx reads, in the same order (its ascii output: 9 digits, exact for float32).
+lumx_vals() {
+    "$LUMX" convert --to ascii "$1" - | sed '1,/^$/d' | awk '{for (i = 1; i <= NF; i++) print $i}'
 }
 
 for f in "$SHARED"/data/radiance/test/*/ref/*.mtx "$SHARED"/data/radiance/test/gen/ref/test.smx \
@@ -43,10 +42,17 @@ for f in "$SHARED"/data/radiance/test/*/ref/*.mtx "$SHARED"/data/radiance/test/g
     nr=$(sed -n '/^$/q; s/^NROWS=//p' "$f")
     nc=$(sed -n '/^$/q; s/^NCOLS=//p' "$f")
     grep -q "dimensions:  $nr x $nc x" info.txt || fail "$b: dimensions $(grep dimensions info.txt), header $nr x $nc"
-    # values: compare sums with the independent parse (float sums differ in rounding only)
-    a=$(indep_sum "$f"); l=$(lumx_sum "$f")
-    awk -v a="$a" -v l="$l" 'BEGIN { d = a - l; if (d < 0) d = -d; s = (a < 0 ? -a : a) + 1e-30;
-        exit !(d / s < 1e-6) }' || fail "$b: sum of values $l, independent parse $a"
+    # values, one by one against the independent parse, and their number:
+    # relative 1e-6 is the rounding of 7 printed digits (5e-7) with margin;
+    # an atol of 1e-30 for the zeros
+    ncomp=$(sed -n '/^$/q; s/^NCOMP=//p' "$f")
+    indep_vals "$f" > v1
+    lumx_vals "$f" > v2
+    paste v1 v2 | awk -v n="$((nr * nc * ${ncomp:-3}))" -v b="$b" '
+        { d = $1 - $2; if (d < 0) d = -d; a = $1 < 0 ? -$1 : $1
+          if (NF != 2 || d > 1e-6 * a + 1e-30) { printf "%s: value %d: %s read as %s\n", b, NR - 1, $1, $2; bad = 1; exit } }
+        END { if (!bad && NR != n) { printf "%s: %d values, expected %d\n", b, NR, n; bad = 1 } exit bad }' ||
+        fail "$b: values differ from an independent parse"
     # Radiance -> LMX -> Radiance (same format): exact values, header lines kept in order
     fmt=$(sed -n '/^$/q; s/^FORMAT= *//p' "$f" | tr -d ' ')
     "$LUMX" convert "$f" x.lmx || { fail "$b: to LMX"; continue; }

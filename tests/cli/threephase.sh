@@ -24,8 +24,10 @@ V=$S/matrices/photocells.vmx D=$S/matrices/window_mf4_nr.dmx X=$SHARED/data/frad
 "$LUMX" cmp --rtol 2e-6 dec.lmx "$S/results/dec21_15h.dat" || fail "dec21 vs dctimestep"
 # and the illuminances the room1 README lists (1962 / 1016 / 371 / 219 / 175 lux, rooftop 0)
 "$LUMX" lux dec.lmx --to ascii -o lux.txt
-sed '1,/^$/d' lux.txt | awk 'NR==1 && $1 != 0 {exit 1}
-    NR>1 { split("1962 1016 371 219 175", w); d = $1 - w[NR-1]; if (d < -1 || d > 1) exit 1 }' ||
+# (the README's figures are rounded to 1 lux: within 1)
+sed '1,/^$/d' lux.txt | awk 'NR==1 && $1 != 0 { bad = 1 }
+    NR>1 { split("1962 1016 371 219 175", w); d = $1 - w[NR-1]; if (d < -1 || d > 1) bad = 1 }
+    END { exit bad || NR != 6 }' ||
     fail "dec21 illuminances: $(sed '1,/^$/d' lux.txt | tr '\n' ' ')"
 "$LUMX" timestep "$V" "$X" "$D" "$S/skies/test_wea_mf4.smx" -o t56.lmx || fail "56-step product"
 "$LUMX" cmp --rtol 2e-6 --atol 1e-9 t56.lmx "$S/results/test_wea_56.dat" || fail "56 steps vs dctimestep"
