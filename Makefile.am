@@ -93,14 +93,23 @@ man_pages.c: $(dist_man_MANS) $(srcdir)/man/man2c.sh
 	mv $(abs_builddir)/$@.tmp $(abs_builddir)/$@
 
 # ---- tests ------------------------------------------------------------------------
+# Every line of a .tst file (tests/cli/run_tst.sh) is a TAP test of its own,
+# so that the summary counts them and their skips; .sh tests skip as a whole
+# (exit 77).
 TEST_EXTENSIONS = .tst .sh
+TAP_DRIVER = env AM_TAP_AWK='$(AWK)' $(SHELL) $(top_srcdir)/build-aux/tap-driver.sh
+TST_LOG_DRIVER = $(TAP_DRIVER)
+# run_tst.sh exits 1 when a line failed, which its "not ok" lines already say
+AM_TST_LOG_DRIVER_FLAGS = --ignore-exit
 TST_LOG_COMPILER = $(SHELL) $(srcdir)/tests/cli/run_tst.sh
 SH_LOG_COMPILER = $(SHELL)
+# `make check SHARED=/nonexistent` runs the suite as without ../shared/
+SHARED = $(abs_srcdir)/../shared
 AM_TESTS_ENVIRONMENT = \
 	LUMX='$(abs_builddir)/lumx'; export LUMX; \
 	SRCDIR='$(abs_srcdir)'; export SRCDIR; \
 	BUILDDIR='$(abs_builddir)'; export BUILDDIR; \
-	SHARED='$(abs_srcdir)/../shared'; export SHARED; \
+	SHARED='$(SHARED)'; export SHARED; \
 	FIXTURES='$(abs_srcdir)/fixtures'; export FIXTURES;
 
 unit_tests = \
@@ -111,6 +120,7 @@ unit_tests = \
 	tests/unit/test_basis
 
 cli_tests = \
+	tests/cli/harness.sh \
 	tests/cli/usage.tst \
 	tests/cli/convert.tst \
 	tests/cli/badinput.tst \

@@ -6,6 +6,8 @@ AC_CONFIG_AUX_DIR([build-aux])
 AC_CONFIG_MACRO_DIR([m4])
 AC_CONFIG_HEADERS([config.h])
 AM_INIT_AUTOMAKE([foreign subdir-objects parallel-tests -Wall -Werror 1.16])
+# the .tst lines and the cmocka tests are TAP (Makefile.am: TAP_DRIVER)
+AC_REQUIRE_AUX_FILE([tap-driver.sh])
 AM_SILENT_RULES([yes])
 
 AC_PROG_CC

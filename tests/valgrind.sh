@@ -43,7 +43,7 @@ for t in ${VALGRIND_TST:-$(cd "$top" && ls tests/cli/*.tst)}; do
         echo "  ok    $t: $(tail -1 "$logs/$t.out")"
     else
         echo "  FAIL  $t"
-        grep -A12 '^FAIL' "$logs/$t.out" | head -40
+        grep -A12 '^not ok' "$logs/$t.out" | head -40
         fails=$((fails + 1))
     fi
 done

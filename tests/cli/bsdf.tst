@@ -28,5 +28,5 @@
 1 | layer 2 asked for, the file has 1 | $LUMX bsdf --layer 2 $FIX/ok-nine-front.xml x.lmx
 1 | line 1: malformed XML: Start tag expected | $LUMX bsdf $FIX/ok-ascii-2x3.mtx x.lmx
 1 | no-such.xml | $LUMX bsdf no-such.xml x.lmx
-0 | . | $LUMX bsdf $FIX/bsdf-malformed.xml gone.lmx; test $? = 1 && test ! -e gone.lmx
+1 | bsdf-malformed.xml: line 39: malformed XML | echo keep > gone.lmx && $LUMX bsdf $FIX/bsdf-malformed.xml gone.lmx
 1 | line 62: ScatteringData value 23 (4.74e+72) is implausibly large | $LUMX bsdf --solar $FIX/bsdf-value-too-large.xml x.lmx

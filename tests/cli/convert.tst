@@ -31,5 +31,5 @@
 0 | same | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX cmp x.lmx $FIX/nan.mtx
 # stats
 0 | zeros | $LUMX info --stats $FIX/ok-night.lmx
-# binary is not written to a terminal (script gives a tty when available)
-0 | . | command -v script >/dev/null || exit 0; script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null | grep -q 'refusing to write binary'
+# binary is not written to a terminal (script gives one; without a pseudo-terminal: SKIP)
+1 | lumx convert: refusing to write binary data to a terminal | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null

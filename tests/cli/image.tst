@@ -12,7 +12,7 @@
 0 | -vh 40 | printf 'rvu -vtv -vp 1 2 3 -vd 0 1 0 -vh 70 -vv 70\n' > v.vf && $LUMX view show v.vf -vh 40
 # impossible views: exit 1, named, nothing written
 1 | illegal horizontal view size | $LUMX view rays -vtv -vh 180 -x 4 -y 4 x.lmx
-1 | . | $LUMX view rays -vth -vh 200 -x 4 -y 4 x.lmx; r=$?; test ! -e x.lmx && exit $r
+1 | illegal horizontal view size -vh 200 for -vth | $LUMX view rays -vth -vh 200 -x 4 -y 4 x.lmx
 1 | view up | $LUMX view rays -vd 0 0 1 -vu 0 0 1 x.lmx
 1 | no view in file | printf 'nothing here\n' > e.vf && $LUMX view rays -vf e.vf x.lmx
 2 | unknown view type | $LUMX view rays -vtq x.lmx
@@ -29,23 +29,25 @@
 0 | same | $LUMX gen --shape 60x5 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --multipart --float g.lmx all.exr && $LUMX image convert --float --part 3 all.exr p.exr && $LUMX image convert --col 3 --float g.lmx q.exr && $LUMX image join a.lmx p.exr && $LUMX image join b.lmx q.exr && $LUMX cmp --rtol 0 a.lmx b.lmx
 0 | PNG | $LUMX gen --shape 60x5 --rows 'pixel width=10 height=6' g.lmx && $LUMX image sheet g.lmx s.png && head -c 4 s.png
 0 | PNG | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' --units illuminance g.lmx && $LUMX image convert --falsecolor --decades 2 g.lmx fc.png && head -c 4 fc.png
-0 | same | $LUMX gen --shape 60x1 --size 1 --rows 'pixel width=10 height=6' g.lmx 2>/dev/null; $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --size 6x10 --float g.lmx 'x_%d.exr' && $LUMX image join j.lmx x_0.exr && $LUMX convert --rows 'pixel width=10 height=6' j.lmx k.lmx && $LUMX cmp --rtol 0 g.lmx k.lmx
+0 | same | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --size 6x10 --float g.lmx 'x_%d.exr' && $LUMX image join j.lmx x_0.exr && $LUMX convert --rows 'pixel width=10 height=6' j.lmx k.lmx && $LUMX cmp --rtol 0 g.lmx k.lmx
 # bad input: a pattern matching nothing, sizes that differ, truncated pictures, DWA on OpenEXR 3.1
-1 | matches no file | $LUMX image join x.lmx 'none_%03d.hdr'; r=$?; test ! -e x.lmx && exit $r
+1 | matches no file | $LUMX image join x.lmx 'none_%03d.hdr'
 1 | is 11 x 6, but | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' a.lmx && $LUMX gen --shape 66x1 --rows 'pixel width=11 height=6' b.lmx && $LUMX image split a.lmx 'a_%d.hdr' && $LUMX image split b.lmx 'b_%d.hdr' && $LUMX image join x.lmx a_0.hdr b_0.hdr
 1 | truncated | $LUMX gen --shape 600x1 --rows 'pixel width=30 height=20' a.lmx && $LUMX image split a.lmx 'a_%d.hdr' && head -c 1500 a_0.hdr > t.hdr && $LUMX image join x.lmx t.hdr
-1 | t.exr | $LUMX gen --shape 600x1 --rows 'pixel width=30 height=20' a.lmx && $LUMX image split a.lmx 'a_%d.exr' && head -c 500 a_0.exr > t.exr && $LUMX image convert t.exr x.hdr; r=$?; test ! -e x.hdr && exit $r
+1 | t.exr | $LUMX gen --shape 600x1 --rows 'pixel width=30 height=20' a.lmx && $LUMX image split a.lmx 'a_%d.exr' && head -c 500 a_0.exr > t.exr && $LUMX image convert t.exr x.hdr
 1 | the rows are not pixels | $LUMX gen --shape 60x2 g.lmx && $LUMX image split g.lmx 'f_%d.hdr'
 1 | 60 rows are not a 7 x 7 picture | $LUMX gen --shape 60x2 g.lmx && $LUMX image split --size 7x7 g.lmx 'f_%d.hdr'
 2 | only one %d | $LUMX gen --shape 60x2 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split g.lmx 'f_%s.hdr'
 2 | expected a subcommand | $LUMX image frobnicate a b
+
+# timestep with an image V writes one picture per step: the same pixels as the product's
+# column through lumx image convert (HDR: the same RGBE encoding; EXR: the same halves)
+0 | same | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 48x145 --seed 1 --rows "pixel width=8 height=6" --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 3 --rows "$K" d.lmx && $LUMX gen --shape 146x30 --seed 4 --night s.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx --cols 10-12 -o 'f_%02d.hdr' && test -f f_10.hdr && test -f f_12.hdr && ! test -f f_13.hdr && $LUMX timestep v.lmx t.lmx d.lmx s.lmx -o all.lmx && $LUMX image convert --col 12 all.lmx c12.hdr && $LUMX cmp --rtol 0 f_12.hdr c12.hdr > /dev/null && $LUMX timestep v.lmx t.lmx d.lmx s.lmx --cols 12 -o 'e_%02d.exr' && $LUMX image convert --col 12 all.lmx c12.exr && $LUMX image join e.lmx e_12.exr && $LUMX image join c.lmx c12.exr && $LUMX cmp --rtol 0 e.lmx c.lmx
+2 | pictures need an image view matrix | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 5x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --rows "$K" d.lmx && $LUMX gen --shape 146x3 s.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx -o 'f_%02d.exr'
+
 SHARED
 # the picture Radiance's dctimestep made reads, converts and comes back the same
 0 | same | $LUMX image join a.lmx $SHARED/reference/room1/results/dec21_15h.hdr && $LUMX image convert $SHARED/reference/room1/results/dec21_15h.hdr r.hdr && $LUMX image join b.lmx r.hdr && $LUMX cmp --rtol 0 a.lmx b.lmx
 0 | same | $LUMX image convert --float $SHARED/reference/room1/results/dec21_15h.hdr r.exr && $LUMX image join a.lmx r.exr && $LUMX image join b.lmx $SHARED/reference/room1/results/dec21_15h.hdr && $LUMX cmp --rtol 0 a.lmx b.lmx
 0 | -x 256 -y 256 | $LUMX view rays -vf $SHARED/reference/room1/scene/room.vf -x 256 -y 256 -d
 
-# timestep with an image V writes one picture per step: the same pixels as the product's
-# column through lumx image convert (HDR: the same RGBE encoding; EXR: the same halves)
-0 | same | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 48x145 --seed 1 --rows "pixel width=8 height=6" --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 3 --rows "$K" d.lmx && $LUMX gen --shape 146x30 --seed 4 --night s.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx --cols 10-12 -o 'f_%02d.hdr' && test -f f_10.hdr && test -f f_12.hdr && ! test -f f_13.hdr && $LUMX timestep v.lmx t.lmx d.lmx s.lmx -o all.lmx && $LUMX image convert --col 12 all.lmx c12.hdr && $LUMX cmp --rtol 0 f_12.hdr c12.hdr > /dev/null || { echo pixels differ; exit 1; }; $LUMX timestep v.lmx t.lmx d.lmx s.lmx --cols 12 -o 'e_%02d.exr' && $LUMX image convert --col 12 all.lmx c12.exr && $LUMX image join e.lmx e_12.exr && $LUMX image join c.lmx c12.exr && $LUMX cmp --rtol 0 e.lmx c.lmx
-2 | pictures need an image view matrix | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 5x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --rows "$K" d.lmx && $LUMX gen --shape 146x3 s.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx -o 'f_%02d.exr'

@@ -10,7 +10,7 @@
 # other occupancy, thresholds and a 0/1 schedule that keeps the first day only
 0 | 24 of 48 steps occupied | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && $LUMX metrics --occupied 0-12 a.lmx
 0 | 0 0.0000 0.8333 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && $LUMX metrics --threshold 600 a.lmx
-0 | 10 of 48 steps occupied | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && printf '#?RADIANCE\nNROWS=1\nNCOLS=48\nNCOMP=1\nFORMAT=ascii\n\n' > occ.txt && for i in $(seq 48); do [ $i -le 24 ] && echo 1 || echo 0; done >> occ.txt && $LUMX metrics --occupancy occ.txt a.lmx
+0 | 10 of 48 steps occupied | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 500:500 --cols "$T" a.lmx && printf '#?RADIANCE\nNROWS=1\nNCOLS=48\nNCOMP=1\nFORMAT=ascii\n\n' > occ.txt && for i in $(seq 48); do echo $((i <= 24)); done >> occ.txt && $LUMX metrics --occupancy occ.txt a.lmx
 # ASE from the direct-sun illuminance: 20 occupied hours over 1000 lux
 0 | ASE1000,10 50.0 % of the area | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 1200:1200 --cols "$T" a.lmx && $LUMX gen --shape 1x48x1 --range 0:0 --cols "$T" b.lmx && $LUMX concat a.lmx b.lmx -o d.lmx && $LUMX metrics --direct d.lmx --ase 1000,10 d.lmx
 0 | ASE1000,250 0.0 % of the area | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 1x48x1 --range 1200:1200 --cols "$T" a.lmx && $LUMX metrics --direct a.lmx a.lmx

@@ -7,8 +7,9 @@
 2 | unknown command | $LUMX help frobnicate
 # every command in the table prints its manual page for `help CMD`, its usage for
 # `CMD --help`, and exits 2 with the usage on missing arguments
-0 | . | for c in $($LUMX --help | awk '/^Commands:/{f=1;next} /^$/{f=0} f{print $1}'); do $LUMX help $c | grep -q "^       lumx-$c - " || { echo "no manual page: $c"; exit 1; }; $LUMX $c --help | grep -q "^Usage: lumx $c" || exit 1; $LUMX $c > /dev/null 2>&1; [ $? = 2 ] || { echo "no exit 2: $c"; exit 1; }; done
-0 | info | $LUMX --help | grep -c '^  [a-z]' | grep -qv '^0$' && echo info
+# (28 commands today: a --help whose list cannot be read must not pass by running no loop)
+0 | . | cs=$($LUMX --help | awk '/^Commands:/{f=1;next} /^$/{f=0} f{print $1}') && test $(echo $cs | wc -w) -ge 28 || fail "--help lists: $cs"; for c in $cs; do $LUMX help $c | grep "^       lumx-$c - " > /dev/null || fail "no manual page: $c"; $LUMX $c --help | grep "^Usage: lumx $c" > /dev/null || fail "no usage: $c"; want 2 $LUMX $c > /dev/null 2>&1; done
+0 |   info       describe a matrix | $LUMX --help
 2 | --threads: expected | $LUMX convert --threads 0 $FIX/ok-small.lmx x.lmx
 2 | --mem: expected | $LUMX convert --mem lots $FIX/ok-small.lmx x.lmx
 2 | --tile: expected | $LUMX convert --tile 5 $FIX/ok-small.lmx x.lmx
