@@ -93,15 +93,17 @@ man_pages.c: $(dist_man_MANS) $(srcdir)/man/man2c.sh
 	mv $(abs_builddir)/$@.tmp $(abs_builddir)/$@
 
 # ---- tests ------------------------------------------------------------------------
-# Every line of a .tst file (tests/cli/run_tst.sh) is a TAP test of its own,
-# so that the summary counts them and their skips; .sh tests skip as a whole
-# (exit 77).
+# Every line of a .tst file (tests/cli/run_tst.sh) and every cmocka test
+# (tests/unit/tap.sh) is a TAP test of its own, so that the summary counts
+# them and their skips; .sh tests skip as a whole (exit 77).
 TEST_EXTENSIONS = .tst .sh
 TAP_DRIVER = env AM_TAP_AWK='$(AWK)' $(SHELL) $(top_srcdir)/build-aux/tap-driver.sh
 TST_LOG_DRIVER = $(TAP_DRIVER)
 # run_tst.sh exits 1 when a line failed, which its "not ok" lines already say
 AM_TST_LOG_DRIVER_FLAGS = --ignore-exit
 TST_LOG_COMPILER = $(SHELL) $(srcdir)/tests/cli/run_tst.sh
+LOG_DRIVER = $(TAP_DRIVER)
+LOG_COMPILER = $(SHELL) $(srcdir)/tests/unit/tap.sh
 SH_LOG_COMPILER = $(SHELL)
 # `make check SHARED=/nonexistent` runs the suite as without ../shared/
 SHARED = $(abs_srcdir)/../shared
@@ -152,7 +154,7 @@ tests_unit_test_basis_SOURCES = tests/unit/test_basis.c tests/unit/testutil.h
 tests_unit_test_basis_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_basis_LDADD = $(UNIT_LDADD)
 
-EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh \
+EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh tests/unit/tap.sh \
 	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run man/man2c.sh
 
 # ---- fuzz targets (./configure --enable-fuzzing CC=clang) -------------------------

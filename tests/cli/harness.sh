@@ -4,8 +4,8 @@
 # that cannot fail as it claims (and accepts the forms the .tst files use);
 # run_tst.sh itself fails a line whose lumx (a stand-in here, made to
 # misbehave on request) leaves or changes files on failure, exits otherwise
-# than EXIT, or leaves temporaries, and skips only what it must.  Without
-# these a harness bug would pass lines.
+# than EXIT, or leaves temporaries, and skips only what it must; tap.sh makes
+# a cmocka skip a TAP skip.  Without these a harness bug would pass lines.
 set -u
 : "${SRCDIR:?}"
 R=$SRCDIR/tests/cli/run_tst.sh
@@ -152,6 +152,16 @@ n=$((n + 2))
 grep -A12 "^not ok 11 " tap.txt | grep -q 'leave x.lmx (exit 1) left .*/x.lmx' || fail "a leftover is not named"
 # (each line in a directory of its own: the "stale" pair above)
 [ -z "$(ls -A t)" ] || fail "run_tst.sh left $(ls -A t) in its TMPDIR"
+
+# ---- tap.sh: a cmocka skip is a TAP skip, the exit status is kept --------------
+printf '#!/bin/sh\necho 1..3\necho "ok 1 - a"\necho "not ok 2 # SKIP b"\necho "not ok 3 - c"\nexit 1\n' > fake-unit
+chmod +x fake-unit
+out=$(sh "$SRCDIR/tests/unit/tap.sh" ./fake-unit)
+rc=$?
+n=$((n + 1))
+[ $rc = 1 ] || fail "tap.sh lost the exit status ($rc)"
+case $out in *"ok 2 # SKIP b"*) ;; *) fail "tap.sh: skip not rewritten: $out" ;; esac
+case $out in *"not ok 3 - c"*) ;; *) fail "tap.sh: failure rewritten: $out" ;; esac
 
 [ $fails = 0 ] || { echo "$fails of $n harness checks failed"; exit 1; }
 echo "harness: $n checks"
