@@ -160,8 +160,8 @@ out=$(sh "$SRCDIR/tests/unit/tap.sh" ./fake-unit)
 rc=$?
 n=$((n + 1))
 [ $rc = 1 ] || fail "tap.sh lost the exit status ($rc)"
-case $out in *"ok 2 # SKIP b"*) ;; *) fail "tap.sh: skip not rewritten: $out" ;; esac
-case $out in *"not ok 3 - c"*) ;; *) fail "tap.sh: failure rewritten: $out" ;; esac
+printf '%s\n' "$out" | grep -qx 'ok 2 # SKIP b' || fail "tap.sh: skip not rewritten: $out"
+printf '%s\n' "$out" | grep -qx 'not ok 3 - c' || fail "tap.sh: failure rewritten: $out"
 
 [ $fails = 0 ] || { echo "$fails of $n harness checks failed"; exit 1; }
 echo "harness: $n checks"
