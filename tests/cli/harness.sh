@@ -50,6 +50,8 @@ rejects '`if` can skip' '0 | . | if $LUMX --help | grep matmul > /dev/null; then
 rejects 'needs an END rule' "0 | . | \$LUMX info --to ascii a | tail -1 | awk '{ exit !(\$1 >= 0) }'"
 rejects 'grep -q` stops reading' '0 | . | $LUMX help convert | grep -q lumx-convert'
 rejects 'runs no $LUMX' '0 | . | cmp a b'
+rejects 'other than as $LUMX' '0 | . | $LUMX info a && $BUILDDIR/lumx info b'
+rejects 'other than as $LUMX' '0 | . | $LUMX info a && ../../build/lumx info b'
 rejects 'outside a SHARED block' '0 | same | $LUMX info $SHARED/reference/x.mtx'
 rejects 'must name the message' '1 | . | $LUMX convert a x.mtx'
 rejects 'EXIT must be a number' 'x | . | $LUMX info a'

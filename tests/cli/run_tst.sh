@@ -56,7 +56,8 @@
 #   * an awk program that exits without an END rule (on empty input it exits 0);
 #   * `$LUMX ... | grep -q` (grep stops reading and lumx may die of a broken
 #     pipe: grep ... > /dev/null);
-#   * a line without $LUMX, EXIT > 0 with ".", $SHARED outside a SHARED block,
+#   * a line without $LUMX, or running lumx other than as $LUMX ($BUILDDIR/lumx),
+#     EXIT > 0 with ".", $SHARED outside a SHARED block,
 #     a line in a SHARED block without $SHARED (skipped for nothing).
 set -u
 
@@ -198,6 +199,7 @@ $0 == "SHARED" { shared = 1; next }
     if (pat == "") bad("empty PATTERN (\".\" for none)")
     if (ex + 0 != 0 && pat == ".") bad("a failure must name the message it prints (PATTERN)")
     if (index(cmd, "$LUMX") == 0) bad("runs no $LUMX: the status compared is lumx\047s")
+    if (cmd ~ /BUILDDIR|\/lumx([ \t"\047;|&)]|$)/) bad("runs lumx other than as $LUMX: its status and leftovers would not be checked")
     if (!shared && cmd ~ /\$\{?SHARED/) bad("uses $SHARED outside a SHARED block (it would fail, not skip, without ../shared)")
     if (shared && cmd !~ /\$\{?SHARED/) bad("does not use $SHARED: put it before the SHARED line (it would be skipped without ../shared)")
     if (index(cmd, "$?")) bad("$? taken by hand: the harness compares lumx\047s status (EXIT) and checks leftovers itself")
