@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * WINDOW6 / LBNL BSDF XML (radiance-formats §4.4), read with libxml2.
+ * WINDOW6 / LBNL BSDF XML (formats/radiance.md §6.1, §6.3), read with libxml2.
  *
  * Structure: WindowElement / Optical / Layer / DataDefinition
  * (IncidentDataStructure Columns|Rows, AngleBasis...) and WavelengthData

@@ -233,7 +233,7 @@ static int planes_make(planes *pl, const lumx_image *im, const lumx_image_wopts 
         const float *px = im->data + i * im->ncomp;
         float v[3];
         if (ny) {
-            /* Y from RGB with Radiance's CIE weights (radiance-formats §11) */
+            /* Y from RGB with Radiance's CIE weights (formats/radiance.md §10) */
             v[0] = im->ncomp == 1 ? px[0]
                    : im->comps == LUMX_COMPS_XYZ
                        ? px[1]

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * Radiance pictures out (radiance-formats §2): the header, the resolution
+ * Radiance pictures out (formats/radiance.md §2.5): the header, the resolution
  * line, RGBE/XYZE encoding as Radiance's setcolr (truncating, §2.2) and
  * run-length scanlines byte-identical to Radiance's fwritecolrs (§2.3).
  */

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * DAYSIM / Radiance WEA files (radiance-formats §7.1): six header lines in
+ * DAYSIM / Radiance WEA files (formats/radiance.md §7.1, §7.4): six header lines in
  * this order,
  *     place <city>_<country>
  *     latitude <deg north>

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * Weather files: dispatch between EPW and WEA, and the checks both share
- * (radiance-formats §7.1, §7.5).  Every value the sky model uses is checked
+ * (formats/radiance.md §7).  Every value the sky model uses is checked
  * here, so the model never sees a missing marker or an impossible value.
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-/* Klems angular bases and the window frame (radiance-formats §4). */
+/* Klems angular bases and the window frame (formats/radiance.md §5). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

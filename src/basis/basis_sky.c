@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-/* Tregenza / Reinhart MF:n sky patches (radiance-formats §3.1). */
+/* Tregenza / Reinhart MF:n sky patches (formats/radiance.md §4). */
 #include <math.h>
 
 #include "../common/lumx_internal.h"

@@ -2,7 +2,7 @@
 /*
  * T and R matrices from a Klems BSDF, as Radiance's cm_loadBTDF/cm_loadBRDF
  * build them (src/util/cmbsdf.c on top of src/common/bsdf_m.c;
- * radiance-formats §4.4).
+ * formats/radiance.md §6.4).
  *
  * Radiance's loader takes the smallest value of each block out as a
  * Lambertian ("diffuse") part when it exceeds 0.01/pi, and the T builder

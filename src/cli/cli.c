@@ -10,8 +10,8 @@
 
 static void quote_arg(lumx_sbuf *b, const char *a)
 {
-    /* Radiance's printargs rule (radiance-formats §1.7), so the line reads
-     * back as a shell command. */
+    /* Quoted like Radiance's printargs lines (formats/radiance.md §1.7), so
+     * the line reads back as a shell command. */
     int need = !*a;
     for (const char *p = a; *p; p++)
         if (*p == ' ' || *p == '\t' || *p == '\n' || ((*p == '"' || *p == '\'') && p != a))

@@ -19,7 +19,7 @@
 #include "../common/lumx_internal.h"
 #include "lumx/lumx_image.h"
 
-/* Radiance's RGB -> Y weights and luminous efficacy (radiance-formats §11) */
+/* Radiance's RGB -> Y weights and luminous efficacy (formats/radiance.md §10) */
 #define CIE_R 0.265105820
 #define CIE_G 0.670105820
 #define CIE_B 0.064788360

@@ -11,7 +11,7 @@
 #include "../common/lumx_internal.h"
 #include "lumx/lumx_ops.h"
 
-/* radiance-formats.md §11: Radiance's primaries, no white balance */
+/* Radiance's primaries, no white balance (formats/radiance.md §10) */
 const double lumx_rgb2xyz[9] = {0.514144621, 0.323884480, 0.161970899,
                                 LUMX_CIE_RF, LUMX_CIE_GF, LUMX_CIE_BF,
                                 0.024100529, 0.122852734, 0.853046737};

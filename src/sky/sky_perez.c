@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * The Perez all-weather sky as gendaymtx computes it (radiance-formats §7.3).
+ * The Perez all-weather sky as gendaymtx computes it (formats/radiance.md §8.3-8.5).
  *
  * References: Perez, Ineichen, Seals, Michalsky, Stewart 1990, "Modeling
  * daylight availability and irradiance components from direct and global

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * Solar position: the simple algorithm of Radiance's src/gen/sun.c that
- * gensky (without -y) and gendaymtx use (radiance-formats §7.3 step 1):
+ * gensky (without -y) and gendaymtx use (formats/radiance.md §8.2):
  * declination 0.4093 sin(2 pi (J - 81) / 365), equation of time
  * 0.170 sin(4 pi (J - 80) / 373) - 0.129 sin(2 pi (J - 8) / 355), and the
  * standard-meridian correction.  Reproducing those tools needs exactly this,

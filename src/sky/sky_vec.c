@@ -5,7 +5,7 @@
  * CIE and uniform skies: gensky's computation (src/gen/gensky.c) of the sun
  * position, zenith, ground and solar radiance, passed through the precision
  * gensky prints them with (%.3e, sun direction %f), because in Radiance the
- * sky reaches genskyvec as text.  genskyvec (radiance-formats §6) then
+ * sky reaches genskyvec as text.  genskyvec (formats/radiance.md §9.2) then
  * averages skybright.cal over 16 deterministic directions per patch (the
  * calc-language hash rand() of record numbers), each sample a float as
  * rtrace returns it, times the sky colour; and spreads the sun over the 3

@@ -2,7 +2,7 @@
 /*
  * The estimators: D (window -> sky) and V (window -> sensors, pixels).
  *
- * Radiance conventions kept (radiance-formats §3-5):
+ * Radiance conventions kept (the bases, V and D: formats/radiance.md §4, §5):
  *  - Klems bins of the propagation direction of light INTO the room, in the
  *    frame of the window group (lumx_frame: Z = normal into the room).
  *  - D: rays leave the window outward, one Klems bin per row (genklemsamp's

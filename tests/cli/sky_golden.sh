@@ -54,7 +54,7 @@ same_3g t4.smx "$R/test_wea_mf4.smx" || fail "test_wea_mf4.smx: values do not pr
 # Radiance's test-dctimestep: gensky 3 21 10:15PST +s -g .3 -g 2.5 -a 36 -o 124 |
 # genskyvec -m 1 -c .92 1.03 1.2 | dctimestep '!rmtxop -ff -t test.mtx'.  The 2019
 # reference came from an older genskyvec/rtrace: Radiance's current tools differ
-# from it by 3.6e-4 relative RMS (radiance-formats §12); so do we.  Needs
+# from it by 3.6e-4 relative RMS (formats/radiance.md §9.2); so do we.  Needs
 # lumx transpose and matmul (the matrix algebra area).
 U=$SHARED/data/radiance/test/util/ref
 if "$LUMX" --help | grep -q '^  matmul' && "$LUMX" --help | grep -q '^  transpose'; then

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-/* Sky patches and Klems bins against the tables of radiance-formats §3-4. */
+/* Sky patches and Klems bins against the tables of formats/radiance.md §4.1, §5.1, §5.2. */
 #include "testutil.h"
 
 static void test_tregenza_table(void **state)

@@ -30,7 +30,7 @@ static void test_rgbe_rules(void **state)
     (void)state;
     uint8_t b[4];
     float c[3];
-    /* §2.2: 1.0 = 0.5 * 2^1: mantissa 128, exponent 129 */
+    /* formats/radiance.md §2.2: 1.0 = 0.5 * 2^1: mantissa 128, exponent 129 */
     float one[3] = {1, 0.5f, 0.25f};
     assert_ok(lumx_rgbe_encode(one, b));
     assert_int_equal(b[0], 128);

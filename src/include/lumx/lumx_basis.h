@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * Angular bases of the matrix method: Tregenza/Reinhart sky patches and Klems
- * window bins, in Radiance's ordering and frames (radiance-formats §3, §4).
+ * window bins, in Radiance's ordering and frames (formats/radiance.md §4, §5).
  * Shared by the sky generator, the BSDF reader, the tracer and the checks in
  * matmul.  Pure functions, thread safe.
  *
@@ -81,7 +81,7 @@ double lumx_klems_lambda(const lumx_klems_basis *b, int bin);
 /* The bin rotated by 180 degrees of azimuth within its band (reciprocity). */
 int lumx_klems_rotate180(const lumx_klems_basis *b, int bin);
 
-/* ---- the window frame (§4.3) ---------------------------------------------------
+/* ---- the window frame (§5.3) ---------------------------------------------------
  * Z = N, the window normal pointing INTO the room; X = up x N (normalised);
  * Y = N x X (the up vector made orthogonal to N).  A Klems direction is the
  * propagation direction of light into the room: theta from Z, phi from X

@@ -2,11 +2,11 @@
 /*
  * BSDFs for the matrix method: WINDOW6/LBNL XML files with Klems bases, the T
  * (and R) matrices Radiance builds from them, and plain specular glazing
- * (radiance-formats §4).
+ * (formats/radiance.md §6).
  *
  * Naming: blocks are named as the XML names them (WINDOW's orientation:
  * "front" is the outside).  Radiance swaps them: WINDOW "Transmission
- * Front" is Radiance's back-incident transmission tb, and so on (§4.4).
+ * Front" is Radiance's back-incident transmission tb, and so on (§6.2).
  *
  * Ownership: a lumx_bsdf belongs to the caller (lumx_bsdf_free); sources
  * made from it copy what they need.  Thread safety: a lumx_bsdf may be read

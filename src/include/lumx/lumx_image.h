@@ -97,7 +97,7 @@ typedef struct lumx_image_wopts {
     float dwa_level; /* DWA quality, 0 = library default (45) */
 } lumx_image_wopts;
 
-/* ---- Radiance HDR (formats/fmt_hdr_*.c, radiance-formats §2) --------------
+/* ---- Radiance HDR (formats/fmt_hdr_*.c, formats/radiance.md §2) --------------
  * Reading decodes as Radiance: (byte + 0.5) * 2^(E-136), 0 when E = 0, flat
  * or run-length decided per scanline; EXPOSURE and COLORCORR divided out;
  * VIEW= lines (applied in order), PIXASPECT= and PRIMARIES= kept in the

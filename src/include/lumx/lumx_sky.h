@@ -3,7 +3,7 @@
  * Skies: weather files (EPW, WEA), the annual sky matrix of the Perez
  * all-weather model as Radiance's gendaymtx makes it, and sky vectors for one
  * moment (CIE skies as gensky + genskyvec make them, Perez as gendaymtx
- * makes one column).  radiance-formats §3, §6, §7.
+ * makes one column).  formats/radiance.md §4, §7-9.
  *
  * Conventions: world +X east, +Y north, +Z up; sky patches in Radiance's
  * order (lumx_basis.h); longitudes degrees EAST, time zones hours EAST of
@@ -134,7 +134,7 @@ typedef struct lumx_sky_info {
  * float32, units radiance.  Headers: rows "sky mf=N ground=first"; columns a
  * time axis with the site (and a selection with daylight_only).
  *
- * The values are gendaymtx's (radiance-formats §7.3), computed with the same
+ * The values are gendaymtx's (formats/radiance.md §8), computed with the same
  * single-precision steps so they agree with its output to float rounding.
  * Columns are independent: they are computed on o->threads threads, and the
  * values do not depend on the thread count or on the tile grid.

@@ -69,7 +69,7 @@ typedef struct lumx_axis {
     lumx_klems klems;
     uint64_t nbins;
     int has_frame;    /* normal/up recorded */
-    double normal[3]; /* window normal pointing into the room (§4.3) */
+    double normal[3]; /* window normal pointing into the room (formats/radiance.md §5.3) */
     double up[3];
 
     /* SKY: Reinhart subdivision (1 = Tregenza), where the ground sits. */
