@@ -442,3 +442,8 @@ EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_cor
 	src/mpi/mpi_product.c src/mpi/mpi_trace.c tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh \
 	tests/mpi/mpi_trace.sh
 endif
+
+# ---- the format documents -----------------------------------------------------------
+# Every citation of a section of formats/radiance.md or formats/lmx.md names
+# one that exists (tests/doc/citations.sh).
+cli_tests += tests/doc/citations.sh
