@@ -447,3 +447,27 @@ endif
 # Every citation of a section of formats/radiance.md or formats/lmx.md names
 # one that exists (tests/doc/citations.sh).
 cli_tests += tests/doc/citations.sh
+
+# ---- the distribution tarball (make dist, make distcheck) ---------------------------
+# Data directories go in whole, so that a new fixture, seed corpus, benchmark
+# or example needs no entry here.  The hook adds the loose files of tests/
+# (helper scripts, fuzz targets not listed above, their dictionaries) by
+# pattern, and takes out anything an in-tree build or an editor left in the
+# copied directories: the tarball holds sources only.
+EXTRA_DIST += fixtures tests/fuzz/seeds bench examples tests/mkfixtures.sh
+dist-hook:
+	@for f in $(srcdir)/tests/*.sh $(srcdir)/tests/*/*.sh $(srcdir)/tests/*/*.tst \
+	    $(srcdir)/tests/fuzz/*.c $(srcdir)/tests/fuzz/*.h $(srcdir)/tests/fuzz/*.dict; do \
+	  test -f "$$f" || continue; \
+	  d=$(distdir)/$${f#$(srcdir)/}; \
+	  test -f "$$d" || { $(MKDIR_P) "$${d%/*}" && cp -p "$$f" "$$d"; } || exit 1; \
+	done
+	@for d in fixtures tests/fuzz/seeds bench examples; do \
+	  test -d "$(distdir)/$$d" || continue; \
+	  find "$(distdir)/$$d" \( -name '*.o' -o -name '*.lo' -o -name '*.la' -o -name '*.a' \
+	    -o -name '*.so' -o -name '.deps' -o -name '.libs' -o -name '.dirstamp' \
+	    -o -name '*~' -o -name '*.log' -o -name '*.trs' \) -prune -exec rm -rf {} + || exit 1; \
+	done
+.PHONY: dist-hook
+# the fuzz-replay loop builds programs automake does not know of
+CLEANFILES += tests/fuzz/fuzz_*_replay
