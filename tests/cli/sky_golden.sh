@@ -54,7 +54,7 @@ same_3g t4.smx "$R/test_wea_mf4.smx" || fail "test_wea_mf4.smx: values do not pr
 # Radiance's test-dctimestep: gensky 3 21 10:15PST +s -g .3 -g 2.5 -a 36 -o 124 |
 # genskyvec -m 1 -c .92 1.03 1.2 | dctimestep '!rmtxop -ff -t test.mtx'.  The 2019
 # reference came from an older genskyvec/rtrace: Radiance's current tools differ
-# from it by 3.6e-4 relative RMS (radiance-formats §12); so do we.
+# from it by 3.6e-4 relative RMS (formats/radiance.md §9.2); so do we.
 U=$SHARED/data/radiance/test/util/ref
 "$LUMX" sky --at "3 21 10:15" --lat 36 --lon -124 --tz -8 -g 2.5 -m 1 -c .92,1.03,1.2 dv.vec &&
     "$LUMX" transpose "$U/test.mtx" > tt.lmx && "$LUMX" matmul tt.lmx dv.vec > prod.lmx ||
