@@ -239,6 +239,8 @@ int rad_hdr_write(lumx_stream *s, const lumx_header *h, const char *vars, const 
     lumx_sbuf_puts(&b, "#?RADIANCE\n");
     for (size_t i = 0; i < h->meta.n; i++) {
         const lumx_kv *kv = &h->meta.v[i];
+        if (!*kv->val) /* an empty line would end the header here */
+            continue;
         if (!strcmp(kv->key, LUMX_KEY_RADIANCE) || !strcmp(kv->key, LUMX_KEY_HISTORY)) {
             /* a header line cannot hold a newline: split where one was escaped */
             for (const char *p = kv->val; *p; p++)

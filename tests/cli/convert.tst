@@ -33,3 +33,5 @@
 0 | zeros | $LUMX info --stats $FIX/ok-night.lmx
 # binary is not written to a terminal (script gives one; without a pseudo-terminal: SKIP)
 1 | lumx convert: refusing to write binary data to a terminal | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null
+# a spectral matrix with its own wavelength splits reads back (an emptied input line ended the header)
+0 | WAVELENGTH_SPLITS= 780 600 500 380 | printf '#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=4\nWAVELENGTH_SPLITS= 780 600 500 380\nFORMAT=ascii\n\n1 2 3 4 5 6 7 8\n' > sp.txt && $LUMX convert sp.txt sp.mtx && $LUMX cmp --exact sp.mtx sp.txt && $LUMX convert --to ascii sp.mtx -
