@@ -26,6 +26,23 @@ static void quote_arg(lumx_sbuf *b, const char *a)
     lumx_sbuf_putc(b, q);
 }
 
+/* LUMX_FAIL_ALLOC_LOG=FILE: at exit, how many allocations the hook saw and
+ * which one it failed, so that the sweep of tests/fault/fault_mem.sh knows
+ * how far to go and that each of its runs really had an allocation fail. */
+static const char *fail_alloc_log;
+
+static void write_fail_alloc_log(void)
+{
+    uint64_t calls, failed;
+    lumx_alloc_hook_stats(&calls, &failed);
+    FILE *f = fopen(fail_alloc_log, "w");
+    if (!f)
+        return;
+    fprintf(f, "allocations %llu failed %llu\n", (unsigned long long)calls,
+            (unsigned long long)failed);
+    fclose(f);
+}
+
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
 {
     memset(st, 0, sizeof *st);
@@ -41,8 +58,12 @@ void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
     }
     st->cmdline = lumx_sbuf_take(&b, NULL);
     const char *fa = getenv("LUMX_FAIL_ALLOC");
-    if (fa && *fa)
+    if (fa && *fa) {
         lumx_alloc_fail_after(strtoull(fa, NULL, 10));
+        fail_alloc_log = getenv("LUMX_FAIL_ALLOC_LOG");
+        if (fail_alloc_log && *fail_alloc_log)
+            atexit(write_fail_alloc_log);
+    }
 }
 
 void cli_done(cli_state *st)

@@ -5,17 +5,34 @@
 
 #include "lumx_internal.h"
 
-/* Countdown for the fault-injection tests; 0 = disabled. */
-static _Atomic uint64_t fail_countdown;
+/* Countdown for the fault-injection tests; 0 = disabled.  While armed, the
+ * allocations are counted and the one that was failed is kept, so that a
+ * test can sweep every allocation and know that each run failed one. */
+static _Atomic uint64_t fail_countdown, hook_calls, hook_failed;
 
-void lumx_alloc_fail_after(uint64_t n) { atomic_store(&fail_countdown, n); }
+void lumx_alloc_fail_after(uint64_t n)
+{
+    atomic_store(&hook_calls, 0);
+    atomic_store(&hook_failed, 0);
+    atomic_store(&fail_countdown, n);
+}
+
+void lumx_alloc_hook_stats(uint64_t *calls, uint64_t *failed)
+{
+    *calls = atomic_load(&hook_calls);
+    *failed = atomic_load(&hook_failed);
+}
 
 static int injected_failure(void)
 {
     uint64_t c = atomic_load(&fail_countdown);
     while (c) {
-        if (atomic_compare_exchange_weak(&fail_countdown, &c, c - 1))
+        if (atomic_compare_exchange_weak(&fail_countdown, &c, c - 1)) {
+            uint64_t k = atomic_fetch_add(&hook_calls, 1) + 1;
+            if (c == 1)
+                atomic_store(&hook_failed, k);
             return c == 1;
+        }
     }
     return 0;
 }

@@ -39,6 +39,9 @@ int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, cons
 /* Test hook: fail the n-th allocation from now (0 = never).  Used by the
  * fault-injection tests through LUMX_FAIL_ALLOC in the environment. */
 void lumx_alloc_fail_after(uint64_t n);
+/* Since lumx_alloc_fail_after: allocations seen while it was armed, and
+ * which of them was failed (0 = none: the countdown was never reached). */
+void lumx_alloc_hook_stats(uint64_t *calls, uint64_t *failed);
 
 /* ---- byte order ------------------------------------------------------------ */
 static inline uint32_t lumx_ld32(const uint8_t *p)
