@@ -101,10 +101,17 @@ for spec in "FI_READ=EIO@2 big.lmx" "FI_PREAD=EIO@1 big.lmx" "FI_READ=EIO@3 big.
 done
 for f in big.lmx big.mtx small.txt; do
     "$LUMX" convert $f r.lmx && mv r.lmx r.ref || fail "reference convert $f"
-    for spec in short:4097 EINTR@2 EAGAIN@2; do
+    # small.txt is a few hundred bytes: cut its reads finer than that, and
+    # across its numbers
+    k=4097
+    [ $f = small.txt ] && k=13
+    specs="FI_READ=short:$k FI_READ=EINTR@2 FI_READ=EAGAIN@2"
+    # LMX's end and index records (a few dozen bytes) are read by pread
+    [ $f = big.lmx ] && specs="$specs FI_PREAD=short:7"
+    for spec in $specs; do
         rm -f r.lmx
-        run_fi FI_READ=$spec FI_PATH=/$f -- "$LUMX" convert $f r.lmx
-        expect_same "read $spec from $f" r.lmx r.ref
+        run_fi $spec FI_PATH=/$f -- "$LUMX" convert $f r.lmx
+        expect_same "$spec from $f" r.lmx r.ref
     done
     rm -f r.lmx
     # from a pipe, one byte at a time for the small file
@@ -115,6 +122,10 @@ for f in big.lmx big.mtx small.txt; do
     checks=$((checks + 1))
     [ "$st" = 0 ] && "$LUMX" cmp --rtol 0 --atol 0 r.lmx r.ref > /dev/null ||
         fail "short:$k reads of $f from a pipe: exit $st $(head -c 200 err)"
+    n=$(nfaults)
+    [ "$n" -gt 0 ] || fail "short:$k reads of $f from a pipe: no read was cut (the test proves nothing)"
+    injected=$((injected + n)) cut=$((cut + $(ncut)))
+    echo "checked: short:$k reads of $f from a pipe: $n reads cut short, same values"
     rm -f r.lmx r.ref
 done
 

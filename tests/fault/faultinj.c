@@ -18,11 +18,15 @@
  * a file whose path contains FI_PATH (for rename: the source path).
  *
  * FI_LOG=FILE appends one line per injected fault ("write fd=4 errno=28
- * call=3 path=..."), so a test can check that the fault really happened.
+ * call=3 path=..."; a short transfer is one that was cut: "write fd=4
+ * short=4093 of=1048576 call=3 path=..."), so a test can check that the
+ * fault really happened.
  * FI_COUNT=FILE writes, at exit, the number of eligible calls of each kind
  * ("write 12" ...), so a test can sweep N over all of them.
  */
+#ifndef _GNU_SOURCE /* configure may define it already */
 #define _GNU_SOURCE
+#endif
 #include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -126,7 +130,10 @@ static void fd_path(int fd, char *buf, size_t n)
     buf[r > 0 ? (size_t)r : 0] = 0;
 }
 
-static void log_fault(int k, int fd, const char *path, int err, unsigned long call)
+/* One line: the errno injected, or (err 0) a transfer of `want` bytes cut
+ * to `got`. */
+static void log_fault(int k, int fd, const char *path, int err, size_t got, size_t want,
+                      unsigned long call)
 {
     if (!fi_log)
         return;
@@ -134,16 +141,32 @@ static void log_fault(int k, int fd, const char *path, int err, unsigned long ca
     if (f < 0)
         return;
     char line[4200];
-    int n = snprintf(line, sizeof line, "%s fd=%d errno=%d call=%lu path=%s\n", kname[k], fd, err,
-                     call, path);
+    int n = err ? snprintf(line, sizeof line, "%s fd=%d errno=%d call=%lu path=%s\n", kname[k],
+                           fd, err, call, path)
+                : snprintf(line, sizeof line, "%s fd=%d short=%zu of=%zu call=%lu path=%s\n",
+                           kname[k], fd, got, want, call, path);
     if (n > 0)
         real_write(f, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
     real_close(f);
 }
 
-/* Is this call eligible, and which fault (if any) does it get?  Returns the
- * errno to inject (0 = none); *shortk gets a short-transfer limit. */
-static int decide(int k, int fd, const char *path_in, size_t *shortk)
+/* A short:K call of `want` bytes that transferred `got`: logged only when it
+ * was really cut, i.e. when the system transferred all of the K it was
+ * allowed (a read near the end of a file that returns less than K would have
+ * returned the same without the shim). */
+static void log_cut(int k, int fd, size_t sk, size_t want, ssize_t got)
+{
+    if (!fi_log || got != (ssize_t)sk)
+        return;
+    char pbuf[4096];
+    fd_path(fd, pbuf, sizeof pbuf);
+    log_fault(k, fd, pbuf, 0, sk, want, atomic_load(&counts[k]));
+}
+
+/* Is this call (of `len` bytes, for read, pread and write) eligible, and
+ * which fault (if any) does it get?  Returns the errno to inject (0 = none);
+ * *shortk gets the length to transfer instead of `len` (0 = all of it). */
+static int decide(int k, int fd, const char *path_in, size_t len, size_t *shortk)
 {
     *shortk = 0;
     if (!ready || fd == 2)
@@ -166,52 +189,65 @@ static int decide(int k, int fd, const char *path_in, size_t *shortk)
     if (!r->active)
         return 0;
     if (r->shortk) {
-        *shortk = r->shortk;
+        if (len > r->shortk)
+            *shortk = r->shortk;
         return 0;
     }
     if (r->at && !(call == r->at || (r->from && call > r->at)))
         return 0;
-    log_fault(k, fd, path ? path : "", r->err, call);
+    log_fault(k, fd, path ? path : "", r->err, 0, 0, call);
     return r->err;
 }
 
 ssize_t write(int fd, const void *buf, size_t n)
 {
     size_t sk;
-    int e = decide(K_WRITE, fd, NULL, &sk);
+    int e = decide(K_WRITE, fd, NULL, n, &sk);
     if (e) {
         errno = e;
         return -1;
     }
-    return real_write(fd, buf, sk && n > sk ? sk : n);
+    if (!sk)
+        return real_write(fd, buf, n);
+    ssize_t r = real_write(fd, buf, sk);
+    log_cut(K_WRITE, fd, sk, n, r);
+    return r;
 }
 
 ssize_t read(int fd, void *buf, size_t n)
 {
     size_t sk;
-    int e = decide(K_READ, fd, NULL, &sk);
+    int e = decide(K_READ, fd, NULL, n, &sk);
     if (e) {
         errno = e;
         return -1;
     }
-    return real_read(fd, buf, sk && n > sk ? sk : n);
+    if (!sk)
+        return real_read(fd, buf, n);
+    ssize_t r = real_read(fd, buf, sk);
+    log_cut(K_READ, fd, sk, n, r);
+    return r;
 }
 
 ssize_t pread(int fd, void *buf, size_t n, off_t off)
 {
     size_t sk;
-    int e = decide(K_PREAD, fd, NULL, &sk);
+    int e = decide(K_PREAD, fd, NULL, n, &sk);
     if (e) {
         errno = e;
         return -1;
     }
-    return real_pread(fd, buf, sk && n > sk ? sk : n, off);
+    if (!sk)
+        return real_pread(fd, buf, n, off);
+    ssize_t r = real_pread(fd, buf, sk, off);
+    log_cut(K_PREAD, fd, sk, n, r);
+    return r;
 }
 
 int fsync(int fd)
 {
     size_t sk;
-    int e = decide(K_FSYNC, fd, NULL, &sk);
+    int e = decide(K_FSYNC, fd, NULL, 0, &sk);
     if (e) {
         errno = e;
         return -1;
@@ -222,7 +258,7 @@ int fsync(int fd)
 int fdatasync(int fd)
 {
     size_t sk;
-    int e = decide(K_FDATASYNC, fd, NULL, &sk);
+    int e = decide(K_FDATASYNC, fd, NULL, 0, &sk);
     if (e) {
         errno = e;
         return -1;
@@ -233,7 +269,7 @@ int fdatasync(int fd)
 int close(int fd)
 {
     size_t sk;
-    int e = decide(K_CLOSE, fd, NULL, &sk);
+    int e = decide(K_CLOSE, fd, NULL, 0, &sk);
     /* like NFS reporting a deferred write error: the descriptor is gone all
      * the same, only the result says the data did not make it */
     int r = real_close(fd);
@@ -247,7 +283,7 @@ int close(int fd)
 int rename(const char *from, const char *to)
 {
     size_t sk;
-    int e = decide(K_RENAME, -1, from, &sk);
+    int e = decide(K_RENAME, -1, from, 0, &sk);
     if (e) {
         errno = e;
         return -1;

@@ -20,7 +20,7 @@ export ASAN_OPTIONS
 work=$(mktemp -d "${TMPDIR:-/tmp}/lumx-fault.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
-fails=0 checks=0 injected=0
+fails=0 checks=0 injected=0 cut=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
 # run_fi ENV... -- CMD...: run CMD with the I/O shim preloaded and the given
@@ -36,8 +36,10 @@ run_fi() {
     st=$?
 }
 
-# Lines of fi.log: how many faults were really injected.
+# Lines of fi.log: how many faults were really injected; of them, how many
+# were transfers cut short.
 nfaults() { if [ -f fi.log ]; then wc -l < fi.log | tr -d ' '; else echo 0; fi; }
+ncut() { if [ -f fi.log ]; then grep -c ' short=' fi.log; else echo 0; fi; }
 
 # leftovers KEEP...: files in the work directory other than the named ones
 # (and the test's own err/fi.log/count files).
@@ -71,16 +73,23 @@ expect_fail() {
     [ "$out" = - ] || rm -f "$out"
 }
 
-# expect_same WHAT OUT REF: the run succeeded and OUT has the bytes of REF
+# expect_same WHAT OUT REF: the run succeeded, a fault was injected (an
+# interrupted, would-block or cut transfer), and OUT has the bytes of REF
 # (the writers are deterministic, so a retried or short transfer must not
 # change a single byte).
 expect_same() {
     checks=$((checks + 1))
     [ "$st" = 0 ] || fail "$1: exit $st: $(head -c 300 err)"
+    n=$(nfaults)
+    [ "$n" -gt 0 ] || fail "$1: no fault was injected (the test proves nothing)"
+    injected=$((injected + n)) cut=$((cut + $(ncut)))
     cmp -s "$2" "$3" || fail "$1: $2 differs from $3"
+    echo "checked: $1: $n faults injected ($(ncut) cut short), same bytes"
 }
 
 finish() {
-    echo "$1: $checks checks, $injected faults injected, $fails failed"
+    c=
+    [ $cut = 0 ] || c=" ($cut of them transfers cut short)"
+    echo "$1: $checks checks, $injected faults injected$c, $fails failed"
     [ $fails = 0 ]
 }
