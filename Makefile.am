@@ -337,6 +337,7 @@ tests_fault_faultinj_la_LIBADD = -ldl
 tests_fault_faultmem_la_SOURCES = tests/fault/faultmem.c
 tests_fault_faultmem_la_CFLAGS = $(FAULT_SO_CFLAGS)
 tests_fault_faultmem_la_LDFLAGS = $(FAULT_SO_LDFLAGS)
+tests_fault_faultmem_la_LIBADD = -ldl
 unit_tests += tests/unit/test_hard
 tests_unit_test_hard_SOURCES = tests/unit/test_hard.c tests/unit/testutil.h
 tests_unit_test_hard_CFLAGS = $(UNIT_CFLAGS)

@@ -5,9 +5,25 @@
 # through the LD_PRELOAD shim faultmem.c (every malloc of the process:
 # lumx's, zstd's, libc's) and through the library's LUMX_FAIL_ALLOC hook
 # (lumx_malloc and friends; the only one usable under AddressSanitizer).
-# Every run must either succeed with exactly the reference output, or fail
-# with exit 1 and a message about memory, leaving no output or temporary and
-# the previous output file untouched.  Never a crash, never a wrong result.
+# Every run must either succeed with exactly the reference output (an
+# allocation whose failure lumx works around), or fail with exit 1 and a
+# message about memory, leaving no output or temporary and the previous
+# output file untouched.  Never a crash, never a wrong result.
+#
+# Every allocation is failed, not only those before the first run that
+# survives one: each mode first counts the allocations of the command
+# (the shim's FI_MALLOC_COUNT, the hook's LUMX_FAIL_ALLOC_LOG), then each
+# run must report that its allocation was really failed (FI_LOG, the
+# hook's log), else the run proved nothing and is a failure.
+#
+# OpenBLAS's allocations are spared (FI_MALLOC_SPARE): its small-matrix
+# kernels (sgemm_small_kernel_*, chosen by the CPU) malloc a scratch buffer
+# on each call and use it unchecked, so failing one crashes in OpenBLAS
+# whatever lumx does.  How many were spared is printed.
+#
+# Every allocation of every command, in every build: 1164 runs, 48 s of CPU
+# on a 2-core machine (under ASan the hook's 535 only, each about 2.5 times
+# slower), so no sampling is needed.
 set -u
 . "$SRCDIR/tests/fault/fi_lib.sh"
 
@@ -15,9 +31,16 @@ set -u
 "$LUMX" convert --no-history in.lmx in.mtx || exit 1
 "$LUMX" convert --no-history --to ascii in.lmx in.txt || exit 1
 "$LUMX" gen --no-history --shape 40x300 --seed 4 in2.lmx || exit 1
-KEEP="in.lmx in.mtx in.txt in2.lmx"
+# the three-phase product's operands (small: the allocations do not depend
+# on the size beyond the number of tiles and row blocks)
+"$LUMX" gen --no-history --shape 100x145 --seed 1 --zero-rows 0.3 V.lmx || exit 1
+"$LUMX" gen --no-history --shape 145x145 --seed 2 --range 0:0.01 T.lmx || exit 1
+"$LUMX" gen --no-history --shape 145x146 --seed 3 D.lmx || exit 1
+"$LUMX" gen --no-history --shape 146x200 --seed 4 --night S.lmx || exit 1
+"$LUMX" gen --no-history --shape 40x146 --seed 5 DC.lmx || exit 1
+KEEP="in.lmx in.mtx in.txt in2.lmx V.lmx T.lmx D.lmx S.lmx DC.lmx"
 MEMPAT='out of memory|[Mm]emory|[Aa]llocat|worker thread|Resource temporarily'
-survived=0 runs=0
+runs=0 survived=0 tolerated=0 ncmd=0
 
 # sweep NAME OUT CMD...: OUT is the output file the command writes ("-" when
 # it writes only to stdout, which is then compared).  With $STDIN set, that
@@ -25,6 +48,7 @@ survived=0 runs=0
 sweep() {
     name=$1 out=$2
     shift 2
+    ncmd=$((ncmd + 1))
     # the reference, from the same command line
     if [ "$out" = - ]; then feed | "$@" > ref.out 2> err; else feed | "$@" 2> err && mv "$out" ref.out; fi ||
         { fail "$name: reference run failed: $(cat err)"; return; }
@@ -35,33 +59,51 @@ sweep() {
                 continue
             fi
             rm -f fm.count
-            feed | FI_MALLOC_COUNT="$work/fm.count" LD_PRELOAD="$FM_SO" "$@" > /dev/null 2> err
+            feed | FI_MALLOC_COUNT="$work/fm.count" FI_MALLOC_SPARE=libopenblas LD_PRELOAD="$FM_SO" \
+                "$@" > /dev/null 2> err
             total=$(awk '{print $2}' fm.count 2>/dev/null)
-            [ -n "$total" ] && [ "$total" -gt 0 ] || { fail "$name: the shim counted no allocation"; continue; }
+            nspared=$(awk '{print $4}' fm.count 2>/dev/null)
         else
-            # the hook counts lumx's allocations; past the last one the run succeeds
-            total=4000
+            rm -f fa.log
+            feed | LUMX_FAIL_ALLOC=1000000000 LUMX_FAIL_ALLOC_LOG="$work/fa.log" "$@" > /dev/null 2> err
+            total=$(awk '$3 == "failed" && $4 == 0 {print $2}' fa.log 2>/dev/null)
+            nspared=0
         fi
-        n=1
-        while [ $n -le "$total" ]; do
+        [ -n "$total" ] && [ "$total" -gt 0 ] || { fail "$name: the $mode counted no allocation"; continue; }
+        nrun=0 ninj=0 ntol=0
+        n=0
+        while [ $n -lt "$total" ]; do
+            n=$((n + 1))
             echo previous > res
             [ "$out" = - ] || echo previous > "$out"
-            rm -f fi.log
+            rm -f fi.log fa.log
             if [ $mode = shim ]; then
-                feed | FI_LOG="$work/fi.log" FI_MALLOC=$n LD_PRELOAD="$FM_SO" "$@" > res.out 2> err
+                feed | FI_LOG="$work/fi.log" FI_MALLOC=$n FI_MALLOC_SPARE=libopenblas LD_PRELOAD="$FM_SO" \
+                    "$@" > res.out 2> err
                 st=$?
+                hit=$(nfaults)
             else
-                feed | LUMX_FAIL_ALLOC=$n "$@" > res.out 2> err
+                feed | LUMX_FAIL_ALLOC=$n LUMX_FAIL_ALLOC_LOG="$work/fa.log" "$@" > res.out 2> err
                 st=$?
+                hit=$(awk -v n=$n '$3 == "failed" && $4 == n {print 1}' fa.log 2>/dev/null)
             fi
-            runs=$((runs + 1))
+            runs=$((runs + 1)) nrun=$((nrun + 1))
             ok=1
+            if [ "${hit:-0}" = 1 ]; then
+                ninj=$((ninj + 1))
+            else
+                ok=0
+                fail "$name: $mode alloc $n of $total: no allocation was failed (the run proves nothing)"
+            fi
             if [ $st = 0 ]; then
                 got=res.out
                 [ "$out" = - ] || got=$out
-                cmp -s "$got" ref.out || { ok=0; fail "$name: $mode alloc $n: exit 0 with a wrong result"; }
-                # the hook: a success means no allocation was left to fail
-                [ $mode = hook ] && n=$total
+                if cmp -s "$got" ref.out; then
+                    ntol=$((ntol + 1))
+                else
+                    ok=0
+                    fail "$name: $mode alloc $n: exit 0 with a wrong result"
+                fi
             elif [ $st = 1 ]; then
                 grep -Eq "$MEMPAT" err || { ok=0; fail "$name: $mode alloc $n: message \"$(head -c 200 err)\""; }
                 if [ "$out" != - ] && [ "$(cat "$out")" != previous ]; then
@@ -72,14 +114,17 @@ sweep() {
                 ok=0
                 fail "$name: $mode alloc $n: exit $st ($(head -c 200 err))"
             fi
-            left=$(leftovers $KEEP ref.out res res.out "$out")
-            [ -z "$left" ] || { ok=0; fail "$name: $mode alloc $n: left behind: $left"; }
+            left=$(leftovers $KEEP ref.out res res.out fa.log "$out")
+            # shellcheck disable=SC2086
+            [ -z "$left" ] || { ok=0; fail "$name: $mode alloc $n: left behind: $left"; rm -f $left; }
             [ $ok = 1 ] && survived=$((survived + 1))
-            n=$((n + 1))
         done
-        [ $mode = hook ] && [ $st != 0 ] && fail "$name: the hook sweep never reached a clean run"
+        injected=$((injected + ninj)) tolerated=$((tolerated + ntol))
+        sp=
+        [ "${nspared:-0}" = 0 ] || sp=" (and $nspared of OpenBLAS spared)"
+        echo "$name: $mode: $total allocations$sp, $nrun failed one at a time ($ninj really failed, $ntol worked around)"
     done
-    rm -f ref.out res res.out
+    rm -f ref.out res res.out fa.log
     [ "$out" = - ] || rm -f "$out"
 }
 
@@ -95,8 +140,10 @@ STDIN=
 sweep "gen" out.lmx "$LUMX" gen --shape 30x200 --seed 5 out.lmx
 sweep "info --stats" - "$LUMX" info --stats in.lmx
 sweep "cmp" - "$LUMX" cmp --rtol 1 in.lmx in2.lmx
+sweep "timestep V.T.D.S" out.lmx "$LUMX" timestep V.lmx T.lmx D.lmx S.lmx -o out.lmx
+sweep "timestep DC.S -> float" out.mtx "$LUMX" timestep DC.lmx S.lmx -o out.mtx
+sweep "sky from a WEA file" out.lmx "$LUMX" sky "$FIXTURES/ok-day.wea" out.lmx
 
 checks=$runs
-injected=$runs
-echo "out-of-memory sweep: $runs runs, $survived survived"
+echo "out-of-memory sweep: $ncmd commands, $runs runs, $survived survived, $tolerated worked around"
 finish "out-of-memory injection"

@@ -10,6 +10,10 @@
  *     FI_MALLOC=N+    the N-th and every later one fails
  *     FI_MALLOC_MIN=B only allocations of at least B bytes are counted
  *     FI_MALLOC_COUNT=FILE   write the number of counted calls at exit
+ *     FI_MALLOC_SPARE=S      calls made from a shared object whose path
+ *                     contains S are neither counted nor failed (a library
+ *                     known not to check its allocations: the sweep is about
+ *                     lumx's handling, and the count file says how many)
  *     FI_LOG=FILE     append a line per injected failure
  *
  * The real allocator is glibc's, reached through its __libc_* entry points,
@@ -17,7 +21,10 @@
  * AddressSanitizer (which replaces the allocator): the fault tests skip the
  * malloc sweep when this shim counts nothing.
  */
+#ifndef _GNU_SOURCE /* configure may define it already */
 #define _GNU_SOURCE
+#endif
+#include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <malloc.h>
@@ -36,9 +43,11 @@ extern void __libc_free(void *);
 static unsigned long at;
 static int from;
 static size_t minsize;
-static const char *fi_log, *fi_count;
-static _Atomic unsigned long ncalls;
+static const char *fi_log, *fi_count, *spare;
+static _Atomic unsigned long ncalls, nspared;
 static _Atomic int ready;
+/* set while dladdr runs, in case it allocates */
+static _Thread_local int in_dladdr;
 
 __attribute__((constructor)) static void fm_init(void)
 {
@@ -53,6 +62,9 @@ __attribute__((constructor)) static void fm_init(void)
         minsize = strtoul(v, NULL, 10);
     fi_log = getenv("FI_LOG");
     fi_count = getenv("FI_MALLOC_COUNT");
+    spare = getenv("FI_MALLOC_SPARE");
+    if (spare && !*spare)
+        spare = NULL;
     atomic_store(&ready, 1);
 }
 
@@ -71,10 +83,24 @@ static void log_fail(const char *fn, size_t n, unsigned long call)
     close(f);
 }
 
-/* 1 if this allocation must fail. */
-static int fail_now(const char *fn, size_t n)
+/* 1 if the call comes from the shared object FI_MALLOC_SPARE names. */
+static int spared(const void *caller)
 {
-    if (!atomic_load(&ready) || n < minsize)
+    if (!spare || in_dladdr)
+        return 0;
+    Dl_info di;
+    in_dladdr = 1;
+    int found = dladdr(caller, &di) && di.dli_fname && strstr(di.dli_fname, spare);
+    in_dladdr = 0;
+    if (found)
+        atomic_fetch_add(&nspared, 1);
+    return found;
+}
+
+/* 1 if this allocation, called from `caller`, must fail. */
+static int fail_now(const char *fn, size_t n, const void *caller)
+{
+    if (!atomic_load(&ready) || n < minsize || spared(caller))
         return 0;
     unsigned long c = atomic_fetch_add(&ncalls, 1) + 1;
     if (!at || !(c == at || (from && c > at)))
@@ -85,7 +111,7 @@ static int fail_now(const char *fn, size_t n)
 
 void *malloc(size_t n)
 {
-    if (fail_now("malloc", n)) {
+    if (fail_now("malloc", n, __builtin_return_address(0))) {
         errno = ENOMEM;
         return NULL;
     }
@@ -94,7 +120,7 @@ void *malloc(size_t n)
 
 void *calloc(size_t n, size_t m)
 {
-    if (fail_now("calloc", n * m)) {
+    if (fail_now("calloc", n * m, __builtin_return_address(0))) {
         errno = ENOMEM;
         return NULL;
     }
@@ -104,7 +130,7 @@ void *calloc(size_t n, size_t m)
 void *realloc(void *p, size_t n)
 {
     /* realloc(p, 0) frees; that is not an allocation that can fail */
-    if ((n || !p) && fail_now("realloc", n)) {
+    if ((n || !p) && fail_now("realloc", n, __builtin_return_address(0))) {
         errno = ENOMEM;
         return NULL;
     }
@@ -115,20 +141,27 @@ void free(void *p) { __libc_free(p); }
 
 void *memalign(size_t a, size_t n)
 {
-    if (fail_now("memalign", n)) {
+    if (fail_now("memalign", n, __builtin_return_address(0))) {
         errno = ENOMEM;
         return NULL;
     }
     return __libc_memalign(a, n);
 }
 
-void *aligned_alloc(size_t a, size_t n) { return memalign(a, n); }
+void *aligned_alloc(size_t a, size_t n)
+{
+    if (fail_now("aligned_alloc", n, __builtin_return_address(0))) {
+        errno = ENOMEM;
+        return NULL;
+    }
+    return __libc_memalign(a, n);
+}
 
 int posix_memalign(void **out, size_t a, size_t n)
 {
     if (a < sizeof(void *) || (a & (a - 1)))
         return EINVAL;
-    if (fail_now("posix_memalign", n))
+    if (fail_now("posix_memalign", n, __builtin_return_address(0)))
         return ENOMEM;
     void *p = __libc_memalign(a, n);
     if (!p)
@@ -144,8 +177,9 @@ __attribute__((destructor)) static void fm_fini(void)
     int f = open(fi_count, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (f < 0)
         return;
-    char line[64];
-    int k = snprintf(line, sizeof line, "malloc %lu\n", (unsigned long)atomic_load(&ncalls));
+    char line[96];
+    int k = snprintf(line, sizeof line, "malloc %lu spared %lu\n",
+                     (unsigned long)atomic_load(&ncalls), (unsigned long)atomic_load(&nspared));
     if (k > 0)
         (void)!write(f, line, (size_t)k);
     close(f);
