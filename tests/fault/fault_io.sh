@@ -10,9 +10,8 @@
 set -u
 . "$SRCDIR/tests/fault/fi_lib.sh"
 
-# Inputs: a few MiB, so that outputs take at least three 1 MiB writes (the
-# size is kept in the sanitizer pass too: with less, the @2/@3 faults would
-# never be reached).
+# Inputs: a few MiB, so that outputs take at least three 1 MiB writes (with
+# less, the @2/@3 faults would never be reached).
 "$LUMX" gen --no-history --shape 200x1000 --seed 7 big.lmx || exit 1
 "$LUMX" convert --no-history big.lmx big.mtx || exit 1
 "$LUMX" convert --no-history --to ascii "$FIXTURES/ok-small.lmx" small.txt || exit 1
