@@ -334,10 +334,15 @@ int lumx_stream_open_write(lumx_stream **out, const char *path, unsigned flags)
     } else {
         /* Temporary in the target directory, so that rename() is atomic. */
         char *dir = dir_of(path);
+        if (!dir) {
+            /* not "." instead: the temporary must be beside the output */
+            stream_destroy(s);
+            return LUMX_ENOMEM;
+        }
         const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
         lumx_sbuf b;
         lumx_sbuf_init(&b);
-        lumx_sbuf_printf(&b, "%s/.%s.XXXXXX", dir ? dir : ".", base);
+        lumx_sbuf_printf(&b, "%s/.%s.XXXXXX", dir, base);
         free(dir);
         s->tmp = lumx_sbuf_take(&b, NULL);
         if (!s->tmp) {
