@@ -18,11 +18,17 @@ done
 # few sensors: traced per (sensor, batch) item
 head -5 p.pts > p5.pts
 same 3 v5.lmx trace -q --sensors ../p5.pts --window g --samples 64 -o v5.lmx ../s.rad
-# the values do not depend on threads either (the header records the command)
-if "$LUMX" cmp -q --exact one/v.mtx one/v.lmx; then ok "--threads 2 = 1 process"
-else bad "trace values with --threads 2 differ"; fi
+# the values do not depend on threads either: 2 threads in each rank give
+# those of one thread in one process (the header records the command)
+(cd one && "$LUMX" trace -q --threads 1 --sensors ../p.pts --window g --samples 64 -o v1.mtx ../s.rad) ||
+    bad "one process, one thread"
+for np in 2 3; do
+    if "$LUMX" cmp -q --exact "np$np/v.mtx" one/v1.mtx; then ok "2 threads in $np ranks = 1 thread in 1 process"
+    else bad "trace values with 2 threads in $np ranks differ from 1 thread in 1 process"; fi
+done
 # --target-error: rounds until the worst row is good enough; ranks agree
-same 2 te.lmx trace -q --sensors ../p.pts --window g --samples 32 --target-error 0.2 -o te.lmx ../s.rad
+NODEAL="rounds until a target error keep no parts, so LUMX_MPI_DIE_AFTER never fires" \
+    same 2 te.lmx trace -q --sensors ../p.pts --window g --samples 32 --target-error 0.2 -o te.lmx ../s.rad
 
 # rank 1 dies after 2 units of sensors; resume on 3 ranks
 mkdir -p run
