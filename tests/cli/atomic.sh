@@ -7,7 +7,7 @@ set -u
 : "${LUMX:?}"
 work=$(mktemp -d "${TMPDIR:-/tmp}/lumx-atomic.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-cd "$work"
+cd "$work" || exit 1
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 

@@ -22,7 +22,7 @@ trap 'rm -rf "$work"' EXIT
 # under the other ("mkdir ... No such file or directory", orte_init failed)
 mkdir "$work/ompi"
 export OMPI_MCA_orte_tmpdir_base="$work/ompi"
-cd "$work"
+cd "$work" || exit 1
 fails=0 n=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
 bad() { n=$((n + 1)); fails=$((fails + 1)); echo "FAIL $n - $1"; }
