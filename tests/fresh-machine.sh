@@ -13,8 +13,11 @@
 #     distcheck   .ci/setup build, then make -C build distcheck
 #     sanitize, fuzz, valgrind, mpi   the .ci/setup stage of that name
 #
-# Run by hand, as root, never from make check (it downloads about 150 MB
-# from Debian's registry; demo and check take 5 to 10 minutes on 2 cores):
+# Run by hand, as root, never from make check.  Measured on 2 cores: the
+# base system once (debootstrap, a few minutes), then demo 1 to 3 minutes
+# and check 2 to 4 (depending on the load), downloading 115 MB from Debian's
+# registry (package lists and what .ci/setup installs), mpi 25 MB more and
+# 8 minutes; the root grows to 1.2 GB.
 #
 #     tests/fresh-machine.sh [-k] [-r ROOT] [STAGE...]
 #
