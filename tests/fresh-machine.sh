@@ -29,7 +29,10 @@
 # ROOT.base.tar; every run starts again from it, so nothing of a previous
 # run (packages, build) is left over.  Each stage's output is in
 # ROOT.STAGE.log.  The mirror is $MIRROR (http://deb.debian.org/debian).
-# Uncommitted changes are not tested: the clone has only the commits.
+# Uncommitted changes are not tested: the clone has only the commits.  The
+# environment inside is PATH and HOME only, plus OPENBLAS_CORETYPE,
+# FUZZ_SECONDS and FUZZ_TOTAL when set (e.g. FUZZ_SECONDS=3 FUZZ_TOTAL=60
+# for a quick fuzz stage).
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 ROOT=$(dirname "$top")/fresh-root
@@ -122,6 +125,7 @@ for s in "$@"; do
     start=$(date +%s)
     if env -i PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/root \
         ${OPENBLAS_CORETYPE:+OPENBLAS_CORETYPE=$OPENBLAS_CORETYPE} \
+        ${FUZZ_SECONDS:+FUZZ_SECONDS=$FUZZ_SECONDS} ${FUZZ_TOTAL:+FUZZ_TOTAL=$FUZZ_TOTAL} \
         setsid chroot "$ROOT" /bin/sh -c "cd /ci/main && $cmd" < /dev/null > "$ROOT.$s.log" 2>&1; then
         echo "fresh-machine: $s: ok ($(($(date +%s) - start)) s)" >&2
     else
