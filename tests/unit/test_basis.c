@@ -13,6 +13,7 @@ static void test_tregenza_table(void **state)
     assert_int_equal(lumx_sky_count(2), 578);
     assert_int_equal(lumx_sky_count(4), 2306);
     assert_int_equal(lumx_sky_count(6), 5186);
+    /* 5e-9: the table's 8 decimals (half a unit in the last place) */
     for (int r = 0; r < 8; r++)
         assert_near(lumx_sky_patch_omega(1, first[r]), omega[r], 0, 5e-9);
     /* row starts: the patch centred on north at 6 deg altitude is index 1 */
@@ -53,7 +54,9 @@ static void test_sky_consistency(void **state)
                 assert_int_equal(lumx_sky_patch(mf, q), p);
             }
         }
-        assert_near(sum, 2 * M_PI, 1e-12, 0);
+        /* a sum of n - 1 solid angles (n = 146..5186): at most n roundings
+         * of 2^-53 each (measured at most 1.6e-14) */
+        assert_near(sum, 2 * M_PI, (double)n * 0x1p-53, 0);
         assert_near(lumx_sky_patch_omega(mf, 0), 2 * M_PI, 0, 0);
     }
 }
@@ -77,19 +80,31 @@ static void test_sensor_coeffs(void **state)
             double a0, a1, z0, z1;
             assert_int_equal(lumx_sky_patch_bounds(mf, p, &a0, &a1, &z0, &z1), 0);
             double exact = (sin(a1) * sin(a1) - sin(a0) * sin(a0)) / 2 * (z1 - z0);
-            assert_near(c[p], exact, 1e-15, 1e-12);
+            /* both sides difference sines below 1 times an azimuth width
+             * below 2 pi: a few ulps of 1 absolute (measured 8e-17) */
+            assert_near(c[p], exact, 0, 0x1p-51);
             sum += c[p];
         }
-        assert_near(sum, M_PI, 0, 1e-12);
+        /* 146 or 2306 terms in double, each a few ulps off: measured
+         * 5.2e-14, deterministic */
+        assert_near(sum, M_PI, 0, 2e-13);
         assert_int_equal(lumx_sky_sensor_coeffs(mf, down, c), 0);
-        assert_near(c[0], M_PI, 0, 1e-6);
+        /* straight down the integrand is linear in sin(alt): the midpoint
+         * rule is exact, only the rounding of 4096 terms is left (measured
+         * 1 ulp of pi, deterministic) */
+        assert_near(c[0], M_PI, 0, 4e-15);
         for (uint64_t p = 1; p < n; p++)
             assert_true(c[p] == 0);
         assert_int_equal(lumx_sky_sensor_coeffs(mf, south, c), 0);
+        /* a vertical sensor: the midpoint rule over the 4096 ground cells
+         * meets sqrt(1 - u^2) at u = -1, an h^1.5 error: 6.6e-7 measured,
+         * deterministic (no random input) */
         assert_near(c[0], M_PI / 2, 0, 1e-6);
         sum = 0;
         for (uint64_t p = 1; p < n; p++)
             sum += c[p];
+        /* the same midpoint-rule error, summed over the lowest patch rows:
+         * 1.6e-6 measured */
         assert_near(sum, M_PI / 2, 0, 2e-6);
         /* symmetric about the sensor's plane: patch 1 (north) gets nothing */
         assert_true(c[1] == 0);
@@ -100,7 +115,7 @@ static void test_sensor_coeffs(void **state)
                 assert_true(c[p] >= 0);
                 sum += c[p];
             }
-            assert_near(sum, M_PI, 0, 2e-6);
+            assert_near(sum, M_PI, 0, 2e-6); /* as above: 1.4e-6 measured */
         }
     }
     const double zero[3] = {0, 0, 0};
@@ -119,6 +134,7 @@ static void test_klems_tables(void **state)
     const int ff[] = {0, 1, 9, 25, 45, 69, 93, 117, 133};
     const double fl[] = {0.02386393, 0.02332286, 0.02191632, 0.02362222, 0.02238517,
                          0.02238517, 0.01968518, 0.02191632, 0.01753723};
+    /* 5e-9: the tables' 8 decimals (half a unit in the last place) */
     for (int b = 0; b < 9; b++) {
         assert_int_equal(f->first[b], ff[b]);
         assert_near(lumx_klems_lambda(f, ff[b]), fl[b], 0, 5e-9);
@@ -143,7 +159,8 @@ static void test_klems_tables(void **state)
             int r = lumx_klems_rotate180(all[k], i);
             assert_int_equal(lumx_klems_rotate180(all[k], r), i);
         }
-        assert_near(s, M_PI, 1e-12, 0);
+        /* 41..145 terms in double: measured 5.7e-16, a few ulps */
+        assert_near(s, M_PI, 2e-15, 0);
     }
     assert_int_equal(lumx_klems_rotate180(f, 1), 5);
     assert_int_equal(lumx_klems_rotate180(f, 0), 0);
@@ -157,8 +174,9 @@ static void test_frame_and_sampling(void **state)
     /* kbinS: normal into the room +Y (south wall), up +Z: X = up x N = -X (west) */
     double n[3] = {0, 1, 0}, up[3] = {0, 0, 1};
     assert_ok(lumx_frame_make(&fr, n, up));
-    assert_near(fr.x[0], -1, 0, 1e-15);
-    assert_near(fr.y[2], 1, 0, 1e-15);
+    /* exact: cross products and lengths of unit axis vectors */
+    assert_near(fr.x[0], -1, 0, 0);
+    assert_near(fr.y[2], 1, 0, 0);
     /* light going straight into the room is bin 0; light going in and
      * downward (from a high sun) is phi = -90 deg, from the X axis towards -Y */
     double in[3] = {0, 1, 0};
@@ -167,7 +185,7 @@ static void test_frame_and_sampling(void **state)
     int b = lumx_klems_bin_of_dir(f, &fr, down);
     double t0, t1, pc, pw;
     lumx_klems_bin_range(f, b, &t0, &t1, &pc, &pw);
-    assert_near(pc, 1.5 * M_PI, 0, 1e-12);
+    assert_near(pc, 1.5 * M_PI, 0, 4e-15); /* a few ulps of 4.7 (8.9e-16); measured 0 */
     double out[3] = {0, -1, 0};
     assert_int_equal(lumx_klems_bin_of_dir(f, &fr, out), -1);
     double par[3] = {0, 2, 0};
@@ -202,6 +220,8 @@ static void test_frame_and_sampling(void **state)
             sum += w * (d[0] * n2[0] + d[1] * n2[1] + d[2] * n2[2]) / sqrt(0.09 + 0.64 + 0.2704);
             cnt++;
         }
+    /* Monte Carlo over 29000 samples: sigma 3.4e-4 relative (rms over 60
+     * seeds), 2e-3 is 6 sigma */
     assert_near(sum / (cnt / 145.0) / M_PI, 2.0 / 3.0, 2e-3, 0);
 }
 
