@@ -81,8 +81,9 @@ static void test_epw_time_convention(void **state)
     assert_ok(read_text(&b, &w, NULL));
     assert_int_equal(w->n, 8);
     double day0 = lumx_time_of(0, 6, 1, 0);
-    assert_near(w->rec[0].minutes - day0, 7.5, 0, 1e-9);
-    assert_near(w->rec[3].minutes - day0, 52.5, 0, 1e-9);
+    /* exact: half minutes of the year are exact in double */
+    assert_near(w->rec[0].minutes - day0, 7.5, 0, 0);
+    assert_near(w->rec[3].minutes - day0, 52.5, 0, 0);
     assert_near(w->step, 15, 0, 0);
     assert_true(isnan(w->rec[0].dew)); /* 99.9 is the missing marker */
     lumx_weather_free(w);
@@ -101,7 +102,7 @@ static void test_epw_leap_year(void **state)
     assert_ok(read_text(&b, &w, NULL));
     assert_int_equal(w->year, 2020);
     /* Mar 1 00:30 of a leap year is day 60 (0-based) */
-    assert_near(w->rec[48].minutes, (60 * 24 + 0.5) * 60, 0, 1e-9);
+    assert_near(w->rec[48].minutes, (60 * 24 + 0.5) * 60, 0, 0); /* exact, as above */
     assert_near(w->step, 60, 0, 0);
 
     /* gendaymtx: Feb 29 has julian day 60 and every later day one more, so the
@@ -382,15 +383,17 @@ static void check_energy(const lumx_weather *w, int mf, const char *what)
         for (int k = 0; k < 3; k++) {
             if (!isfinite(all[3 * p + k]) || all[3 * p + k] < 0)
                 fail_msg("%s: patch %llu is %g", what, (unsigned long long)p, all[3 * p + k]);
-            /* the full sky is the sum of its parts (float rounding: 1e-6) */
-            assert_near(all[3 * p + k], sky[3 * p + k] + sun[3 * p + k], 1e-6, 1e-30);
+            /* the full sky is the sum of its parts, exactly: both sides add
+             * the sun's float share to the sky's float value in float */
+            assert_near(all[3 * p + k], sky[3 * p + k] + sun[3 * p + k], 0, 0);
         }
     }
     double ground = all[1] * M_PI, want = edif + (alt > 0 ? edir * sin(alt) : 0);
-    /* 3e-3: the sky is normalised with Radiance's 1024-step table sine at
-     * patch centres; this check integrates with the exact sine */
-    assert_near(ground, want, 3e-3, 1e-9);
-    assert_near(sky[1] * M_PI, want, 3e-3, 1e-9); /* sky-only keeps the direct on the ground */
+    /* 1e-3: the sky is normalised with Radiance's 1024-step table sine at
+     * patch centres; this check integrates with the exact sine (measured
+     * 2.7e-4 over the 13 columns checked, deterministic) */
+    assert_near(ground, want, 1e-3, 1e-9);
+    assert_near(sky[1] * M_PI, want, 1e-3, 1e-9); /* sky-only keeps the direct on the ground */
     free(sky);
     free(sun);
     free(all);
@@ -459,8 +462,9 @@ static void test_sky_extremes(void **state)
     lumx_weather_free(w);
     /* illuminance input (units 3): the sky carries the given diffuse
      * illuminance / 179 over the horizontal, and the sun patches the direct
-     * normal illuminance / 179 (3e-3: table sine and patch centres, as above;
-     * 1e-6: float sums) */
+     * normal illuminance / 179 (1e-3: table sine and patch centres, as
+     * above, 2.6e-4 measured; 2e-7: the sun's 4 shares are rounded to
+     * float twice each, 2^-24 a rounding, 3.4e-8 measured) */
     w = one_record_u(37.7, 122.2, 6, 21, 12.5, 80000, 20000, 3);
     check_energy(w, 1, "illuminance");
     {
@@ -475,14 +479,14 @@ static void test_sky_extremes(void **state)
             lumx_sky_patch_dir(1, (uint64_t)p, d);
             e += v[3 * p + 1] * d[2] * lumx_sky_patch_omega(1, (uint64_t)p);
         }
-        assert_near(e * 179, 20000, 3e-3, 0);
+        assert_near(e * 179, 20000, 1e-3, 0);
         s3.sky_only = 0;
         s3.sun_only = 1;
         column(w, &s3, v);
         e = 0;
         for (int p = 1; p < 146; p++)
             e += v[3 * p + 1] * lumx_sky_patch_omega(1, (uint64_t)p);
-        assert_near(e * 179, 80000, 1e-6, 0);
+        assert_near(e * 179, 80000, 2e-7, 0);
     }
     lumx_weather_free(w);
     /* direct horizontal input (units 2) is direct normal x sin(altitude) */
@@ -494,7 +498,9 @@ static void test_sky_extremes(void **state)
     column(wn, &so, vn);
     column(wh, &so, vh);
     for (int p = 0; p < 146 * 3; p++)
-        assert_near(vh[p], vn[p], 1e-4, 1e-6); /* 1e-4: the horizontal value went through %g */
+        /* 6e-6: the horizontal value went through %g (6 digits: 5e-6
+         * relative at most) and float rounding; measured 1.9e-7 */
+        assert_near(vh[p], vn[p], 6e-6, 0);
     lumx_weather_free(wn);
     lumx_weather_free(wh);
     /* a column of darkness is all zero */
@@ -526,7 +532,7 @@ static void test_skyvec(void **state)
     assert_near(info.zenith, 4.119, 0, 0);
     assert_near(info.solar_rad, 4.492e6, 0, 0);
     assert_near(info.ground, 6.695, 0, 0);
-    assert_near(info.solar_hour, 14.91, 0, 0.005);
+    assert_near(info.solar_hour, 14.91, 0, 0.005); /* printed with 2 decimals */
     /* the sun's energy: (3 patches) sum of v * omega over the sun patches
      * minus the sky = solar radiance x the sun's solid angle (genskyvec's
      * (d/360)^2 pi^3 with pi = 3.141592654) */
@@ -539,7 +545,9 @@ static void test_skyvec(void **state)
         nsun += v[3 * p] > 0;
     }
     assert_int_equal(nsun, 3);
-    assert_near(e, 4.492e6 * pow(0.5 / 360, 2) * pow(3.141592654, 3), 1e-7, 0);
+    /* 6e-9: genskyvec's patch solid angles are printed %.9g (5e-9
+     * relative at most); measured 4.5e-10 */
+    assert_near(e, 4.492e6 * pow(0.5 / 360, 2) * pow(3.141592654, 3), 6e-9, 0);
     /* uniform sky: the zenith patch is the zenith radiance (the ground blend
      * weighs (2.01)^-20 ~ 1e-6 there) */
     vo.sun_only = 0;
