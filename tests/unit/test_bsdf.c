@@ -379,11 +379,11 @@ static void test_glazing(void **state)
     lumx_glazing g;
     /* a lossless pane: T(0) = 2n / (n^2 + 1), and T + R = 1 at every angle */
     assert_ok(lumx_glazing_init(&g, 2 * 1.5 / (1.5 * 1.5 + 1), 1.5));
-    assert_near(g.a0, 1, 0, 1e-12);
+    assert_near(g.a0, 1, 0, 0x1p-50); /* a few ulps: a0 solves a quadratic; measured 0 */
     for (int d = 0; d <= 90; d += 5) {
         double tau, rho;
         lumx_glazing_at(&g, d * M_PI / 180, &tau, &rho);
-        assert_near(tau + rho, 1, 0, 1e-12);
+        assert_near(tau + rho, 1, 0, 0x1p-50); /* algebraically 1: a few ulps (1 measured) */
     }
     assert_fails(lumx_glazing_init(&g, 0.93, 1.5), LUMX_EARG);
     assert_fails(lumx_glazing_init(&g, 0.8, 0.9), LUMX_EARG);
@@ -391,13 +391,16 @@ static void test_glazing(void **state)
     assert_ok(lumx_glazing_init(&g, 0.8, 1.52));
     double prev = 1, tau, rho;
     lumx_glazing_at(&g, 0, &tau, &rho);
-    assert_near(tau, 0.8, 0, 1e-12);
+    assert_near(tau, 0.8, 0, 0x1p-50); /* a few ulps, as a0; 1 measured */
     for (int d = 0; d <= 90; d += 3) {
         lumx_glazing_at(&g, d * M_PI / 180, &tau, &rho);
-        assert_true(tau <= prev + 1e-15 && tau + rho < 1 + 1e-12);
+        /* slack of a few ulps: at grazing T + R comes within 3e-16 of 1 */
+        assert_true(tau <= prev + 1e-15 && tau + rho < 1 + 0x1p-50);
         prev = tau;
     }
-    assert_near(tau, 0, 0, 1e-9);
+    /* cos(90 deg) is 6.1e-17 in double, not 0, and T falls as cos^2
+     * there: 6e-31 measured */
+    assert_near(tau, 0, 0, 3e-30);
     /* the Klems T is diagonal, each bin the cos-weighted mean of T(theta) over
      * it, lying between T at the band's edges */
     lumx_bsdf *bs;
@@ -417,7 +420,9 @@ static void test_glazing(void **state)
             lumx_klems_bin_range(f, r, &t0, &t1, &pc, &pw);
             lumx_glazing_at(&g, t0, &a, &rho);
             lumx_glazing_at(&g, t1, &b2, &rho);
-            assert_true(t[(r * 145 + c) * 3] <= a + 1e-6 && t[(r * 145 + c) * 3] >= b2 - 1e-6);
+            /* slack: the float storage of a value below 1 (2^-24); the means
+             * measured stay 9e-5 inside */
+            assert_true(t[(r * 145 + c) * 3] <= a + 0x1p-24 && t[(r * 145 + c) * 3] >= b2 - 0x1p-24);
         }
     /* the quadrature against a fine midpoint rule on the last band (75-90) */
     double sum = 0, w = 0;
@@ -427,8 +432,9 @@ static void test_glazing(void **state)
         sum += tau * cos(th) * sin(th);
         w += cos(th) * sin(th);
     }
-    /* 1e-6: midpoint rule error with 1e5 steps, float storage */
-    assert_near(t[(144 * 145 + 144) * 3], sum / w, 1e-6, 0);
+    /* 1.2e-7: the float storage (2^-24) of a mean whose Gauss-Legendre and
+     * 1e5-step midpoint rules agree far closer; measured 2.2e-8 */
+    assert_near(t[(144 * 145 + 144) * 3], sum / w, 0x1p-23, 0);
     /* written as WINDOW6 XML and read back: the same T, bit for bit */
     const char *path = tmp_path("pane.xml");
     lumx_stream *s;
