@@ -217,7 +217,7 @@ static void test_hdr_roundtrip(void **state)
             assert_int_equal(back->width, 37);
             assert_int_equal(back->height, 11);
             assert_int_equal(back->units, LUMX_UNITS_RADIANCE);
-            assert_near(back->pixaspect, 1.5, 1e-6, 0);
+            assert_near(back->pixaspect, 1.5, 0, 0); /* exact: 1.5 prints exactly */
             assert_non_null(back->view);
             assert_non_null(strstr(back->view, "-vh 60"));
             for (size_t i = 0; i < (size_t)37 * 11 * 3; i += 3) {
@@ -349,7 +349,9 @@ static void test_exr(void **state)
     lumx_image_wopts pxr = {.compression = LUMX_EXR_PXR24, .exr_float = 1};
     exr_roundtrip(im, &pxr, 1.0 / 32768);
     lumx_image_wopts y = {.compression = LUMX_EXR_ZIP, .luminance = 1, .exr_float = 1};
-    exr_roundtrip(im, &y, 1e-6);
+    /* Y is computed in double and rounded to float once: 2^-24 (these grey
+     * pixels measure 2e-16: their weights sum to 1) */
+    exr_roundtrip(im, &y, 0x1p-24);
     int maj, min, pat;
     exr_get_library_version(&maj, &min, &pat, NULL);
     for (int dw = LUMX_EXR_DWAA; dw <= LUMX_EXR_DWAB; dw++) {
@@ -526,7 +528,7 @@ static void test_sets(void **state)
     assert_ok(lumx_sheet_make(&sheet, ms, cols, 1, 0, 0, 0, 2, 0, &o));
     assert_int_equal(sheet->width, W / 2);
     double avg = (ims[0]->data[0] + ims[0]->data[3] + ims[0]->data[W * 3] + ims[0]->data[W * 3 + 3]) / 4;
-    assert_near(sheet->data[0], avg, 1e-6, 0);
+    assert_near(sheet->data[0], avg, 0x1p-24, 0); /* one float rounding of the mean */
     lumx_image_free(sheet);
     lumx_source_free(ms);
 
