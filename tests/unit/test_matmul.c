@@ -121,7 +121,10 @@ static void test_shapes(void **state)
     /* Non-negative data: the auto mode computes in float32 per call and sums
      * across calls in float64; each result carries a relative error of at
      * most k*2^-24 from the GEMM plus 2^-24 from the final rounding, with k
-     * the inner size of one call (<= 256 here): 2e-5 bounds every case. */
+     * the inner size of one call (<= 256 here): (k + 2) 2^-24 bounds each
+     * case whatever the BLAS's summation order (measured 1.6e-9..6.3e-7
+     * under OpenBLAS's kernels Prescott to Cooperlake: a quarter of the
+     * bound at k = 13, far less at k = 256). */
     const uint64_t dims[][3] = {{1, 1, 1},     {1, 7, 1},    {7, 1, 1},     {255, 13, 3},
                                 {256, 13, 3},  {257, 13, 3}, {13, 511, 7},  {3, 513, 5},
                                 {97, 101, 89}, {600, 31, 2}};
@@ -130,7 +133,7 @@ static void test_shapes(void **state)
             spec sp[2] = {{dims[i][0], dims[i][1], nc, {.seed = i + 1, .lo = 0, .hi = 1}},
                           {dims[i][1], dims[i][2], nc, {.seed = i + 50, .lo = 0, .hi = 1}}};
             double e = check(sp, 2, LUMX_PREC_AUTO, 2, 0);
-            if (e > 2e-5)
+            if (e > (double)((dims[i][1] < 256 ? dims[i][1] : 256) + 2) * 0x1p-24)
                 fail_msg("%llux%llux%llu ncomp %u: rel error %g", (unsigned long long)dims[i][0],
                          (unsigned long long)dims[i][1], (unsigned long long)dims[i][2], nc, e);
         }
@@ -146,6 +149,10 @@ static void test_chains_and_broadcast(void **state)
                     {146, 50, 3, {.seed = 4, .lo = 0, .hi = 100, .night = 1}}};
     double e1 = check(vtds, 4, LUMX_PREC_AUTO, 2, 0);
     print_message("vtds auto rel error %.3g\n", e1);
+    /* chains: 2e-5 is about the worst case (sum of (k + 2) 2^-24 over the
+     * products, k <= 256 a call); typical errors grow as sqrt(k), measured
+     * 2.3e-7..8.2e-7 under OpenBLAS's kernels Prescott to Cooperlake: the
+     * room is for other BLAS's summation orders */
     assert_true(e1 < 2e-5);
     /* an order that must not start with the first operand: (A.B).C */
     spec abc[3] = {{10, 400, 3, {.seed = 5, .lo = 0, .hi = 1}},
@@ -166,6 +173,8 @@ static void test_chains_and_broadcast(void **state)
                     {60, 5, 3, {.seed = 11, .lo = 0, .hi = 1}},
                     {5, 70, 3, {.seed = 12, .lo = 0, .hi = 1}}};
     assert_true(check(five, 5, LUMX_PREC_AUTO, 2, 0) < 2e-5);
+    /* exact: one rounding of the float64 result, 2^-24, plus float64 noise
+     * (measured 5.93e-8) */
     assert_true(check(five, 5, LUMX_PREC_EXACT, 2, 0) < 1e-7);
 }
 
@@ -300,7 +309,9 @@ static void test_extremes(void **state)
     /* near FLT_MIN and denormals: exact where float64 would be */
     spec tiny[2] = {{5, 6, 1, {.seed = 1, .lo = 1e-38, .hi = 2e-38}},
                     {6, 3, 1, {.seed = 2, .lo = 0.5, .hi = 1}}};
-    assert_true(check(tiny, 2, LUMX_PREC_EXACT, 1, 0) < 1e-6);
+    /* the results (>= 3e-38) are normal floats: one rounding, 2^-24, as
+     * for five above (measured 3.6e-8) */
+    assert_true(check(tiny, 2, LUMX_PREC_EXACT, 1, 0) < 1e-7);
     spec den[2] = {{5, 6, 1, {.seed = 1, .lo = 1e-44, .hi = 1e-43}},
                    {6, 3, 1, {.seed = 2, .lo = 1, .hi = 2}}};
     /* denormals carry few bits: compare in absolute terms of the denormal step */
