@@ -104,8 +104,11 @@ static void test_arith(void **state)
                                   : op == LUMX_MUL ? A[e] * b1
                                   : op == LUMX_DIV ? A[e] / b1
                                                    : A[e] * f[e % 3];
-                    /* float64 arithmetic, one rounding to the output type */
-                    assert_near(got[e], want, t == 1 ? FLT_EPSILON : 4 * DBL_EPSILON, 1e-30);
+                    /* float64 arithmetic as here, in this order: float64 output
+                     * is bit-identical (measured), float32 output one rounding,
+                     * 2^-24 relative (measured 0.99998 of it), 2^-150 absolute
+                     * where it is subnormal */
+                    assert_near(got[e], want, t == 1 ? 0x1p-24 : 0, t == 1 ? 0x1p-150 : 0);
                 }
                 free(got);
                 free(A);
@@ -144,7 +147,9 @@ static void test_reduce(void **state)
                         }
                         if (op == LUMX_RED_MEAN)
                             a /= (double)m;
-                        assert_near(got[p * 2 + k], a, 1e-13, 1e-13);
+                        /* exact: float64 sums in this loop's order (measured
+                         * over every shape and tiling) */
+                        assert_near(got[p * 2 + k], a, 0, 0);
                     }
                 free(got);
                 lumx_source_free(r);
