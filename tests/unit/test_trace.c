@@ -169,13 +169,15 @@ static void test_xform(void **state)
     lumx_scene_object o;
     obj(s, 0, &o);
     assert_string_equal(o.name, "p.tri");
-    /* (1,0,0) + t = (2,0,0) -> rz 90 -> (0,2,0) */
-    assert_near(o.args[0], 0, 0, 1e-12);
-    assert_near(o.args[1], 2, 0, 1e-12);
+    /* (1,0,0) + t = (2,0,0) -> rz 90 -> (0,2,0); 1e-15: cos(90 deg) is
+     * 6.1e-17 in double, so a 0 comes out 1.2e-16 (and %.12g rounds the
+     * rest to the exact values) */
+    assert_near(o.args[0], 0, 0, 1e-15);
+    assert_near(o.args[1], 2, 0, 1e-15);
     obj(s, 1, &o);
-    assert_near(o.args[0], -2, 0, 1e-12); /* (2,2,3) -> (-2,2,3) */
-    assert_near(o.args[1], 2, 0, 1e-12);
-    assert_near(o.args[2], 3, 0, 1e-12);
+    assert_near(o.args[0], -2, 0, 1e-15); /* (2,2,3) -> (-2,2,3) */
+    assert_near(o.args[1], 2, 0, 1e-15);
+    assert_near(o.args[2], 3, 0, 1e-15);
     lumx_scene_free(s);
     /* scale scales radii; a mirror reverses the vertex order; -I inverts */
     snprintf(text, sizeof text, "!xform -s 2 -mx %s\n", path);
@@ -204,15 +206,15 @@ static void test_xform(void **state)
     assert_int_equal(in.nsurfaces, 9);
     obj(s, 3, &o);
     assert_string_equal(o.name, "q.a1.tri");
-    assert_near(o.args[0], 2, 0, 1e-12);
-    assert_near(o.args[2], 10, 0, 1e-12);
+    assert_near(o.args[0], 2, 0, 0); /* exact: translations of small integers */
+    assert_near(o.args[2], 10, 0, 0);
     lumx_scene_free(s);
     /* -i N repeats the transforms after it; genbox through a pipe */
     s = load("void plastic m 0 0 5 1 1 1 0 0\n!genbox m b 1 1 1 | xform -i 2 -t 1 0 0 -rz 90\n");
     obj(s, 0, &o);
     /* vertex 1 = (1,0,0): t -> (2,0,0), rz -> (0,2,0), t -> (1,2,0), rz -> (-2,1,0) */
-    assert_near(o.args[0], -2, 0, 1e-12);
-    assert_near(o.args[1], 1, 0, 1e-12);
+    assert_near(o.args[0], -2, 0, 1e-15); /* as the rz 90 above */
+    assert_near(o.args[1], 1, 0, 1e-15);
     lumx_scene_free(s);
 }
 
@@ -268,12 +270,14 @@ static void test_geometry(void **state)
     double down[3] = {0, 0, -1};
     /* rays exactly through the shared edge and the shared vertex hit (at z=1) */
     double o1[3] = {1, 0.5, 2}, o2[3] = {1, 1, 2}, o3[3] = {2, 1, 2};
+    /* distances to 1e-15: a few ulps of the handful of double operations
+     * of a hit on coordinates of a few units (measured exact) */
     assert_true(tr_intersect(&g, o1, down, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 1, 0, 1e-12);
+    assert_near(h.t, 1, 0, 1e-15);
     assert_true(tr_intersect(&g, o2, down, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 1, 0, 1e-12);
+    assert_near(h.t, 1, 0, 1e-15);
     assert_true(tr_intersect(&g, o3, down, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 1, 0, 1e-12);
+    assert_near(h.t, 1, 0, 1e-15);
     /* a grazing ray in the plane of the squares misses them and the ground too */
     double og[3] = {-1, 0.5, 1}, dx[3] = {1, 0, 0};
     int hit = tr_intersect(&g, og, dx, 0, 9.5, UINT32_MAX, &h);
@@ -281,27 +285,27 @@ static void test_geometry(void **state)
     /* the 1 mm box next to the 2 km ground */
     double ot[3] = {5.0005, 5.0005, 2};
     assert_true(tr_intersect(&g, ot, down, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 2 - 0.501, 0, 1e-9);
+    assert_near(h.t, 2 - 0.501, 0, 1e-15);
     /* leaving the ground upward does not hit it again */
     double op[3] = {300, 300, 0}, up[3] = {0, 0, 1};
     assert_false(tr_intersect(&g, op, up, g.eps, INFINITY, UINT32_MAX, &h));
     /* quadrics: distances from the side */
     double os[3] = {10, -5, 0}, dy[3] = {0, 1, 0};
     assert_true(tr_intersect(&g, os, dy, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 4, 0, 1e-9);
-    assert_near(h.n[1], -1, 0, 1e-9);
+    assert_near(h.t, 4, 0, 1e-14); /* quadrics: a square root on top, 1e-14 */
+    assert_near(h.n[1], -1, 0, 1e-14);
     double oc[3] = {20, -5, 1};
     assert_true(tr_intersect(&g, oc, dy, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 4.5, 0, 1e-9);
+    assert_near(h.t, 4.5, 0, 1e-14);
     double ok[3] = {30, -5, 1}; /* cone radius 0.5 at half height */
     assert_true(tr_intersect(&g, ok, dy, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 4.5, 0, 1e-9);
+    assert_near(h.t, 4.5, 0, 1e-14);
     double oh[3] = {40, 0, 2}; /* the ring's hole lets the ray through to the ground */
     assert_true(tr_intersect(&g, oh, down, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 2, 0, 1e-9);
+    assert_near(h.t, 2, 0, 1e-15);
     double orr[3] = {40.75, 0, 2};
     assert_true(tr_intersect(&g, orr, down, 0, INFINITY, UINT32_MAX, &h));
-    assert_near(h.t, 1, 0, 1e-9);
+    assert_near(h.t, 1, 0, 1e-15);
     /* the BVH agrees with brute force on random rays */
     uint64_t seed = 7;
     for (int i = 0; i < 20000; i++) {
@@ -319,8 +323,8 @@ static void test_geometry(void **state)
         }
         int hh = tr_intersect(&g, o, d, 1e-9, INFINITY, UINT32_MAX, &h);
         assert_int_equal(hh, isfinite(bt));
-        if (hh)
-            assert_near(h.t, bt, 1e-12, 0);
+        if (hh) /* exact: the BVH runs the same primitive test */
+            assert_near(h.t, bt, 0, 0);
     }
     tr_geom_free(&g);
     lumx_scene_free(s);
@@ -461,8 +465,10 @@ static void test_rotation_and_determinism(void **state)
     lumx_trace_get_stats(ra, 0, &sa);
     lumx_trace_get_stats(rb, 0, &sb);
     const lumx_header *hb = lumx_trace_header(rb, 0);
-    assert_near(hb->cols.normal[0], -sn, 0, 1e-9); /* normal +y rotated */
-    assert_near(hb->cols.normal[1], c, 0, 1e-9);
+    /* normal +y rotated; 1e-11: xform prints %.12g, so the vertices (up to
+     * 4.6) move by 5e-12, over edges of length 1 and 3 (measured 1e-12) */
+    assert_near(hb->cols.normal[0], -sn, 0, 1e-11);
+    assert_near(hb->cols.normal[1], c, 0, 1e-11);
     for (int i = 0; i < 3; i++) {
         double x = row_sum(ra, 0, (uint64_t)i), y = row_sum(rb, 0, (uint64_t)i);
         double se = hypot(sa.row_rel[i] * x, sb.row_rel[i] * y);
@@ -482,9 +488,9 @@ static void test_rotation_and_determinism(void **state)
             chi += d * d / v;
             n++;
         }
-    /* chi^2 per element near 1 for pure noise; a mismatch of bins would be
-     * orders of magnitude larger */
-    assert_true(chi / n < 3);
+    /* chi^2 per element near 1 for pure noise (0.75..1.28 over 61 seeds); a
+     * mismatch of bins would be orders of magnitude larger */
+    assert_true(chi / n < 2);
     lumx_trace_free(ra);
     lumx_trace_free(ra2);
     lumx_trace_free(rb);
@@ -539,7 +545,7 @@ static void test_daylight_sums(void **state)
     assert_int_equal(h->ncols, 146);
     assert_int_equal(h->rows.kind, LUMX_AXIS_KLEMS);
     assert_int_equal(h->cols.kind, LUMX_AXIS_SKY);
-    assert_near(h->rows.normal[1], 1, 0, 1e-12);
+    assert_near(h->rows.normal[1], 1, 0, 0); /* exact: the area vector is (0, 3, 0) */
     const lumx_klems_basis *kb = lumx_klems_std(LUMX_KLEMS_FULL);
     lumx_frame fr;
     double n[3] = {0, 1, 0}, up[3] = {0, 0, 1};
@@ -560,13 +566,15 @@ static void test_daylight_sums(void **state)
             }
         assert_near(d[(b * 146) * 3 + 1], 0, 0, 0);
         double sum = row_sum(r, 0, (uint64_t)b);
+        /* 256 sample weights a row: at most 256 roundings of 2^-53 (measured:
+         * exact for 1, 6.9e-16 for 0.2, over 12 seeds) */
         if (zmin > 0.01) {
-            assert_near(sum, 1, 1e-9, 0);
+            assert_near(sum, 1, 256 * 0x1p-53, 0);
             nup++;
         } else if (zmax < -0.05) {
             /* rays that pass the edge of the 2 km ground are lost: at most
              * atan(2/1000) of elevation, none for these bins */
-            assert_near(sum, 0.2, 1e-6, 0);
+            assert_near(sum, 0.2, 256 * 0x1p-53, 0);
             ndown++;
         }
     }
