@@ -6,9 +6,10 @@
 #include "lumx/lumx_view.h"
 #include "testutil.h"
 
-/* Rays are computed in double from a handful of operations: 1e-12 covers
- * the rounding of tan/sin/cos and of Radiance's first-order normalize. */
-#define TOL 1e-12
+/* Rays are computed in double from a handful of operations: a few ulps of
+ * the unit-scale values compared (ulp(1) = 2.2e-16) cover the rounding of
+ * tan/sin/cos and of Radiance's first-order normalize (measured 4.4e-16). */
+#define TOL 2e-15
 
 static void setup_view(lumx_view *v, const char *opts)
 {
@@ -375,9 +376,11 @@ static void test_format_roundtrip(void **state)
             int rb = lumx_view_pixel_ray(&b, 7, 5, p, ob, db);
             assert_int_equal(ra, rb);
             for (int k = 0; k < 3; k++) {
-                /* 15 significant digits in the text */
-                assert_near(oa[k], ob[k], 1e-13, 1e-13);
-                assert_near(da[k], db[k], 1e-13, 1e-13);
+                /* 15 significant digits in the text: 5e-15 relative per
+                 * parameter, a few times that in a ray (measured exact:
+                 * these parameters print exactly) */
+                assert_near(oa[k], ob[k], 2e-14, 2e-14);
+                assert_near(da[k], db[k], 2e-14, 2e-14);
             }
         }
     }
@@ -408,9 +411,11 @@ static void test_locate(void **state)
             for (int c = 0; c < 3; c++)
                 p[c] = o[c] + 3.0 * d[c];
             assert_int_equal(lumx_view_locate(&v, p, ip), 1);
-            /* acos near the axis loses digits: 1e-9 */
-            assert_near(ip[0], x, 0, 1e-9);
-            assert_near(ip[1], y, 0, 1e-9);
+            /* acos near the axis loses digits, an error of about ulp / angle
+             * off the axis; in the fisheyes these points stay > 0.05 rad off
+             * it, 4e-15 (measured 3.3e-16 in every view) */
+            assert_near(ip[0], x, 0, 1e-14);
+            assert_near(ip[1], y, 0, 1e-14);
             tried++;
         }
         assert_true(tried > 100);
