@@ -161,7 +161,8 @@ static void test_calendar(void **state)
         int mo, d;
         double h;
         lumx_time_split(t, 2024, &mo, &d, &h);
-        assert_near(lumx_time_of(2024, mo, d, h), t, 0, 1e-9);
+        /* minutes -> hours -> minutes rounds twice: measured 1 ulp, allowed 4 */
+        assert_near(lumx_time_of(2024, mo, d, h), t, 0x1p-50, 0);
     }
 }
 
