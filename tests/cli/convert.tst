@@ -3,14 +3,16 @@
 0 | format:      Radiance float | $LUMX info $FIX/ok-float-bigendian-norows.mtx
 0 | 24 tiles (12 zero, 12 raw, 0 zstd), indexed | $LUMX info $FIX/ok-night.lmx
 0 | 24 tiles (12 zero | cat $FIX/ok-night.lmx | $LUMX info -
-0 | same: 18 values | $LUMX cmp $FIX/ok-ascii-2x3.mtx $FIX/ok-float-bigendian-norows.mtx
+# the ascii and the big-endian float fixture hold the same float32 values: exact
+0 | same: 18 values | $LUMX cmp --exact $FIX/ok-ascii-2x3.mtx $FIX/ok-float-bigendian-norows.mtx
 # Radiance -> LMX -> Radiance float keeps the data bit for bit and the header lines
 0 | same | $LUMX convert $FIX/ok-ascii-2x3.mtx a.lmx && $LUMX convert a.lmx b.mtx && $LUMX cmp --rtol 0 b.mtx $FIX/ok-ascii-2x3.mtx
 0 | lumx convert a.lmx b.mtx | $LUMX convert $FIX/ok-ascii-2x3.mtx a.lmx && $LUMX convert a.lmx b.mtx && head -c 300 b.mtx
 0 | history: | $LUMX gen --shape 4x5 g.lmx && $LUMX convert g.lmx g.mtx && $LUMX convert g.mtx g2.lmx && $LUMX info g2.lmx
 # pipes between lumx commands just work, in both directions
 0 | same | $LUMX convert $FIX/ok-small.lmx - | $LUMX convert - - | $LUMX cmp --rtol 0 - $FIX/ok-small.lmx
-0 | same | $LUMX convert --to ascii $FIX/ok-small.lmx - | $LUMX cmp - $FIX/ok-small.lmx
+# (ascii keeps 9 digits: float32 values come back exactly)
+0 | same | $LUMX convert --to ascii $FIX/ok-small.lmx - | $LUMX cmp --exact - $FIX/ok-small.lmx
 0 | same | $LUMX convert --to double $FIX/ok-small.lmx d.mtx && $LUMX cmp --rtol 0 d.mtx $FIX/ok-small.lmx
 0 | same | $LUMX convert '!cat '$FIX/ok-small.lmx x.mtx && $LUMX cmp --rtol 0 x.mtx $FIX/ok-small.lmx
 # re-tiling and element types
