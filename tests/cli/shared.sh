@@ -43,14 +43,17 @@ for f in "$SHARED"/data/radiance/test/*/ref/*.mtx "$SHARED"/data/radiance/test/g
     nc=$(sed -n '/^$/q; s/^NCOLS=//p' "$f")
     grep -q "dimensions:  $nr x $nc x" info.txt || fail "$b: dimensions $(grep dimensions info.txt), header $nr x $nc"
     # values, one by one against the independent parse, and their number:
-    # relative 1e-6 is the rounding of 7 printed digits (5e-7) with margin;
-    # an atol of 1e-30 for the zeros
+    # ascii: the float32 rounding of the printed decimal (2^-24) plus lumx's 9
+    # digits (5e-9), 7e-8 (measured 6.1e-8); float: od prints the shortest
+    # exact digits (measured 6.2e-8), older od 7 digits (5e-7): 6e-7; an atol
+    # of 1e-30 for the zeros
     ncomp=$(sed -n '/^$/q; s/^NCOMP=//p' "$f")
     indep_vals "$f" > v1
     lumx_vals "$f" > v2
-    paste v1 v2 | awk -v n="$((nr * nc * ${ncomp:-3}))" -v b="$b" '
+    case $(sed -n '/^$/q; s/^FORMAT= *//p' "$f" | tr -d ' ') in ascii | '') tol=7e-8 ;; *) tol=6e-7 ;; esac
+    paste v1 v2 | awk -v n="$((nr * nc * ${ncomp:-3}))" -v b="$b" -v tol="$tol" '
         { d = $1 - $2; if (d < 0) d = -d; a = $1 < 0 ? -$1 : $1
-          if (NF != 2 || d > 1e-6 * a + 1e-30) { printf "%s: value %d: %s read as %s\n", b, NR - 1, $1, $2; bad = 1; exit } }
+          if (NF != 2 || d > tol * a + 1e-30) { printf "%s: value %d: %s read as %s\n", b, NR - 1, $1, $2; bad = 1; exit } }
         END { if (!bad && NR != n) { printf "%s: %d values, expected %d\n", b, NR, n; bad = 1 } exit bad }' ||
         fail "$b: values differ from an independent parse"
     # Radiance -> LMX -> Radiance (same format): exact values, header lines kept in order
@@ -58,7 +61,8 @@ for f in "$SHARED"/data/radiance/test/*/ref/*.mtx "$SHARED"/data/radiance/test/g
     "$LUMX" convert "$f" x.lmx || { fail "$b: to LMX"; continue; }
     "$LUMX" convert --to "${fmt:-ascii}" x.lmx back.mtx || { fail "$b: back"; continue; }
     if [ "${fmt:-ascii}" = ascii ]; then
-        "$LUMX" cmp -q --rtol 1e-7 back.mtx "$f" || fail "$b: ascii round trip"
+        # exact: both read as the same float32 values (lumx writes 9 digits)
+        "$LUMX" cmp -q --exact back.mtx "$f" || fail "$b: ascii round trip"
     else
         "$LUMX" cmp -q --exact back.mtx "$f" || fail "$b: binary round trip not exact"
         # and the data bytes themselves
@@ -78,7 +82,7 @@ done
 # Known values: the reference T (blinds30) read as float equals its header size;
 # the 146 x 56 golden sky has LATLONG; the 2306-row vector reads from a pipe.
 "$LUMX" info "$SHARED/data/radiance/test/gen/ref/test.smx" | grep -q 'LATLONG= 37.42' || fail "LATLONG kept"
-cat "$SHARED/reference/room1/skies/dec21_15h_mf4.vec" | "$LUMX" cmp -q - "$SHARED/reference/room1/skies/dec21_15h_mf4.vec" || fail "vector from a pipe"
+cat "$SHARED/reference/room1/skies/dec21_15h_mf4.vec" | "$LUMX" cmp -q --exact - "$SHARED/reference/room1/skies/dec21_15h_mf4.vec" || fail "vector from a pipe"
 # a binary matrix from a pipe without NROWS: the reference D has NROWS; strip it
 sed '/^NROWS=/d' "$SHARED/reference/room1/matrices/window_mf4_nr.dmx" | "$LUMX" cmp -q --exact - "$SHARED/reference/room1/matrices/window_mf4_nr.dmx" || fail "float stream without NROWS"
 

@@ -54,21 +54,24 @@ same_3g t4.smx "$R/test_wea_mf4.smx" || fail "test_wea_mf4.smx: values do not pr
 # Radiance's test-dctimestep: gensky 3 21 10:15PST +s -g .3 -g 2.5 -a 36 -o 124 |
 # genskyvec -m 1 -c .92 1.03 1.2 | dctimestep '!rmtxop -ff -t test.mtx'.  The 2019
 # reference came from an older genskyvec/rtrace: Radiance's current tools differ
-# from it by 3.6e-4 relative RMS (formats/radiance.md §9.2); so do we.
+# from it by 3.6e-4 relative RMS (formats/radiance.md §9.2); so do we
+# (measured 3.63e-4 RMS, 3.67e-4 at worst: fixed inputs, no noise).
 U=$SHARED/data/radiance/test/util/ref
 "$LUMX" sky --at "3 21 10:15" --lat 36 --lon -124 --tz -8 -g 2.5 -m 1 -c .92,1.03,1.2 dv.vec &&
     "$LUMX" transpose "$U/test.mtx" > tt.lmx && "$LUMX" matmul tt.lmx dv.vec > prod.lmx ||
     fail "dctimestep product"
 "$LUMX" cmp --rms 5e-4 --rtol 1e-3 --atol 1e-30 prod.lmx "$U/dctimestep.mtx" || fail "dctimestep.mtx"
 # end to end, room1: I = V T D s with our T (from the XML) and our sky
-# vector against dctimestep's: float products summed in another order
-# (measured 2.6e-7 relative)
+# vector against dctimestep's: its 7 printed digits (5e-7 relative at most)
+# and float products summed in another order (measured 2.6e-7 relative; the
+# zero row is 0 on both sides)
 M=$SHARED/reference/room1/matrices
 "$LUMX" bsdf "$SHARED/data/frads/blinds30.xml" T.lmx && "$LUMX" sky --at "12 21 15:00" -c 1,1,1 sv.lmx &&
     "$LUMX" matmul "$M/photocells.vmx" T.lmx "$M/window_mf4_nr.dmx" sv.lmx > i.lmx || fail "room1 product"
-"$LUMX" cmp --rtol 1e-5 --atol 1e-6 i.lmx "$SHARED/reference/room1/results/dec21_15h.dat" || fail "dec21_15h.dat"
+"$LUMX" cmp --rtol 2e-6 i.lmx "$SHARED/reference/room1/results/dec21_15h.dat" || fail "dec21_15h.dat"
 # the 56 steps of test.wea: dctimestep read gendaymtx's %.3g ascii sky (up to
 # 0.5% per value), ours is exact; in the product that averages to 3e-4 RMS
+# (measured 3.1e-4 RMS, 9.5e-4 at worst: a fixed difference, no noise)
 "$LUMX" sky -m 4 "$G/test.wea" s56.lmx &&
     "$LUMX" matmul "$M/photocells.vmx" T.lmx "$M/window_mf4_nr.dmx" s56.lmx > i56.lmx || fail "56-step product"
 "$LUMX" cmp --rms 1e-3 --rtol 2e-3 --atol 1e-6 i56.lmx "$SHARED/reference/room1/results/test_wea_56.dat" ||
