@@ -15,17 +15,23 @@
 #    integrated here in awk from the pane's equations (Fresnel at n = 1.52,
 #    absorption chosen for Tvis 0.7; and a pane without reflection, n = 1,
 #    Tvis 0.95), independently of lumx's Klems T.
-#    Tolerance 1 %: the Monte Carlo noise of D (256 samples a bin) and V
-#    is below 0.3 % here (measured 0.2 %), the missed 0.02 % of the view.
+#    Tolerance 0.5 %: the Monte Carlo noise of D (256 samples a bin) and V
+#    is 0.1 % (1 sigma) a value, the missed view 0.02 %: over 30 seeds the
+#    values lay 0.05 % low on average, 0.28 % off at worst (120 values).
 # 2. Example 1 (one south window, three fenestrations): workplane
 #    illuminance falls with distance from the window for every fenestration,
 #    at Dec 21 15:00 and in the annual mean; the rooftop gets more than any
 #    workplane sensor; the shades transmit less than the clear pane.  With
 #    ../shared/reference/room1 (the same room, traced by Radiance), the blind
-#    on Dec 21 15:00 against dctimestep's 1962 / 1016 / 371 / 219 / 175 lux,
-#    within 8 %: our D with 1024 samples a bin and Radiance's with -c 1000
-#    each carry about 2-3 % (1 sigma) on these sun-lit sensors; measured
-#    1.5-2.8 % apart with Radiance's V, the rest is our V (4096 samples).
+#    on Dec 21 15:00 against the product of Radiance's matrices with its
+#    high-quality V (photocells_uhq.vmx, blinds30.xml, window_mf4_nr.dmx,
+#    dec21_15h_mf4.vec: 1998 / 1028 / 371 / 242 / 173 lux), within 9 %.  The
+#    README's 1962 / 1016 / 371 / 219 / 175 come from photocells.vmx, whose
+#    noise puts sensor 4 9 % low: against them our result was 11 % high on
+#    average over 40 seeds.  Our D with 4096 samples a bin and V with 16384
+#    carry 0.7-1.3 % (1 sigma, 30 seeds); Radiance's D (-c 1000, about one
+#    ray a bin into each sun patch) sits 1-3.4 % below ours on every sensor,
+#    a fixed offset of that file; 9 % is the largest offset plus 4 sigma.
 # 3. Example 2 (two south windows and an east one): the east window
 #    dominates at 07:00, the south pair at 13:00 (compared with the same
 #    clear glazing on both).
@@ -76,13 +82,13 @@ for pane in "0.7 1.52" "0.95 1"; do
         "$LUMX" timestep V.lmx T.lmx D.lmx sky.lmx --to ascii -o e.txt || { bad "energy: $pane"; continue; }
     want=$(awk -v t="$(tdif "$1" "$2")" 'BEGIN { printf "%.6f", atan2(0, -1) * 1.2 / 2 * t }')
     vals e.txt > e.v
-    check "energy: pane Tvis $1, n $2: transmitted irradiance $(tr '\n' ' ' < e.v)= $want (flux $(awk -v w="$want" 'BEGIN { printf "%.4f", 3 * w }') W per unit sky radiance) within 1 %" \
-        "{ d = \$1 / $want - 1; if (d < -0.01 || d > 0.01) bad = 1 } END { exit bad || NR != 4 }" e.v
+    check "energy: pane Tvis $1, n $2: transmitted irradiance $(tr '\n' ' ' < e.v)= $want (flux $(awk -v w="$want" 'BEGIN { printf "%.4f", 3 * w }') W per unit sky radiance) within 0.5 %" \
+        "{ d = \$1 / $want - 1; if (d < -0.005 || d > 0.005) bad = 1 } END { exit bad || NR != 4 }" e.v
 done
 cd ..
 
 # ---- 2. example 1: one south window, three fenestrations --------------------------------
-if DSAMPLES=1024 QUICK=1 RES=48x36 SAMPLES=16 sh "$E/one-window/run.sh" "$LUMX" one > one.log 2>&1; then
+if DSAMPLES=4096 VSAMPLES=16384 QUICK=1 RES=48x36 SAMPLES=16 sh "$E/one-window/run.sh" "$LUMX" one > one.log 2>&1; then
     ok "example 1 runs"
     cd one
     for F in clear blinds fabric; do
@@ -105,8 +111,8 @@ if DSAMPLES=1024 QUICK=1 RES=48x36 SAMPLES=16 sh "$E/one-window/run.sh" "$LUMX" 
     check "example 1: blind and fabric below clear, sensor by sensor, annual mean" "$below" \
         m_clear.v m_blinds.v m_fabric.v
     if [ -d "${SHARED:-}/reference/room1" ] && [ -f "$SHARED/data/frads/blinds30.xml" ]; then
-        check "example 1 against Radiance (room1): blind, Dec 21 15:00, $(tr '\n' ' ' < d_blinds.v | cut -c1-50) vs 1962 1016 371 219 175 within 8 %" \
-            'BEGIN { split("1962 1016 371 219 175", w) } { d = $1 / w[NR] - 1; if (d < -0.08 || d > 0.08) bad = 1 } END { exit bad || NR != 5 }' d_blinds.v
+        check "example 1 against Radiance (room1): blind, Dec 21 15:00, $(tr '\n' ' ' < d_blinds.v | cut -c1-50) vs 1998 1028 371 242 173 within 9 %" \
+            'BEGIN { split("1998.2 1028.5 370.8 241.6 173.4", w) } { d = $1 / w[NR] - 1; if (d < -0.09 || d > 0.09) bad = 1 } END { exit bad || NR != 5 }' d_blinds.v
     else
         skip "example 1 against Radiance (room1): ../shared/ is not present (expected at ${SHARED:-?})"
     fi
