@@ -345,7 +345,8 @@ static void test_exr(void **state)
                 lumx_image_wopts wo = {.compression = lossless[i], .exr_float = fl, .tile = tile};
                 exr_roundtrip(im, &wo, fl ? 0 : 1.0 / 2048);
             }
-    /* pxr24 keeps 24-bit floats; DWA is lossy (quantised DCT): loose bounds */
+    /* pxr24 keeps 24-bit floats, 16 significant bits: rounding 2^-16 (measured
+     * 0.95 of it), 2^-15 allowed; DWA is lossy (quantised DCT): a loose bound */
     lumx_image_wopts pxr = {.compression = LUMX_EXR_PXR24, .exr_float = 1};
     exr_roundtrip(im, &pxr, 1.0 / 32768);
     lumx_image_wopts y = {.compression = LUMX_EXR_ZIP, .luminance = 1, .exr_float = 1};
