@@ -33,6 +33,8 @@
 
 #include "testutil.h"
 
+static int n_skipped;
+
 static const char *shared_dir(void)
 {
     static char buf[1024];
@@ -108,6 +110,7 @@ static void test_daylight_vs_radiance(void **state)
     if (!dir) {
         fprintf(stderr, "SKIPPED: $SHARED/reference/room1 is not present; the D comparison with "
                         "Radiance did not run\n");
+        n_skipped++;
         skip();
     }
     static const char *const files[] = {"ground.mat", "ground.rad", "sky_glow.rad", "window.rad",
@@ -230,6 +233,7 @@ static void test_sensors_vs_radiance(void **state)
     if (!dir) {
         fprintf(stderr, "SKIPPED: $SHARED/reference/room1 is not present; the V comparison with "
                         "Radiance did not run\n");
+        n_skipped++;
         skip();
     }
     static const char *const files[] = {"room.mat", "room.rad", "southwall.rad", "windowglow.rad",
@@ -309,5 +313,7 @@ int main(void)
         cmocka_unit_test(test_daylight_vs_radiance),
         cmocka_unit_test(test_sensors_vs_radiance),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    /* cmocka counts skips as passes: without the reference this is a skip */
+    return rc == 0 && n_skipped ? 77 : rc;
 }
