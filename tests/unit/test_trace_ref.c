@@ -50,7 +50,6 @@
 
 #include "testutil.h"
 
-static int n_skipped;
 
 static const char *shared_dir(void)
 {
@@ -65,7 +64,8 @@ static const char *shared_dir(void)
     return buf;
 }
 
-/* A missing reference is a skip that automake sees (main returns 77). */
+/* A missing reference is a skip: cmocka reports it through TAP
+ * (tests/unit/tap.sh), so the automake summary counts it. */
 #define SKIP_WITHOUT_SHARED(dir, what)                                                             \
     do {                                                                                           \
         if (!(dir)) {                                                                              \
@@ -73,7 +73,6 @@ static const char *shared_dir(void)
                     "SKIPPED: $SHARED/reference/room1 is not there (SHARED=%s): "                  \
                     "the %s comparison with Radiance did not run\n",                               \
                     getenv("SHARED") ? getenv("SHARED") : "unset", what);                          \
-            n_skipped++;                                                                           \
             skip();                                                                                \
         }                                                                                          \
     } while (0)
@@ -1638,7 +1637,5 @@ int main(void)
         cmocka_unit_test(test_daylight_vs_radiance),
         cmocka_unit_test(test_sensors_vs_radiance),
     };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
-    /* cmocka counts skips as passes: without the reference this is a skip */
-    return rc == 0 && n_skipped ? 77 : rc;
+    return cmocka_run_group_tests(tests, NULL, NULL);
 }
