@@ -241,6 +241,210 @@ static void test_time_axis_slice(void **state)
     lumx_axis_free(&a);
 }
 
+/* ---- comparison and reductions of non-finite values ------------------------------------ */
+
+/* A 1 x n, 1-component float64 matrix of the given values. */
+static lumx_source *row_of(const double *v, uint64_t n)
+{
+    lumx_header h;
+    lumx_header_init(&h);
+    h.nrows = 1;
+    h.ncols = n;
+    h.ncomp = 1;
+    h.dtype = LUMX_F64;
+    lumx_header_default_tiles(&h, 0);
+    double *d = malloc(n * sizeof *d);
+    memcpy(d, v, n * sizeof *d);
+    lumx_source *s;
+    assert_ok(lumx_mem_source_new(&s, &h, d, 1, "row"));
+    lumx_header_free(&h);
+    return s;
+}
+
+static lumx_cmp_result cmp_rows(const double *a, const double *b, uint64_t n)
+{
+    lumx_cmp_opts co = {.rtol = 1e-6, .atol = 0, .rms = -1};
+    lumx_cmp_result res;
+    lumx_source *sa = row_of(a, n), *sb = row_of(b, n);
+    assert_ok(lumx_cmp(sa, sb, &co, NULL, &res));
+    lumx_source_free(sa);
+    lumx_source_free(sb);
+    return res;
+}
+
+/* lumx cmp is what the tests compare outputs with: a NaN matches only a NaN,
+ * an infinity only the same infinity, or every output full of NaN passes. */
+static void test_cmp_nonfinite(void **state)
+{
+    (void)state;
+    const double a[] = {1, NAN, INFINITY, -INFINITY, 2};
+    lumx_cmp_result r = cmp_rows(a, a, 5);
+    assert_true(r.pass);
+    assert_int_equal(r.nbad, 0);
+    const double nan_for_1[] = {1, 1, INFINITY, -INFINITY, 2};
+    r = cmp_rows(a, nan_for_1, 5);
+    assert_false(r.pass);
+    assert_int_equal(r.nbad, 1);
+    assert_int_equal(r.worst_col, 1);
+    r = cmp_rows(nan_for_1, a, 5); /* either side */
+    assert_false(r.pass);
+    const double inf_sign[] = {1, NAN, -INFINITY, -INFINITY, 2};
+    r = cmp_rows(a, inf_sign, 5);
+    assert_false(r.pass);
+    assert_int_equal(r.nbad, 1);
+    /* within the tolerance (1e-6 relative) passes, beyond it does not */
+    const double near[] = {1 + 5e-7, NAN, INFINITY, -INFINITY, 2}, far[] = {1 + 2e-6, NAN, INFINITY, -INFINITY, 2};
+    assert_true(cmp_rows(a, near, 5).pass);
+    assert_false(cmp_rows(a, far, 5).pass);
+}
+
+/* A NaN among the values of a max or min is the result, as in a sum (the
+ * writers then refuse it, or pass it with --allow-nonfinite), never skipped
+ * for a plausible number. */
+static void test_reduce_nan(void **state)
+{
+    (void)state;
+    const double v[] = {3, NAN, 7, -1};
+    for (int op = LUMX_RED_SUM; op <= LUMX_RED_MIN; op++) {
+        lumx_source *r;
+        assert_ok(lumx_reduce_new(&r, row_of(v, 4), (lumx_reduce_op)op, LUMX_OVER_COLS, NULL));
+        double *d = all(r);
+        if (!isnan(d[0]))
+            fail_msg("op %d of {3, NaN, 7, -1}: %g, not NaN", op, d[0]);
+        free(d);
+        lumx_source_free(r);
+    }
+}
+
+/* ---- annual metrics at their bounds ------------------------------------------------------ */
+
+/* Illuminance (or RGB irradiance) in memory: nr sensors x nc hourly steps
+ * from `start` minutes; v holds nr * nc * ncomp values. */
+static lumx_source *ill_of(uint64_t nr, uint64_t nc, uint32_t ncomp, double start, const float *v)
+{
+    lumx_header h;
+    lumx_header_init(&h);
+    h.nrows = nr;
+    h.ncols = nc;
+    h.ncomp = ncomp;
+    h.dtype = LUMX_F32;
+    h.units = ncomp == 1 ? LUMX_UNITS_ILLUMINANCE : LUMX_UNITS_IRRADIANCE;
+    h.comps = ncomp == 1 ? LUMX_COMPS_Y : LUMX_COMPS_RGB;
+    h.cols.kind = LUMX_AXIS_TIME;
+    h.cols.nfull = nc;
+    h.cols.start = start;
+    h.cols.step = 60;
+    lumx_header_default_tiles(&h, 0);
+    size_t n = (size_t)(nr * nc * ncomp);
+    float *d = malloc(n * sizeof *d);
+    memcpy(d, v, n * sizeof *d);
+    lumx_source *s;
+    assert_ok(lumx_mem_source_new(&s, &h, d, 1, "ill"));
+    lumx_header_free(&h);
+    return s;
+}
+
+/* The definitions at their edges (values exactly at a bound, counts exactly
+ * at a limit): DA and sDA count what reaches the threshold (>=), UDI's useful
+ * band includes both bounds (fell short < 100 <= useful <= 3000 < exceeded),
+ * ASE (IES LM-83) counts sensors with MORE than 250 hours at 1000 lux or
+ * more, and occupancy [8, 18) includes a step stamped at 8:00.  The values
+ * are exact in float32, so every comparison is exact. */
+static void test_metrics_bounds(void **state)
+{
+    (void)state;
+    lumx_metrics_opts mo;
+    lumx_metrics_opts_init(&mo);
+    lumx_metrics m;
+    /* one day stamped at half past: steps 8..17 are occupied */
+    enum { N = 24 };
+    float v[4 * N];
+    for (int c = 0; c < N; c++) {
+        v[c] = 100;                          /* at UDI's lower bound */
+        v[N + c] = 3000;                     /* at its upper bound */
+        v[2 * N + c] = c < 13 ? 300 : 299;   /* 5 occupied steps at DA's threshold: DA 0.5 */
+        v[3 * N + c] = 0;
+    }
+    lumx_source *s = ill_of(4, N, 1, 30, v);
+    assert_ok(lumx_metrics_compute(s, NULL, &mo, NULL, &m));
+    lumx_source_free(s);
+    assert_int_equal(m.occupied, 10);
+    assert_near(m.row[0].udi_below, 0, 0, 0);
+    assert_near(m.row[0].udi_s, 1, 0, 0);
+    assert_near(m.row[1].udi_above, 0, 0, 0);
+    assert_near(m.row[1].udi_a, 1, 0, 0);
+    assert_near(m.row[2].da, 0.5, 0, 0);
+    assert_near(m.row[2].udi_a, 0.5, 0, 0); /* 300 is autonomous (>= the split) */
+    assert_near(m.row[3].udi_below, 1, 0, 0);
+    /* sDA300/50%: sensors 1 (DA 1) and 2 (DA exactly 0.5) of 4 */
+    assert_near(m.sda, 0.5, 0, 0);
+    lumx_metrics_free(&m);
+
+    /* ASE: 26 days (260 occupied hours); direct sun of exactly 1000 lux for
+     * the first 250 occupied hours (sensor 0: not more than 250 hours) and
+     * 251 (sensor 1) */
+    enum { D = 26 * 24 };
+    float *dv = calloc(2 * D, sizeof *dv);
+    for (int sn = 0; sn < 2; sn++)
+        for (int c = 0, k = 0; c < D && k < 250 + sn; c++)
+            if (c % 24 >= 8 && c % 24 < 18) {
+                dv[sn * D + c] = 1000;
+                k++;
+            }
+    lumx_source *ill = ill_of(2, D, 1, 30, dv), *dir = ill_of(2, D, 1, 30, dv);
+    free(dv);
+    assert_ok(lumx_metrics_compute(ill, dir, &mo, NULL, &m));
+    assert_int_equal(m.occupied, 260);
+    assert_near(m.row[0].ase_steps, 250, 0, 0);
+    assert_near(m.row[1].ase_steps, 251, 0, 0);
+    assert_near(m.ase, 0.5, 0, 0);
+    lumx_metrics_free(&m);
+    lumx_source_free(ill);
+    lumx_source_free(dir);
+
+    /* stamps on the hour: 8:00 is occupied, 18:00 is not (10 steps a day) */
+    float z[N] = {0};
+    s = ill_of(1, N, 1, 0, z);
+    assert_ok(lumx_metrics_compute(s, NULL, &mo, NULL, &m));
+    assert_int_equal(m.occupied, 10);
+    lumx_metrics_free(&m);
+    lumx_source_free(s);
+
+    /* a NaN is refused (it would compare false with every threshold and
+     * count as "fell short"), with its place */
+    float nv[N];
+    for (int c = 0; c < N; c++)
+        nv[c] = c == 12 ? NAN : 500;
+    s = ill_of(1, N, 1, 30, nv);
+    assert_fails(lumx_metrics_compute(s, NULL, &mo, NULL, &m), LUMX_ERANGE);
+    assert_non_null(strstr(lumx_errmsg(), "column 12"));
+    lumx_source_free(s);
+}
+
+/* RGB irradiance becomes lux with 179 lm/W and Radiance's weights: pure red,
+ * green and blue of 1 W/m2 each (a grey input would not tell the weights
+ * apart). */
+static void test_metrics_rgb(void **state)
+{
+    (void)state;
+    enum { N = 24 };
+    float v[3 * N * 3] = {0};
+    for (int sn = 0; sn < 3; sn++)
+        for (int c = 0; c < N; c++)
+            v[(sn * N + c) * 3 + sn] = 1;
+    lumx_source *s = ill_of(3, N, 3, 30, v);
+    lumx_metrics_opts mo;
+    lumx_metrics_opts_init(&mo);
+    lumx_metrics m;
+    assert_ok(lumx_metrics_compute(s, NULL, &mo, NULL, &m));
+    const double w[3] = {0.265105820, 0.670105820, 0.064788360};
+    for (int sn = 0; sn < 3; sn++)
+        /* the mean of 10 equal doubles: a few ulps */
+        assert_near(m.row[sn].mean, 179 * w[sn], 1e-14, 0);
+    lumx_metrics_free(&m);
+    lumx_source_free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -248,6 +452,10 @@ int main(void)
         cmocka_unit_test(test_reduce),
         cmocka_unit_test(test_slice_concat_transpose),
         cmocka_unit_test(test_time_axis_slice),
+        cmocka_unit_test(test_cmp_nonfinite),
+        cmocka_unit_test(test_reduce_nan),
+        cmocka_unit_test(test_metrics_bounds),
+        cmocka_unit_test(test_metrics_rgb),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     tmp_cleanup();
