@@ -413,6 +413,198 @@ static void test_bad_operands(void **state)
     lumx_header_free(&hn);
 }
 
+/* ---- what is skipped must be exactly what cannot contribute ------------------------------ */
+
+/* A float32 matrix in memory with the given tile grid. */
+static lumx_source *mem(uint64_t r, uint64_t c, uint32_t k, uint32_t tr, uint32_t tc, const float *v)
+{
+    lumx_header h;
+    lumx_header_init(&h);
+    h.nrows = r;
+    h.ncols = c;
+    h.ncomp = k;
+    h.tile_rows = tr;
+    h.tile_cols = tc;
+    float *d = malloc(r * c * k * sizeof *d);
+    memcpy(d, v, r * c * k * sizeof *d);
+    lumx_source *s;
+    assert_ok(lumx_mem_source_new(&s, &h, d, 1, "M"));
+    lumx_header_free(&h);
+    return s;
+}
+
+/* naive float64 product of interleaved n-component matrices (same ncomp) */
+static double *naive(const float *a, const float *b, uint64_t r, uint64_t q, uint64_t c, uint32_t k)
+{
+    double *y = calloc(r * c * k, sizeof *y);
+    for (uint64_t i = 0; i < r; i++)
+        for (uint64_t j = 0; j < c; j++)
+            for (uint32_t m = 0; m < k; m++)
+                for (uint64_t p = 0; p < q; p++)
+                    y[(i * c + j) * k + m] += (double)a[(i * q + p) * k + m] * b[(p * c + j) * k + m];
+    return y;
+}
+
+static void fill(float *v, size_t n, uint64_t seed, double lo, double hi)
+{
+    for (size_t i = 0; i < n; i++)
+        v[i] = (float)(lo + (hi - lo) * (double)(test_rand(&seed) >> 11) * 0x1p-53);
+}
+
+/* every value within float32 rounding (plus the sums' float32 error of k
+ * terms, <= k 2^-24 relative, for non-negative factors) of the reference */
+static void expect_near(const double *got, const double *want, size_t n, double rtol)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!(fabs(got[i] - want[i]) <= rtol * fabs(want[i]) + 1e-30))
+            fail_msg("value %zu: %.9g, expected %.9g", i, got[i], want[i]);
+}
+
+/* A column of the right factor that is zero in red only (a tinted glazing,
+ * a coloured sky) is not a zero column: its green and blue must come
+ * through; only the column zero in every component is dropped. */
+static void test_zero_column_components(void **state)
+{
+    (void)state;
+    enum { R = 5, Q = 4, C = 6 };
+    float a[R * Q * 3], b[Q * C * 3];
+    fill(a, R * Q * 3, 11, 0, 1);
+    fill(b, Q * C * 3, 12, 0, 1);
+    for (int p = 0; p < Q; p++) {
+        b[(p * C + 2) * 3] = 0;                                     /* column 2: no red */
+        b[(p * C + 4) * 3] = b[(p * C + 4) * 3 + 1] = b[(p * C + 4) * 3 + 2] = 0; /* column 4: none */
+    }
+    double *want = naive(a, b, R, Q, C, 3);
+    lumx_source *ops[2] = {mem(R, Q, 3, R, Q, a), mem(Q, C, 3, Q, C, b)}, *m;
+    assert_ok(lumx_matmul_new(&m, ops, 2, NULL, NULL));
+    double *got = slurp64(m);
+    /* 4 non-negative terms: float32 rounding, a few 2^-24 */
+    expect_near(got, want, R * C * 3, 8 * 0x1p-24);
+    for (int i = 0; i < R; i++)
+        assert_true(got[(i * C + 2) * 3 + 1] > 0 && got[(i * C + 4) * 3 + 1] == 0);
+    lumx_matmul_info mi;
+    assert_ok(lumx_matmul_info_get(m, &mi));
+    assert_int_equal(mi.cols_skipped, 1);
+    free(got);
+    free(want);
+    lumx_source_free(m);
+}
+
+/* A tile of an accumulated operand that is zero except in its last rows is
+ * not a zero tile (a sky tile that starts at night); a whole zero tile is. */
+static void test_zero_tile_partial(void **state)
+{
+    (void)state;
+    /* A (streamed) . (B . C): C is accumulated tile by tile, 4 rows a tile */
+    enum { RA = 300, K1 = 10, K2 = 8, N = 5 };
+    float *a = malloc(RA * K1 * 4), b[K1 * K2], c[K2 * N];
+    fill(a, RA * K1, 21, 0, 1);
+    fill(b, K1 * K2, 22, 0, 1);
+    fill(c, K2 * N, 23, 0, 1);
+    /* C's first tile (rows 0-3): rows 0-2 zero, row 3 not: not a zero tile */
+    for (int i = 0; i < 3 * N; i++)
+        c[i] = 0;
+    double *bc = naive(b, c, K1, K2, N, 1), *want = calloc(RA * N, sizeof *want);
+    for (int i = 0; i < RA; i++)
+        for (int j = 0; j < N; j++)
+            for (int p = 0; p < K1; p++)
+                want[i * N + j] += (double)a[i * K1 + p] * bc[p * N + j];
+    lumx_source *ops[3] = {mem(RA, K1, 1, 256, K1, a), mem(K1, K2, 1, K1, K2, b),
+                           mem(K2, N, 1, 4, N, c)},
+                *m;
+    free(a);
+    assert_ok(lumx_matmul_new(&m, ops, 3, NULL, NULL));
+    double *got = slurp64(m);
+    /* at most 10 non-negative terms a sum, twice: a few 2^-24 */
+    expect_near(got, want, RA * N, 32 * 0x1p-24);
+    lumx_matmul_info mi;
+    assert_ok(lumx_matmul_info_get(m, &mi));
+    assert_int_equal(mi.blocks_skipped, 0);
+    free(got);
+    free(want);
+    free(bc);
+    lumx_source_free(m);
+    /* the same with the first tile all zero: skipped, and the result the same */
+    for (int i = 0; i < 4 * N; i++)
+        c[i] = 0;
+    a = malloc(RA * K1 * 4);
+    fill(a, RA * K1, 21, 0, 1);
+    bc = naive(b, c, K1, K2, N, 1);
+    want = calloc(RA * N, sizeof *want);
+    for (int i = 0; i < RA; i++)
+        for (int j = 0; j < N; j++)
+            for (int p = 0; p < K1; p++)
+                want[i * N + j] += (double)a[i * K1 + p] * bc[p * N + j];
+    lumx_source *ops2[3] = {mem(RA, K1, 1, 256, K1, a), mem(K1, K2, 1, K1, K2, b),
+                            mem(K2, N, 1, 4, N, c)};
+    free(a);
+    assert_ok(lumx_matmul_new(&m, ops2, 3, NULL, NULL));
+    got = slurp64(m);
+    expect_near(got, want, RA * N, 32 * 0x1p-24);
+    assert_ok(lumx_matmul_info_get(m, &mi));
+    assert_int_equal(mi.blocks_skipped, 1);
+    free(got);
+    free(want);
+    free(bc);
+    lumx_source_free(m);
+}
+
+/* auto precision: a call with one signed factor (a signed V against
+ * non-negative T, D, S) is computed in float64, like exact; float32 would
+ * lose the small results of the cancelling sums. */
+static void test_one_signed_factor(void **state)
+{
+    (void)state;
+    spec sp[2] = {{64, 400, 3, {.seed = 5, .lo = -1, .hi = 1}},
+                  {400, 30, 3, {.seed = 6, .lo = 0, .hi = 1}}};
+    double ea = check(sp, 2, LUMX_PREC_AUTO, 1, 0), ef = check(sp, 2, LUMX_PREC_FLOAT, 1, 0);
+    print_message("one signed factor, rel error: auto %.3g float %.3g\n", ea, ef);
+    /* one rounding of the float64 result to float32 (relative to each value) */
+    assert_true(ea <= FLT_EPSILON);
+    /* and float32 is measurably worse here, so the check can fail */
+    assert_true(ef > 10 * FLT_EPSILON);
+}
+
+/* Slicing a product after it is planned (lumx_nonzero_cols plans it: what
+ * timestep -u does) keeps the selection in R: every kept column, day or
+ * night, comes out in its place, over several ranges (a month, a day a
+ * week).  Keeping only the non-zero columns would not tell: those are then
+ * numbered in order anyway. */
+static void test_slice_after_planning(void **state)
+{
+    (void)state;
+    spec sp[2] = {{40, 145, 3, {.seed = 7, .lo = 0, .hi = 1}},
+                  {145, 96, 3, {.seed = 8, .lo = 0, .hi = 1, .night = 1}}};
+    uint32_t nc;
+    double *ref = reference(sp, 2, &nc);
+    lumx_source *m = product(sp, 2, LUMX_PREC_AUTO, 1, 0);
+    lumx_range *nz;
+    size_t nnz;
+    assert_ok(lumx_nonzero_cols(m, NULL, &nz, &nnz));
+    assert_int_equal(nnz, 4); /* 6..17 of each day */
+    free(nz);
+    const lumx_range r[3] = {{2, 20}, {28, 16}, {75, 21}};
+    lumx_source *sl;
+    assert_ok(lumx_slice_new(&sl, m, NULL, 0, r, 3, NULL));
+    assert_int_equal(sl->hdr.ncols, 57);
+    double *got = slurp64(sl);
+    uint64_t j = 0;
+    for (size_t q = 0; q < 3; q++)
+        for (uint64_t c = r[q].first; c < r[q].first + r[q].count; c++, j++)
+            for (uint64_t i = 0; i < 40; i++)
+                for (int k = 0; k < 3; k++) {
+                    double w = ref[(i * 96 + c) * 3 + k], g = got[(i * 57 + j) * 3 + k];
+                    /* 145 non-negative terms in float32: <= 145 2^-24 */
+                    if (!(fabs(g - w) <= 146 * 0x1p-24 * w))
+                        fail_msg("row %llu kept column %llu (column %llu): %.9g, expected %.9g",
+                                 (unsigned long long)i, (unsigned long long)j,
+                                 (unsigned long long)c, g, w);
+                }
+    free(got);
+    free(ref);
+    lumx_source_free(sl);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -420,6 +612,8 @@ int main(void)
         cmocka_unit_test(test_zero_skipping),   cmocka_unit_test(test_precision_modes),
         cmocka_unit_test(test_stiff),           cmocka_unit_test(test_extremes),
         cmocka_unit_test(test_threads_identical), cmocka_unit_test(test_bad_operands),
+        cmocka_unit_test(test_zero_column_components), cmocka_unit_test(test_zero_tile_partial),
+        cmocka_unit_test(test_one_signed_factor), cmocka_unit_test(test_slice_after_planning),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     tmp_cleanup();
