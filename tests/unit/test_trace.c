@@ -575,6 +575,172 @@ static void test_daylight_sums(void **state)
     lumx_scene_free(s);
 }
 
+/* ---- closed forms with interreflection ------------------------------------------------- */
+
+/* The furnace: a closed box of a diffusely transmitting material (plastic-
+ * like "trans", colour c, transmission t, no specular part) inside a closed
+ * box of windows (radiance 1 in every Klems bin of every group).  The field
+ * outside the inner box is uniform, so its walls transmit td = c t of it and
+ * reflect rd = c (1 - t) of the uniform field inside; that field is then
+ * uniform too and satisfies L = td + rd L: every ray from inside, whatever
+ * its origin and direction, sees L = td / (1 - rd).  Most of it comes from
+ * paths of several bounces (rd^2 = 0.4 of it from 2 or more), so it checks
+ * the weights of deep paths (Russian roulette), NEE through the walls with
+ * MIS, and, with every pixel's ray the same, that the rows draw independent
+ * random streams: the spread of the pixels must be their standard error. */
+static const char *FURNACE =
+    "void trans t 0 0 7 .9 .9 .9 0 0 .3 0\n"
+    "!genbox t box 1 1 1\n"
+    "void glow g 0 0 4 1 1 1 0\n"
+    "g polygon wzm 0 0 12 -1 -1 -1  2 -1 -1  2 2 -1  -1 2 -1\n"
+    "g polygon wzp 0 0 12 -1 -1 2  -1 2 2  2 2 2  2 -1 2\n"
+    "g polygon wxm 0 0 12 -1 -1 -1  -1 2 -1  -1 2 2  -1 -1 2\n"
+    "g polygon wxp 0 0 12 2 -1 -1  2 -1 2  2 2 2  2 2 -1\n"
+    "g polygon wym 0 0 12 -1 -1 -1  -1 -1 2  2 -1 2  2 -1 -1\n"
+    "g polygon wyp 0 0 12 -1 2 -1  2 2 -1  2 2 2  -1 2 2\n";
+
+/* every pixel: from the inner box's centre, uniform on the sphere (u, v) */
+static int furnace_ray(void *ud, uint32_t x, uint32_t y, double u, double v, double o[3],
+                       double d[3])
+{
+    (void)ud;
+    (void)x;
+    (void)y;
+    double z = 1 - 2 * u, r = sqrt(fmax(0, 1 - z * z)), ph = 2 * M_PI * v;
+    o[0] = o[1] = o[2] = 0.5;
+    d[0] = r * cos(ph);
+    d[1] = r * sin(ph);
+    d[2] = z;
+    return 0;
+}
+
+static void test_furnace(void **state)
+{
+    (void)state;
+    lumx_scene *s = load(FURNACE);
+    const char *names[6] = {"wzm", "wzp", "wxm", "wxp", "wym", "wyp"};
+    lumx_window_spec w[6];
+    memset(w, 0, sizeof w);
+    for (int g = 0; g < 6; g++)
+        w[g].patterns = names[g];
+    const double td = .9 * .3, rd = .9 * .7, L = td / (1 - rd);
+    enum { W = 16, H = 16, P = W * H };
+    for (int nee = 1; nee >= 0; nee--) {
+        lumx_trace_opts to;
+        lumx_trace_opts_init(&to);
+        to.samples = 512;
+        to.nee = nee;
+        to.bounces = 200; /* rd^200: no truncation */
+        lumx_trace_result *r;
+        assert_ok(lumx_trace_pixels(&r, s, W, H, "-vta", furnace_ray, NULL, w, 6, &to, NULL));
+        assert_int_equal(lumx_trace_ngroups(r), 6);
+        double x[P] = {0}, mean = 0;
+        for (int p = 0; p < P; p++) {
+            for (size_t g = 0; g < 6; g++)
+                x[p] += row_sum(r, g, (uint64_t)p);
+            mean += x[p] / P;
+        }
+        double var = 0;
+        for (int p = 0; p < P; p++)
+            var += (x[p] - mean) * (x[p] - mean) / (P - 1);
+        /* the pixels are independent estimates of L: their mean within 5
+         * standard errors of it (the spread measured across the pixels),
+         * that error small enough (1 %) to tell a bias of a few percent */
+        double se = sqrt(var / P);
+        print_message("furnace nee=%d: L %.5f, expected %.5f (se %.2g)\n", nee, mean, L, se);
+        if (!(fabs(mean - L) <= 5 * se) || !(se > 0) || !(se < 0.01 * L))
+            fail_msg("furnace nee=%d: L %.5f vs %.5f (se %.2g)", nee, mean, L, se);
+        /* per group, the spread of the pixels (identical rays, so only their
+         * random streams differ) against the tracer's own standard error
+         * (from the spread of its 16 batches, averaged over the pixels): a
+         * ratio near 1 when rows are independent, 0 when they share streams.
+         * With 255 degrees of freedom it scatters by 0.09 (measured: 0.89 to
+         * 1.14): 0.5..2 is more than 5 of those */
+        for (size_t g = 0; g < 6; g++) {
+            lumx_trace_stats st;
+            lumx_trace_get_stats(r, g, &st);
+            double m = 0, v = 0, se2 = 0;
+            for (int p = 0; p < P; p++)
+                m += row_sum(r, g, (uint64_t)p) / P;
+            for (int p = 0; p < P; p++) {
+                double y = row_sum(r, g, (uint64_t)p);
+                v += (y - m) * (y - m) / (P - 1);
+                se2 += st.row_rel[p] * y * st.row_rel[p] * y / P;
+            }
+            double ratio = v / se2;
+            if (!(ratio > 0.5 && ratio < 2))
+                fail_msg("group %s nee=%d: spread of identical pixels %.3g x their standard error^2",
+                         names[g], nee, ratio);
+        }
+        lumx_trace_free(r);
+    }
+    lumx_scene_free(s);
+}
+
+/* D in open space over a ground of known reflectance: every bin whose rays
+ * all go down returns what the ground sends up (and down, through it).
+ *  - plastic, colour .5, specular .01 (below Radiance's 0.018, so no Fresnel
+ *    estimate), smooth: the diffuse part is .5 (1 - .01), the mirror .01,
+ *    and every sample carries their sum, so each row sums to .505 exactly;
+ *  - trans, colour .5, specular .3 rough, transmission .4 all diffuse: the
+ *    diffuse transmission is .5 x .4 (1 - .3) = .14, and it escapes
+ *    downward into the ground patch (column 0), through a source below. */
+static void test_daylight_materials(void **state)
+{
+    (void)state;
+    const char *ground[2] = {"void plastic gm 0 0 5 .5 .5 .5 .01 0\n",
+                             "void trans gm 0 0 7 .5 .5 .5 .3 .2 .4 0\n"};
+    for (int kind = 0; kind < 2; kind++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "%sgm polygon ground 0 0 12 -1000 -1000 0 1000 -1000 0 1000 1000 0 -1000 1000 0\n"
+                 "void glow sg 0 0 4 1 1 1 0\nsg source sky 0 0 4 0 0 1 180\n"
+                 "sg source below 0 0 4 0 0 -1 180\n"
+                 "void polygon win 0 0 12 0.5 0 1  0.5 0 2  3.5 0 2  3.5 0 1\n",
+                 ground[kind]);
+        lumx_scene *s = load(text);
+        lumx_window_spec w = {.patterns = "win"};
+        lumx_trace_opts to;
+        lumx_trace_opts_init(&to);
+        to.samples = 256;
+        lumx_trace_result *r;
+        assert_ok(lumx_trace_daylight(&r, s, &w, 1, &to, NULL));
+        const lumx_klems_basis *kb = lumx_klems_std(LUMX_KLEMS_FULL);
+        const double *d = lumx_trace_data(r, 0);
+        double sum0 = 0, sq0 = 0;
+        int ndown = 0;
+        for (int b = 0; b < 145; b++) {
+            double t0, t1, pc, pw, zmax = -1;
+            lumx_klems_bin_range(kb, b, &t0, &t1, &pc, &pw);
+            for (int i = 0; i <= 8; i++)
+                for (int j = 0; j <= 8; j++)
+                    zmax = fmax(zmax, -sin(t0 + (t1 - t0) * i / 8) * sin(pc + pw * (j / 8.0 - 0.5)));
+            if (zmax >= -0.05) /* rays of other bins miss the 2 km ground, or some do */
+                continue;
+            ndown++;
+            double g = d[(b * 146) * 3 + 1];
+            if (kind == 0) {
+                /* all of it goes up, each sample weighs .505: float rounding */
+                assert_near(row_sum(r, 0, (uint64_t)b), .5 * (1 - .01) + .01, 1e-9, 0);
+                assert_true(g == 0);
+            }
+            sum0 += g;
+            sq0 += g * g;
+        }
+        assert_true(ndown > 40);
+        if (kind == 1) {
+            /* the bins are independent estimates of .14: within 5 standard
+             * errors, from their spread (measured 6e-5; at most 0.01) */
+            double m = sum0 / ndown, se = sqrt((sq0 / ndown - m * m) / (ndown - 1));
+            print_message("diffuse transmission %.5f, expected .14 (se %.2g)\n", m, se);
+            if (!(fabs(m - .14) <= 5 * se + 1e-9) || !(se < 0.01))
+                fail_msg("transmitted %.5f vs .14 (se %.2g)", m, se);
+        }
+        lumx_trace_free(r);
+        lumx_scene_free(s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -588,6 +754,8 @@ int main(void)
         cmocka_unit_test(test_rotation_and_determinism),
         cmocka_unit_test(test_window_checks),
         cmocka_unit_test(test_daylight_sums),
+        cmocka_unit_test(test_furnace),
+        cmocka_unit_test(test_daylight_materials),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     tmp_cleanup();
