@@ -166,6 +166,14 @@ static void test_chain(void **state)
     assert_int_equal(lumx_axis_chain(&a, 2306, &b, 2306), LUMX_EDIM);
     b.mf = 4;
     assert_ok(lumx_axis_chain(&a, 2306, &b, 2306));
+    /* the same count (2306) with the ground at the other end: each patch
+     * would meet its neighbour's sky, so it must not chain */
+    b.ground = LUMX_GROUND_LAST;
+    assert_int_equal(lumx_axis_chain(&a, 2306, &b, 2306), LUMX_EDIM);
+    assert_non_null(strstr(lumx_errmsg(), "ground last"));
+    assert_non_null(strstr(lumx_errmsg(), "ground first"));
+    a.ground = LUMX_GROUND_LAST;
+    assert_ok(lumx_axis_chain(&a, 2306, &b, 2306));
 }
 
 static void test_header_check(void **state)

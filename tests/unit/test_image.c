@@ -255,6 +255,43 @@ static void test_hdr_roundtrip(void **state)
     lumx_image_free(im);
 }
 
+/* A picture read as a matrix (lumx_open: convert, matmul of pictures)
+ * decodes each byte as Radiance does, (m + 0.5) 2^(E-136), exactly as the
+ * picture reader: bytes written by hand, values known (§2.2).  A round trip
+ * cannot tell: re-encoding truncates m + 0.5 back to m. */
+static void test_rgbe_matrix_decode(void **state)
+{
+    (void)state;
+    static const char head[] = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 3\n";
+    /* three pixels, flat (fewer than 8 per scanline: no run-length) */
+    static const uint8_t px[12] = {200, 100, 0, 129, 128, 255, 1, 136, 7, 9, 11, 0};
+    const float want[9] = {200.5f / 128, 100.5f / 128, 0.5f / 128, 128.5f, 255.5f, 1.5f, 0, 0, 0};
+    const char *p = tmp_path("hand.hdr");
+    uint8_t buf[sizeof head - 1 + sizeof px];
+    memcpy(buf, head, sizeof head - 1);
+    memcpy(buf + sizeof head - 1, px, sizeof px);
+    write_file(p, buf, sizeof buf);
+    lumx_source *s;
+    assert_ok(lumx_open(&s, p, 0, NULL));
+    assert_int_equal(s->hdr.nrows, 1);
+    assert_int_equal(s->hdr.ncols, 3);
+    float *d;
+    lumx_opts o;
+    lumx_opts_init(&o);
+    assert_ok(lumx_source_slurp(s, LUMX_F32, &o, (void **)&d));
+    lumx_source_free(s);
+    lumx_image *im;
+    assert_ok(lumx_image_read(&im, p, NULL));
+    for (int i = 0; i < 9; i++) {
+        /* the values are exact in float32: no tolerance */
+        if (d[i] != want[i])
+            fail_msg("value %d: %.9g, expected %.9g", i, d[i], want[i]);
+        assert_true(im->data[i] == want[i]);
+    }
+    free(d);
+    lumx_image_free(im);
+}
+
 /* The reference picture Radiance's dctimestep made: read it, re-encode it
  * with our writer, and the pixels (and, for run-length scanlines, the bytes)
  * must come back the same. */
@@ -679,6 +716,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rgbe_rules),        cmocka_unit_test(test_rle_writer),
+        cmocka_unit_test(test_rgbe_matrix_decode),
         cmocka_unit_test(test_rle_packets),       cmocka_unit_test(test_hdr_roundtrip),
         cmocka_unit_test(test_reference_picture), cmocka_unit_test(test_exr),
         cmocka_unit_test(test_exr_multipart),     cmocka_unit_test(test_sets),
