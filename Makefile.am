@@ -200,6 +200,7 @@ lumx_SOURCES += src/cli/cmd_metrics.c src/cli/cmd_weather.c src/cli/cmd_shade.c
 lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
 cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst tests/cli/shade.tst
+cli_tests += tests/cli/lux.sh
 unit_tests += tests/unit/test_ops
 tests_unit_test_ops_SOURCES = tests/unit/test_ops.c tests/unit/testutil.h
 tests_unit_test_ops_CFLAGS = $(UNIT_CFLAGS)
@@ -441,3 +442,4 @@ EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_cor
 	src/mpi/mpi_product.c src/mpi/mpi_trace.c tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh \
 	tests/mpi/mpi_trace.sh
 endif
+
