@@ -443,3 +443,20 @@ EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_cor
 	tests/mpi/mpi_trace.sh
 endif
 
+# ---- mutation testing (tests/mutants) ------------------------------------------------
+# `make check-mutants`: each tests/mutants/NAME.mut, a hand-chosen change that
+# gives a silently wrong answer, applied alone to a copy of the tree, must
+# make the tests it names fail; prints KILLED/SURVIVED/STALE/BUILD-FAILED/
+# SKIPPED per mutant and the kill rate (tests/mutants/README.md).  Run by
+# hand: about 15 minutes on 2 cores.  MUTANTS="lux_weights hdr_decode" runs
+# those only; MUTANTS_FLAGS passes options (--all-tests: the whole suite per
+# mutant; -m DIR: the MPI build, default build-mpi/; --stale: only check that
+# every mutant still applies).  check-mutants-fast: the small set for CI.
+MUTANTS =
+MUTANTS_FLAGS =
+check-mutants: all $(check_PROGRAMS) $(check_LTLIBRARIES) $(check_DATA)
+	bash $(srcdir)/tests/mutants/run.sh -b . $(MUTANTS_FLAGS) $(MUTANTS)
+check-mutants-fast: all $(check_PROGRAMS) $(check_LTLIBRARIES) $(check_DATA)
+	bash $(srcdir)/tests/mutants/run.sh -b . --fast $(MUTANTS_FLAGS) $(MUTANTS)
+.PHONY: check-mutants check-mutants-fast
+EXTRA_DIST += tests/mutants
