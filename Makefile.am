@@ -213,6 +213,7 @@ lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
 cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst tests/cli/shade.tst \
 	tests/cli/threads.sh
+cli_tests += tests/cli/lux.sh
 unit_tests += tests/unit/test_ops
 tests_unit_test_ops_SOURCES = tests/unit/test_ops.c tests/unit/testutil.h
 tests_unit_test_ops_CFLAGS = $(UNIT_CFLAGS)
@@ -484,3 +485,21 @@ dist-hook:
 .PHONY: dist-hook
 # the fuzz-replay loop builds programs automake does not know of
 CLEANFILES += tests/fuzz/fuzz_*_replay
+
+# ---- mutation testing (tests/mutants) ------------------------------------------------
+# `make check-mutants`: each tests/mutants/NAME.mut, a hand-chosen change that
+# gives a silently wrong answer, applied alone to a copy of the tree, must
+# make the tests it names fail; prints KILLED/SURVIVED/STALE/BUILD-FAILED/
+# SKIPPED per mutant and the kill rate (tests/mutants/README.md).  Run by
+# hand: about 15 minutes on 2 cores.  MUTANTS="lux_weights hdr_decode" runs
+# those only; MUTANTS_FLAGS passes options (--all-tests: the whole suite per
+# mutant; -m DIR: the MPI build, default build-mpi/; --stale: only check that
+# every mutant still applies).  check-mutants-fast: the small set for CI.
+MUTANTS =
+MUTANTS_FLAGS =
+check-mutants: all $(check_PROGRAMS) $(check_LTLIBRARIES) $(check_DATA)
+	bash $(srcdir)/tests/mutants/run.sh -b . $(MUTANTS_FLAGS) $(MUTANTS)
+check-mutants-fast: all $(check_PROGRAMS) $(check_LTLIBRARIES) $(check_DATA)
+	bash $(srcdir)/tests/mutants/run.sh -b . --fast $(MUTANTS_FLAGS) $(MUTANTS)
+.PHONY: check-mutants check-mutants-fast
+EXTRA_DIST += tests/mutants
