@@ -308,7 +308,10 @@ failures() {
     local d=$1 trs res b
     for trs in "$d"/tests/*/*.trs; do
         [ -f "$trs" ] || continue
-        res=$(sed -n 's/^:test-result: //p' "$trs" | head -1)
+        # the test as a whole: a TAP test has a :test-result: line per check
+        # (the first may pass while a later one fails), and both drivers
+        # write the overall one
+        res=$(sed -n 's/^:global-test-result: //p' "$trs" | head -1)
         case $res in FAIL | ERROR) ;; *) continue ;; esac
         b=${trs%.trs}
         local why where
