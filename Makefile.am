@@ -57,7 +57,8 @@ lumxinclude_HEADERS = \
 	src/include/lumx/lumx_source.h \
 	src/include/lumx/lumx_formats.h \
 	src/include/lumx/lumx_ops.h \
-	src/include/lumx/lumx_basis.h
+	src/include/lumx/lumx_basis.h \
+	src/include/lumx/lumx_parse.h
 
 pkgconfig_DATA = lumx.pc
 
@@ -119,7 +120,8 @@ unit_tests = \
 	tests/unit/test_header \
 	tests/unit/test_lmx \
 	tests/unit/test_rad \
-	tests/unit/test_basis
+	tests/unit/test_basis \
+	tests/unit/test_parse
 
 cli_tests = \
 	tests/cli/harness.sh \
@@ -138,6 +140,9 @@ endif
 
 UNIT_CFLAGS = $(AM_CFLAGS) $(CMOCKA_CFLAGS) $(DEP_CFLAGS)
 UNIT_LDADD = liblumx_core.la $(CMOCKA_LIBS) $(DEP_LIBS)
+tests_unit_test_parse_SOURCES = tests/unit/test_parse.c tests/unit/testutil.h
+tests_unit_test_parse_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_parse_LDADD = $(UNIT_LDADD)
 tests_unit_test_common_SOURCES = tests/unit/test_common.c tests/unit/testutil.h
 tests_unit_test_common_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_common_LDADD = $(UNIT_LDADD)

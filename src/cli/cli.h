@@ -123,8 +123,6 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
 /* Write a source to outp in format f with this command in its history.
  * Takes ownership of src.  Returns an exit code. */
 int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f);
-/* Parse "a-b,c,d-e" (ascending, inclusive, 0-based); malloc'd. */
-int cli_parse_ranges(const char *s, lumx_range **out, size_t *n);
 
 /* Row/column/time selection options, shared by slice and timestep. */
 enum {

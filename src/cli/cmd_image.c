@@ -101,63 +101,24 @@ typedef struct img_args {
     lumx_frames_opts fo;
 } img_args;
 
-/* Parse "0-23,100" into ascending, non-overlapping ranges. */
+/* "0-23,100" into ranges within the columns of the matrix. */
 static int parse_cols(const char *s, uint64_t ncols, lumx_range **out, size_t *n)
 {
-    *out = NULL;
-    *n = 0;
-    size_t cap = 8, k = 0;
-    lumx_range *v = lumx_malloc_array(cap, sizeof *v);
-    if (!v)
-        return LUMX_ENOMEM;
-    const char *p = s;
-    while (*p) {
-        char *e;
-        unsigned long long a = strtoull(p, &e, 10), b;
-        if (e == p)
-            goto bad;
-        b = a;
-        if (*e == '-') {
-            p = e + 1;
-            b = strtoull(p, &e, 10);
-            if (e == p || b < a)
-                goto bad;
-        }
-        if (b >= ncols) {
-            free(v);
-            return lumx_fail(LUMX_EARG, "--cols %s: column %llu, the matrix has %llu", s, b,
-                             (unsigned long long)ncols);
-        }
-        if (k && a < v[k - 1].first + v[k - 1].count) {
-            free(v);
-            return lumx_fail(LUMX_EARG, "--cols %s: ranges must ascend without overlap", s);
-        }
-        if (k == cap) {
-            lumx_range *nv = lumx_realloc(v, 2 * cap * sizeof *v);
-            if (!nv) {
-                free(v);
-                return LUMX_ENOMEM;
-            }
-            v = nv;
-            cap *= 2;
-        }
-        v[k].first = a;
-        v[k].count = b - a + 1;
-        k++;
-        if (*e == ',')
-            e++;
-        else if (*e)
-            goto bad;
-        p = e;
+    int rc = lumx_ranges_parse(s, out, n);
+    if (rc == LUMX_EARG)
+        return lumx_fail_prefix(rc, "--cols");
+    for (size_t i = 0; rc == 0 && i < *n; i++) {
+        uint64_t last = (*out)[i].first + ((*out)[i].count - 1);
+        if (last >= ncols)
+            rc = lumx_fail(LUMX_EARG, "--cols %s: column %llu, the matrix has %llu", s,
+                           (unsigned long long)last, (unsigned long long)ncols);
     }
-    if (!k)
-        goto bad;
-    *out = v;
-    *n = k;
-    return 0;
-bad:
-    free(v);
-    return lumx_fail(LUMX_EARG, "--cols: expected a list like 0-23,100, got \"%s\"", s);
+    if (rc < 0) {
+        free(*out);
+        *out = NULL;
+        *n = 0;
+    }
+    return rc;
 }
 
 static int parse_time_sel(const char *s, const lumx_header *h, lumx_range **out, size_t *n)

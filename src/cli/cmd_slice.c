@@ -54,14 +54,14 @@ int cli_sel_opt(cli_state *st, cli_sel *s, int c, const char *arg)
     switch (c) {
     case OPT_SEL_ROWS:
         free(s->rows);
-        if (cli_parse_ranges(arg, &s->rows, &s->nrows) < 0) {
+        if (lumx_ranges_parse(arg, &s->rows, &s->nrows) < 0) {
             cli_error(st, "--rows: expected ascending ranges like 0-99,200, got \"%s\"", arg);
             return -1;
         }
         return 1;
     case OPT_SEL_COLS:
         free(s->cols);
-        if (cli_parse_ranges(arg, &s->cols, &s->ncols) < 0) {
+        if (lumx_ranges_parse(arg, &s->cols, &s->ncols) < 0) {
             cli_error(st, "--cols: expected ascending ranges like 0-99,200, got \"%s\"", arg);
             return -1;
         }

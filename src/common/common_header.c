@@ -692,49 +692,6 @@ static int parse_doubles(const char *s, double **out, uint64_t *n, uint64_t limi
     return 0;
 }
 
-static int parse_ranges(const char *s, lumx_range **out, size_t *n)
-{
-    size_t cap = 0, k = 0;
-    lumx_range *r = NULL;
-    while (*s) {
-        char *e;
-        unsigned long long a = strtoull(s, &e, 10), b;
-        if (e == s)
-            goto bad;
-        s = e;
-        if (*s == '-') {
-            b = strtoull(s + 1, &e, 10);
-            if (e == s + 1 || b < a)
-                goto bad;
-            s = e;
-        } else {
-            b = a;
-        }
-        if (k == cap) {
-            cap = cap ? cap * 2 : 16;
-            lumx_range *nr = lumx_realloc(r, cap * sizeof *r);
-            if (!nr) {
-                free(r);
-                return LUMX_ENOMEM;
-            }
-            r = nr;
-        }
-        r[k].first = a;
-        r[k].count = b - a + 1;
-        k++;
-        if (*s == ',')
-            s++;
-        else if (*s)
-            goto bad;
-    }
-    *out = r;
-    *n = k;
-    return 0;
-bad:
-    free(r);
-    return -1;
-}
-
 static int axis_fail(const char *name, const char *desc, const char *why)
 {
     return lumx_fail(LUMX_EFORMAT, "metadata: %s=\"%s\": %s", name, desc, why);
@@ -941,9 +898,10 @@ int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len)
                 rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
             }
         } else if (ax && !strcmp(key + 4, ".select")) {
-            lumx_range *r;
-            size_t nr;
-            rc = parse_ranges(val, &r, &nr);
+            lumx_range *r = NULL;
+            size_t nr = 0;
+            /* an empty list: no selection, the whole series */
+            rc = *val ? lumx_ranges_parse(val, &r, &nr) : 0;
             if (rc == 0 && ax->kind != LUMX_AXIS_TIME) {
                 free(r);
                 rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: %s needs a time axis", line, key);

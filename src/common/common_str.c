@@ -88,50 +88,53 @@ static const char *skipws(const char *s)
 
 int lumx_parse_u64(const char *s, uint64_t *out)
 {
-    s = skipws(s);
-    if (!isdigit((unsigned char)*s))
-        return LUMX_EARG;
+    const char *t = skipws(s);
     errno = 0;
     char *end;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (errno || *skipws(end))
-        return LUMX_EARG;
+    unsigned long long v = isdigit((unsigned char)*t) ? strtoull(t, &end, 10) : 0;
+    if (!isdigit((unsigned char)*t) || errno || *skipws(end))
+        return lumx_fail(LUMX_EARG, "expected a non-negative integer, got \"%s\"", s);
     *out = v;
     return 0;
 }
 
 int lumx_parse_int(const char *s, int *out)
 {
-    s = skipws(s);
+    const char *t = skipws(s);
     errno = 0;
     char *end;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *skipws(end) || v < -2147483647L || v > 2147483647L)
-        return LUMX_EARG;
+    long v = strtol(t, &end, 10);
+    if (errno || end == t || *skipws(end) || v < -2147483647L || v > 2147483647L)
+        return lumx_fail(LUMX_EARG, "expected an integer, got \"%s\"", s);
     *out = (int)v;
     return 0;
 }
 
 int lumx_parse_double(const char *s, double *out)
 {
-    s = skipws(s);
+    const char *t = skipws(s);
     errno = 0;
     char *end;
-    double v = strtod(s, &end);
-    if (end == s || *skipws(end) || errno == ERANGE)
-        return LUMX_EARG;
+    double v = strtod(t, &end);
+    if (end == t || *skipws(end) || errno == ERANGE)
+        return lumx_fail(LUMX_EARG, "expected a number, got \"%s\"", s);
     *out = v;
     return 0;
 }
 
-int lumx_parse_size(const char *s, size_t *out)
+static int bad_size(const char *s)
 {
-    s = skipws(s);
+    return lumx_fail(LUMX_EARG, "expected a size (e.g. 512M, 2G), got \"%s\"", s);
+}
+
+int lumx_parse_size(const char *str, size_t *out)
+{
+    const char *s = skipws(str);
     errno = 0;
     char *end;
     double v = strtod(s, &end);
     if (end == s || errno || !(v >= 0))
-        return LUMX_EARG;
+        return bad_size(str);
     double mul = 1;
     switch (toupper((unsigned char)*end)) {
     case 'K': mul = 1024.0; end++; break;
@@ -145,12 +148,92 @@ int lumx_parse_size(const char *s, size_t *out)
     if (toupper((unsigned char)*end) == 'B')
         end++;
     if (*skipws(end))
-        return LUMX_EARG;
+        return bad_size(str);
     v *= mul;
     if (v > (double)SIZE_MAX / 2)
-        return LUMX_EARG;
+        return bad_size(str);
     *out = (size_t)v;
     return 0;
+}
+
+/* A decimal index at *p, digits only; advances *p.  -1 when there is none or
+ * it exceeds UINT64_MAX. */
+static int scan_index(const char **p, uint64_t *v)
+{
+    const char *s = *p;
+    if (!isdigit((unsigned char)*s))
+        return -1;
+    uint64_t x = 0;
+    for (; isdigit((unsigned char)*s); s++) {
+        unsigned d = (unsigned)(*s - '0');
+        if (x > (UINT64_MAX - d) / 10)
+            return -1;
+        x = x * 10 + d;
+    }
+    *p = s;
+    *v = x;
+    return 0;
+}
+
+int lumx_ranges_parse(const char *s, lumx_range **out, size_t *n)
+{
+    *out = NULL;
+    *n = 0;
+    lumx_range *r = NULL;
+    size_t k = 0, cap = 0;
+    uint64_t last = 0; /* the last index of the range before */
+    const char *p = s, *why = NULL;
+    for (;;) {
+        uint64_t a, b;
+        if (scan_index(&p, &a) < 0) {
+            why = "expected an index";
+            break;
+        }
+        b = a;
+        if (*p == '-') {
+            p++;
+            if (scan_index(&p, &b) < 0) {
+                why = "expected an index";
+                break;
+            }
+            if (b < a) {
+                why = "a range ends before it starts";
+                break;
+            }
+            if (a == 0 && b == UINT64_MAX) {
+                why = "too many indices";
+                break;
+            }
+        }
+        if (k && a <= last) {
+            why = "ranges must ascend without overlap";
+            break;
+        }
+        if (k == cap) {
+            size_t nc = cap ? 2 * cap : 8;
+            lumx_range *nr = lumx_realloc(r, nc * sizeof *r);
+            if (!nr) {
+                free(r);
+                return LUMX_ENOMEM;
+            }
+            r = nr;
+            cap = nc;
+        }
+        r[k++] = (lumx_range){a, b - a + 1};
+        last = b;
+        if (!*p) {
+            *out = r;
+            *n = k;
+            return 0;
+        }
+        if (*p++ != ',') {
+            why = "expected a comma between ranges";
+            p--;
+            break;
+        }
+    }
+    free(r);
+    return lumx_fail(LUMX_EARG, "range list \"%s\": %s at \"%.20s\"", s, why, p);
 }
 
 /* Powers of ten exactly representable in a double (Clinger's fast path). */

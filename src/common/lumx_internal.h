@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "lumx/lumx_err.h"
+#include "lumx/lumx_parse.h"
 #include "lumx/lumx_source.h"
 #include "lumx/lumx_stream.h"
 #include "lumx/lumx_types.h"
@@ -103,13 +104,7 @@ int lumx_sbuf_putc(lumx_sbuf *b, char c);
 /* take the string (NUL-terminated, caller frees); leaves b empty */
 char *lumx_sbuf_take(lumx_sbuf *b, size_t *len);
 
-/* ---- parsing --------------------------------------------------------------- */
-/* Whole-string parses: leading/trailing blanks allowed, nothing else. */
-int lumx_parse_u64(const char *s, uint64_t *out);
-int lumx_parse_double(const char *s, double *out);
-int lumx_parse_int(const char *s, int *out);
-/* "1.5G", "512M", "64k" or bytes */
-int lumx_parse_size(const char *s, size_t *out);
+/* ---- parsing (and lumx/lumx_parse.h) ---------------------------------------- */
 /* Fast text-to-double for ASCII matrices: parses a number at *p (skipping
  * leading white space), advances *p.  Returns 1 on a number, 0 on end of the
  * buffer, -1 on a malformed token.  Correctly rounded for up to 19 significant

@@ -9,6 +9,7 @@
 #include "lumx_formats.h"
 #include "lumx_image.h"
 #include "lumx_ops.h"
+#include "lumx_parse.h"
 #include "lumx_sky.h"
 #include "lumx_source.h"
 #include "lumx_stream.h"
