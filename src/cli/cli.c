@@ -5,10 +5,47 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
-static void quote_arg(lumx_sbuf *b, const char *a)
+void *cli_calloc(size_t n, size_t size)
+{
+    void *p = calloc(n ? n : 1, size ? size : 1);
+    if (!p)
+        lumx_fail(LUMX_ENOMEM, "out of memory");
+    return p;
+}
+
+char *cli_strdup(const char *s)
+{
+    char *d = strdup(s);
+    if (!d)
+        lumx_fail(LUMX_ENOMEM, "out of memory");
+    return d;
+}
+
+int cli_text_open(cli_text *t)
+{
+    t->s = NULL;
+    t->len = 0;
+    t->f = open_memstream(&t->s, &t->len);
+    return t->f ? 0 : lumx_fail(LUMX_ENOMEM, "out of memory");
+}
+
+char *cli_text_take(cli_text *t, size_t *len)
+{
+    int bad = ferror(t->f);
+    if (fclose(t->f) != 0 || bad) {
+        free(t->s);
+        t->s = NULL;
+        lumx_fail(LUMX_ENOMEM, "out of memory");
+        return NULL;
+    }
+    if (len)
+        *len = t->len;
+    return t->s;
+}
+
+static void quote_arg(FILE *f, const char *a)
 {
     /* Quoted like Radiance's printargs lines (formats/radiance.md §1.7), so
      * the line reads back as a shell command. */
@@ -17,13 +54,11 @@ static void quote_arg(lumx_sbuf *b, const char *a)
         if (*p == ' ' || *p == '\t' || *p == '\n' || ((*p == '"' || *p == '\'') && p != a))
             need = 1;
     if (!need) {
-        lumx_sbuf_puts(b, a);
+        fputs(a, f);
         return;
     }
     char q = strchr(a, '"') ? '\'' : '"';
-    lumx_sbuf_putc(b, q);
-    lumx_sbuf_puts(b, a);
-    lumx_sbuf_putc(b, q);
+    fprintf(f, "%c%s%c", q, a, q);
 }
 
 /* The history line: "lumx CMD" and the arguments in their original order,
@@ -31,20 +66,20 @@ static void quote_arg(lumx_sbuf *b, const char *a)
  * the bytes of an output are the same for any thread count, README). */
 static char *history_line(const cli_state *st)
 {
-    lumx_sbuf b;
-    lumx_sbuf_init(&b);
-    lumx_sbuf_puts(&b, "lumx ");
-    lumx_sbuf_puts(&b, st->cmd);
+    cli_text t;
+    if (cli_text_open(&t) < 0)
+        return NULL;
+    fprintf(t.f, "lumx %s", st->cmd);
     for (int i = 0; i < st->nargs; i++) {
         int drop = 0;
         for (int k = 0; k < st->ndrop && !drop; k++)
             drop = st->args[i] == st->drop[k];
         if (drop)
             continue;
-        lumx_sbuf_putc(&b, ' ');
-        quote_arg(&b, st->args[i]);
+        fputc(' ', t.f);
+        quote_arg(t.f, st->args[i]);
     }
-    return lumx_sbuf_take(&b, NULL);
+    return cli_text_take(&t, NULL);
 }
 
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
@@ -54,15 +89,12 @@ void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
     lumx_opts_init(&st->opts);
     /* getopt_long permutes argv: keep the original order for the history */
     st->nargs = argc > 1 ? argc - 1 : 0;
-    st->args = lumx_calloc(st->nargs ? (size_t)st->nargs : 1, sizeof *st->args);
+    st->args = cli_calloc((size_t)st->nargs, sizeof *st->args);
     if (st->args) {
         for (int i = 0; i < st->nargs; i++)
             st->args[i] = argv[i + 1];
         st->cmdline = history_line(st);
     }
-    const char *fa = getenv("LUMX_FAIL_ALLOC");
-    if (fa && *fa)
-        lumx_alloc_fail_after(strtoull(fa, NULL, 10));
 }
 
 /* Leave the option whose argument getopt_long returned in arg out of the
@@ -253,13 +285,11 @@ int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
 
 int cli_set_header_key(lumx_header *h, const char *key, const char *val)
 {
-    lumx_sbuf b;
-    lumx_sbuf_init(&b);
-    lumx_sbuf_printf(&b, "%s=%s\n", key, val);
-    size_t len;
-    char *t = lumx_sbuf_take(&b, &len);
+    size_t len = strlen(key) + strlen(val) + 2;
+    char *t = cli_calloc(len + 1, 1);
     if (!t)
         return LUMX_ENOMEM;
+    snprintf(t, len + 1, "%s=%s\n", key, val);
     int rc = lumx_header_meta_parse(h, t, len);
     free(t);
     return rc;

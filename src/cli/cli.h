@@ -11,6 +11,25 @@
 
 enum { EXIT_OK = 0, EXIT_DATA = 1, EXIT_USAGE = 2 };
 
+#define CLI_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define CLI_MAX(a, b) ((a) > (b) ? (a) : (b))
+
+/* calloc (n or size 0: one byte) and strdup that, failing, leave "out of
+ * memory" as the thread's message, for cli_fail(st, LUMX_ENOMEM). */
+void *cli_calloc(size_t n, size_t size);
+char *cli_strdup(const char *s);
+
+/* Text built with stdio (open_memstream): write to t.f, then take the
+ * string.  cli_text_take returns NULL (message set) when memory ran out at
+ * any point; either way the stream is closed. */
+typedef struct cli_text {
+    FILE *f;
+    char *s;
+    size_t len;
+} cli_text;
+int cli_text_open(cli_text *t);
+char *cli_text_take(cli_text *t, size_t *len);
+
 typedef struct cli_cmd {
     const char *name;
     int (*main)(int argc, char **argv);

@@ -12,7 +12,6 @@
 #include <string.h>
 
 #include "config.h"
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #ifdef LUMX_HAVE_MPI
 #include "lumx/lumx_mpi.h"

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 static void usage_common(FILE *f, const char *name, const char *what, const char *args)

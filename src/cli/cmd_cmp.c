@@ -3,7 +3,6 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 void usage_cmp(FILE *f)

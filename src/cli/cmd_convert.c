@@ -3,7 +3,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 void usage_convert(FILE *f)
@@ -97,7 +96,7 @@ int cmd_convert(int argc, char **argv)
         rc = lumx_cast_new(&src, src, st.opts.dtype);
     if (rc == 0 && f == LUMX_FMT_LMX && st.opts.tile_rows &&
         (src->hdr.tile_rows != st.opts.tile_rows ||
-         src->hdr.tile_cols != LUMX_MIN(st.opts.tile_cols, src->hdr.ncols)))
+         src->hdr.tile_cols != CLI_MIN(st.opts.tile_cols, src->hdr.ncols)))
         rc = lumx_retile_new(&src, src, st.opts.tile_rows, st.opts.tile_cols, &st.opts);
     if (rc < 0) {
         ret = cli_fail(&st, rc);

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 void usage_image(FILE *f)
@@ -139,7 +138,7 @@ static int parse_time_sel(const char *s, const lumx_header *h, lumx_range **out,
         LUMX_TRY(lumx_time_parse(s, h->cols.year, &t0));
         t1 = t0;
     }
-    lumx_range *v = lumx_malloc_array(h->ncols ? (size_t)h->ncols : 1, sizeof *v);
+    lumx_range *v = cli_calloc(h->ncols ? (size_t)h->ncols : 1, sizeof *v);
     if (!v)
         return LUMX_ENOMEM;
     size_t k = 0;
@@ -186,7 +185,7 @@ static int selection(const img_args *a, const lumx_header *h, int dflt_all, lumx
         return parse_time_sel(a->time, h, out, n);
     if (a->cols)
         return parse_cols(a->cols, h->ncols, out, n);
-    *out = lumx_malloc(sizeof **out);
+    *out = cli_calloc(1, sizeof **out);
     if (!*out)
         return LUMX_ENOMEM;
     uint64_t c = a->col >= 0 ? (uint64_t)a->col : 0;
@@ -215,7 +214,7 @@ static int open_random(cli_state *st, const char *path, lumx_source **out)
         return ret;
     uint32_t tc = 64;
     uint64_t per_row = (uint64_t)tc * (*out)->hdr.ncomp * 4;
-    uint32_t tr = (uint32_t)LUMX_MAX(1, LUMX_MIN((1u << 20) / per_row, 1u << 16));
+    uint32_t tr = (uint32_t)CLI_MAX(1, CLI_MIN((1u << 20) / per_row, 1u << 16));
     int rc = lumx_spill_tiled(out, *out, tr, tc, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
@@ -311,11 +310,11 @@ static int do_join(cli_state *st, img_args *a, const char *outp, char **ins, int
     if (nin == 1 && strchr(ins[0], '%')) {
         rc = lumx_pattern_expand(ins[0], a->count, &paths, &n);
     } else {
-        paths = lumx_calloc((size_t)nin, sizeof *paths);
+        paths = cli_calloc((size_t)nin, sizeof *paths);
         if (!paths)
             rc = LUMX_ENOMEM;
         for (int i = 0; i < nin && rc == 0; i++, n++)
-            if (!(paths[i] = lumx_strdup(ins[i])))
+            if (!(paths[i] = cli_strdup(ins[i])))
                 rc = LUMX_ENOMEM;
     }
     if (rc < 0) {
@@ -362,7 +361,7 @@ static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp
     uint64_t total = 0;
     for (size_t i = 0; i < nsel; i++)
         total += sel[i].count;
-    uint64_t *cols = total <= 100000 ? lumx_malloc_array((size_t)total, sizeof *cols) : NULL;
+    uint64_t *cols = total <= 100000 ? cli_calloc((size_t)total, sizeof *cols) : NULL;
     lumx_image *im = NULL;
     if (!cols) {
         rc = lumx_fail(LUMX_ELIMIT, "%s: %llu pictures in one contact sheet", in,

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 void usage_info(FILE *f)
@@ -44,7 +43,7 @@ static int info_one(cli_state *st, const char *path, int stats)
     lumx_lmx_info li;
     int have_li = 0;
     if (stats) {
-        sv = lumx_calloc(h->ncomp, sizeof *sv);
+        sv = cli_calloc(h->ncomp, sizeof *sv);
         rc = sv ? lumx_stats_compute(s, &st->opts, sv) : LUMX_ENOMEM;
     } else if (!lumx_source_can_read(s) && (f == LUMX_FMT_LMX || path[0] != '!')) {
         /* a pipe: read it through (an LMX stream's tile statistics and

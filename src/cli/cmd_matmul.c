@@ -5,7 +5,6 @@
 #include <strings.h>
 #include <time.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #include "lumx/lumx_image.h"
 
@@ -252,7 +251,7 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
     } else {
         total = N;
     }
-    keep = lumx_malloc_array(total + 1, sizeof *keep);
+    keep = cli_calloc(total + 1, sizeof *keep);
     if (!keep) {
         ret = cli_fail(st, LUMX_ENOMEM);
         goto done;
@@ -283,8 +282,8 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
     if (pic == LUMX_IMG_AUTO && (ret = cli_output_format(st, pattern, to, &f)) != 0)
         goto done;
     for (uint64_t g0 = 0; g0 < total && !ret; g0 += G) {
-        uint64_t gn = LUMX_MIN(G, total - g0);
-        lumx_range *gc = lumx_malloc_array(gn + 1, sizeof *gc);
+        uint64_t gn = CLI_MIN(G, total - g0);
+        lumx_range *gc = cli_calloc(gn + 1, sizeof *gc);
         if (!gc) {
             ret = cli_fail(st, LUMX_ENOMEM);
             break;
@@ -333,7 +332,7 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
             snprintf(frame, sizeof frame, "FRAME=%llu", (unsigned long long)step);
             if (rc == 0)
                 rc = lumx_meta_add(&ch.meta, LUMX_KEY_RADIANCE, frame);
-            float *col = lumx_malloc_array((size_t)sh->nrows * sh->ncomp + 1, 4);
+            float *col = cli_calloc((size_t)sh->nrows * sh->ncomp + 1, 4);
             if (rc == 0 && !col)
                 rc = LUMX_ENOMEM;
             for (uint64_t r = 0; rc == 0 && r < sh->nrows; r++)

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #include "lumx/lumx_image.h"
 
@@ -85,9 +84,9 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
 {
     /* days across, steps of the day down (midnight at the top) */
     double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
-    uint32_t per_day = (uint32_t)LUMX_MAX(1, lround(1440.0 / step));
+    uint32_t per_day = (uint32_t)CLI_MAX(1, lround(1440.0 / step));
     uint32_t days = 366;
-    double *cell = lumx_calloc((size_t)days * per_day, sizeof *cell);
+    double *cell = cli_calloc((size_t)days * per_day, sizeof *cell);
     if (!cell)
         return cli_fail(st, LUMX_ENOMEM);
     uint32_t maxday = 0;
@@ -103,7 +102,7 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
             maxday = d + 1;
     }
     /* a readable picture: 2 pixels a day, about 200 pixels for the day */
-    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)LUMX_MAX(1, 200 / per_day);
+    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)CLI_MAX(1, 200 / per_day);
     lumx_image *im;
     int rc = lumx_image_new(&im, W * sx, per_day * sy, 1, &st->opts);
     if (rc < 0) {
@@ -236,7 +235,7 @@ int cmd_metrics(int argc, char **argv)
     if (occf) {
         if ((ret = read_vector(&st, occf, N, &occv)) != 0)
             goto done;
-        occ = lumx_malloc(N ? N : 1);
+        occ = cli_calloc(N, 1);
         if (!occ) {
             ret = cli_fail(&st, LUMX_ENOMEM);
             goto done;
@@ -282,8 +281,13 @@ int cmd_metrics(int argc, char **argv)
         goto done;
     }
     /* the table goes through an output stream: atomic like every output */
-    lumx_sbuf t;
-    lumx_sbuf_init(&t);
+    cli_text t;
+    if (cli_text_open(&t) < 0) {
+        ret = cli_fail(&st, LUMX_ENOMEM);
+        lumx_axis_free(&ax);
+        lumx_metrics_free(&m);
+        goto done;
+    }
     const double *pts = hcopy.rows.kind == LUMX_AXIS_SENSOR ? hcopy.rows.points : NULL;
     const char *sep = csv ? "," : " ";
     if (!csv)
@@ -293,7 +297,7 @@ int cmd_metrics(int argc, char **argv)
             snprintf(absent, sizeof absent,
                      " (%llu of them absent from the input: 0 lux, see --absent)",
                      (unsigned long long)m.absent);
-        lumx_sbuf_printf(&t, "# lumx metrics: %llu sensors, %llu of %llu steps occupied%s (%g-%g h), "
+        fprintf(t.f, "# lumx metrics: %llu sensors, %llu of %llu steps occupied%s (%g-%g h), "
                              "%g h a step; DA%g, UDI %g-%g-%g lux%s\n",
                          (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
                          (unsigned long long)(hcopy.cols.kind == LUMX_AXIS_TIME && hcopy.cols.sel &&
@@ -304,34 +308,34 @@ int cmd_metrics(int argc, char **argv)
                          m.step_hours, mo.da, mo.udi_lo, mo.udi_split, mo.udi_hi,
                          mo.strict ? ", strict" : "");
     }
-    lumx_sbuf_printf(&t, "%ssensor%s%sDA%scDA%sUDI_below%sUDI_s%sUDI_a%sUDI_above%smean_lux%s\n",
+    fprintf(t.f, "%ssensor%s%sDA%scDA%sUDI_below%sUDI_s%sUDI_a%sUDI_above%smean_lux%s\n",
                      csv ? "" : "# ", sep, pts ? (csv ? "x,y,z," : "x y z ") : "", sep, sep, sep,
                      sep, sep, sep, dir ? (csv ? ",ASE_hours" : " ASE_hours") : "");
     for (uint64_t q = 0; q < m.nsensors; q++) {
         const lumx_metrics_row *r = &m.row[q];
-        lumx_sbuf_printf(&t, "%llu%s", (unsigned long long)q, sep);
+        fprintf(t.f, "%llu%s", (unsigned long long)q, sep);
         if (pts && q < hcopy.rows.npoints)
-            lumx_sbuf_printf(&t, "%g%s%g%s%g%s", pts[6 * q], sep, pts[6 * q + 1], sep,
+            fprintf(t.f, "%g%s%g%s%g%s", pts[6 * q], sep, pts[6 * q + 1], sep,
                              pts[6 * q + 2], sep);
-        lumx_sbuf_printf(&t, "%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.6g", r->da, sep, r->cda, sep,
+        fprintf(t.f, "%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.6g", r->da, sep, r->cda, sep,
                          r->udi_below, sep, r->udi_s, sep, r->udi_a, sep, r->udi_above, sep,
                          r->mean);
         if (dir)
-            lumx_sbuf_printf(&t, "%s%g", sep, r->ase_steps * m.step_hours);
-        lumx_sbuf_putc(&t, '\n');
+            fprintf(t.f, "%s%g", sep, r->ase_steps * m.step_hours);
+        fputc('\n', t.f);
     }
     if (!csv) {
-        lumx_sbuf_printf(&t, "# grid: sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo.da,
+        fprintf(t.f, "# grid: sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo.da,
                          100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
         if (dir)
-            lumx_sbuf_printf(&t, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
+            fprintf(t.f, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
                              100 * m.ase);
         else
-            lumx_sbuf_puts(&t, "; ASE not computed (needs --direct)");
-        lumx_sbuf_putc(&t, '\n');
+            fputs("; ASE not computed (needs --direct)", t.f);
+        fputc('\n', t.f);
     }
     size_t tlen;
-    char *text = lumx_sbuf_take(&t, &tlen);
+    char *text = cli_text_take(&t, &tlen);
     lumx_stream *os = NULL;
     if (!text)
         ret = cli_fail(&st, LUMX_ENOMEM);

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 void usage_shade(FILE *f)
@@ -72,7 +71,7 @@ int cmd_shade(int argc, char **argv)
     if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
         goto out;
     lumx_source *sched_src = NULL, *sky = NULL;
-    lumx_shade_band *bands = lumx_calloc(nb, sizeof *bands);
+    lumx_shade_band *bands = cli_calloc(nb, sizeof *bands);
     uint8_t *sched = NULL;
     double *sv = NULL;
     if (!bands) {
@@ -93,7 +92,7 @@ int cmd_shade(int argc, char **argv)
                        (unsigned long long)sched_src->hdr.ncols, sched_src->hdr.ncomp);
     if (rc == 0)
         rc = lumx_source_slurp(sched_src, LUMX_F64, &st.opts, (void **)&sv);
-    if (rc == 0 && !(sched = lumx_malloc(nb * N + 1)))
+    if (rc == 0 && !(sched = cli_calloc(nb * N + 1, 1)))
         rc = LUMX_ENOMEM;
     for (uint64_t i = 0; rc == 0 && i < nb * N; i++) {
         if (!(sv[i] >= 0 && sv[i] < 256 && sv[i] == floor(sv[i])))
@@ -108,7 +107,11 @@ int cmd_shade(int argc, char **argv)
         goto done;
     }
     for (size_t b = 0; b < nb && ret == 0; b++) {
-        char *spec = lumx_strdup(argv[optind + 2 + (int)b]);
+        char *spec = cli_strdup(argv[optind + 2 + (int)b]);
+        if (!spec) {
+            ret = cli_fail(&st, LUMX_ENOMEM);
+            break;
+        }
         char *names[260];
         size_t n = 0;
         for (char *tok = strtok(spec, ","); tok && n < 260; tok = strtok(NULL, ","))
@@ -121,7 +124,7 @@ int cmd_shade(int argc, char **argv)
             free(spec);
             break;
         }
-        bands[b].t = lumx_calloc(n - 2, sizeof *bands[b].t);
+        bands[b].t = cli_calloc(n - 2, sizeof *bands[b].t);
         ret = bands[b].t ? 0 : cli_fail(&st, LUMX_ENOMEM);
         if (ret == 0)
             ret = cli_open_operand(&st, names[0], NULL, &bands[b].v);

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #include "lumx/lumx_basis.h"
 #include "lumx/lumx_sky.h"
@@ -137,8 +136,8 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
     if (rc == 0 && !n)
         rc = lumx_fail(LUMX_EFORMAT, "%s: no sensors", path);
     if (rc == 0) {
-        row = lumx_malloc_array((size_t)np, sizeof *row);
-        data = lumx_malloc_array((size_t)(n * np * 3), sizeof *data);
+        row = cli_calloc((size_t)np, sizeof *row);
+        data = cli_calloc((size_t)(n * np * 3), sizeof *data);
         if (!row || !data)
             rc = LUMX_ENOMEM;
     }
@@ -470,7 +469,7 @@ int cmd_sky(int argc, char **argv)
             uint64_t n = lumx_sky_count(so.mf), per_row = (uint64_t)w->n * 12;
             uint64_t tr = lumx_opts_mem(&st.opts) / 8 / per_row;
             mo.tile_rows = (uint32_t)(tr < 1 ? 1 : tr > 64 ? 64 : tr > n ? n : tr);
-            mo.tile_cols = (uint32_t)LUMX_MIN(w->n, UINT32_MAX);
+            mo.tile_cols = (uint32_t)CLI_MIN(w->n, UINT32_MAX);
         }
         rc = lumx_sky_matrix_new(&src, w, &so, &mo);
         if (rc < 0) {

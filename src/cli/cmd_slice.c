@@ -5,7 +5,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
 void usage_slice(FILE *f)
@@ -135,14 +134,14 @@ static int pred(void *ud, int month, int day, double hour)
 static int intersect(const lumx_range *a, size_t na, const lumx_range *b, size_t nb,
                      lumx_range **out, size_t *n)
 {
-    *out = lumx_malloc_array(na + nb + 1, sizeof **out);
+    *out = cli_calloc(na + nb + 1, sizeof **out);
     if (!*out)
         return LUMX_ENOMEM;
     *n = 0;
     size_t i = 0, j = 0;
     while (i < na && j < nb) {
-        uint64_t lo = LUMX_MAX(a[i].first, b[j].first);
-        uint64_t hi = LUMX_MIN(a[i].first + a[i].count, b[j].first + b[j].count);
+        uint64_t lo = CLI_MAX(a[i].first, b[j].first);
+        uint64_t hi = CLI_MIN(a[i].first + a[i].count, b[j].first + b[j].count);
         if (lo < hi)
             (*out)[(*n)++] = (lumx_range){lo, hi - lo};
         if (a[i].first + a[i].count < b[j].first + b[j].count)
@@ -178,9 +177,9 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
     lumx_source *in = *src;
     lumx_range *rows = NULL, *cols = NULL;
     size_t nr = s->nrows, nc = s->ncols;
-    if (s->rows && !(rows = lumx_malloc_array(nr + 1, sizeof *rows)))
+    if (s->rows && !(rows = cli_calloc(nr + 1, sizeof *rows)))
         return cli_fail(st, LUMX_ENOMEM);
-    if (s->cols && !(cols = lumx_malloc_array(nc + 1, sizeof *cols))) {
+    if (s->cols && !(cols = cli_calloc(nc + 1, sizeof *cols))) {
         free(rows);
         return cli_fail(st, LUMX_ENOMEM);
     }

@@ -4,7 +4,6 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #include "lumx/lumx_trace.h"
 

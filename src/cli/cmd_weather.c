@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #include "lumx/lumx_sky.h"
 
@@ -91,10 +90,13 @@ int cmd_weather(int argc, char **argv)
                                                   "without spaces)");
         goto out;
     }
-    lumx_sbuf b;
-    lumx_sbuf_init(&b);
+    cli_text b;
+    if (cli_text_open(&b) < 0) {
+        ret = cli_fail(&st, LUMX_ENOMEM);
+        goto out;
+    }
     /* WEA: longitude and time zone counted WEST positive, the meridian in degrees */
-    lumx_sbuf_printf(&b, "place %s\nlatitude %.4f\nlongitude %.4f\ntime_zone %.1f\n"
+    fprintf(b.f, "place %s\nlatitude %.4f\nlongitude %.4f\ntime_zone %.1f\n"
                          "site_elevation %.1f\nweather_data_file_units 1\n",
                      place, lat, -lon, -15 * tz, elev);
     static const int mdays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
@@ -114,11 +116,11 @@ int cmd_weather(int argc, char **argv)
                     dni = e0 * exp(-taub * pow(m, ab));
                     dhi = e0 * exp(-taud * pow(m, ad));
                 }
-                lumx_sbuf_printf(&b, "%d %d %.3f %.0f %.0f\n", mo, d, hour, dni, dhi);
+                fprintf(b.f, "%d %d %.3f %.0f %.0f\n", mo, d, hour, dni, dhi);
             }
         }
     size_t len;
-    char *text = lumx_sbuf_take(&b, &len);
+    char *text = cli_text_take(&b, &len);
     if (!text) {
         ret = cli_fail(&st, LUMX_ENOMEM);
         goto out;

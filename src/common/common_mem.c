@@ -10,6 +10,16 @@ static _Atomic uint64_t fail_countdown;
 
 void lumx_alloc_fail_after(uint64_t n) { atomic_store(&fail_countdown, n); }
 
+/* LUMX_FAIL_ALLOC=N in the environment arms the hook for the whole process
+ * (tests/fault/fault_mem.sh runs the front end so): read here, once, before
+ * main, so that no caller needs this internal hook to reach it. */
+__attribute__((constructor)) static void fail_alloc_from_env(void)
+{
+    const char *fa = getenv("LUMX_FAIL_ALLOC");
+    if (fa && *fa)
+        lumx_alloc_fail_after(strtoull(fa, NULL, 10));
+}
+
 static int injected_failure(void)
 {
     uint64_t c = atomic_load(&fail_countdown);

@@ -37,8 +37,9 @@ int lumx_mul_ok(uint64_t a, uint64_t b, uint64_t *r);
  * budget: LUMX_ELIMIT naming `name` and `what`. */
 int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, const char *what);
 
-/* Test hook: fail the n-th allocation from now (0 = never).  Used by the
- * fault-injection tests through LUMX_FAIL_ALLOC in the environment. */
+/* Test hook: fail the n-th allocation from now (0 = never).  Armed at
+ * start-up from LUMX_FAIL_ALLOC=N in the environment (common_mem.c) for the
+ * fault-injection tests. */
 void lumx_alloc_fail_after(uint64_t n);
 
 /* ---- byte order ------------------------------------------------------------ */

@@ -19,3 +19,6 @@
 1 | checksum mismatch | echo keep > x.mtx && $LUMX convert $FIX/bad-checksum.lmx x.mtx
 # a reader that goes away is an error we report, not a silent death
 1 | lumx gen: stdout: write failed: broken pipe | $LUMX gen --shape 3000x3000 --to float - | head -c 100 > /dev/null
+# out of memory, through the library's hook that LUMX_FAIL_ALLOC=N arms from
+# the environment (tests/fault/fault_mem.sh sweeps it): a message, exit 1
+1 | lumx gen: out of memory | LUMX_FAIL_ALLOC=1 $LUMX gen --shape 3x3 x.lmx
