@@ -69,41 +69,6 @@ static double now(void)
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
-/* A name with one integer conversion (%d, %04d, ...) and otherwise only
- * %%: the index of its '%'; -1 if there is none, -2 if the pattern is not of
- * that form (it goes to snprintf, so nothing else may pass). */
-static int pattern_pos(const char *s)
-{
-    int pos = -1;
-    for (int i = 0; s[i]; i++) {
-        if (s[i] != '%')
-            continue;
-        if (s[i + 1] == '%') {
-            i++;
-            continue;
-        }
-        int j = i + 1;
-        while (s[j] == '0' || s[j] == '-')
-            j++;
-        while (s[j] >= '0' && s[j] <= '9')
-            j++;
-        if ((s[j] != 'd' && s[j] != 'i' && s[j] != 'u') || pos >= 0)
-            return -2;
-        pos = i;
-        i = j;
-    }
-    return pos;
-}
-
-/* Format a validated pattern (pattern_pos >= 0) with a step number. */
-static void name_step(char *buf, size_t n, const char *pattern, uint64_t step)
-{
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wformat-nonliteral"
-    snprintf(buf, n, pattern, (int)step);
-#pragma GCC diagnostic pop
-}
-
 static int is_xml(const char *name)
 {
     size_t n = strlen(name);
@@ -315,7 +280,10 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
         for (uint64_t k = 0; k < gn && !ret; k++) {
             uint64_t step = keep[g0 + k];
             char name[4096];
-            name_step(name, sizeof name, pattern, step);
+            if ((rc = lumx_pattern_format(pattern, step, name, sizeof name)) < 0) {
+                ret = cli_fail(st, rc);
+                break;
+            }
             lumx_header ch;
             lumx_header_init(&ch);
             ch.nrows = sh->nrows;
@@ -418,18 +386,16 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
             ret = cli_usage_error(&st, usage, "stdin (-) can be only one operand");
             goto out;
         }
-    int pp = pattern_pos(outp);
-    if (pp == -2) {
-        ret = cli_usage_error(&st, usage, "-o %s: a name may hold one %%d-style conversion and "
-                                          "%%%% only",
-                              outp);
+    int pp = lumx_pattern_is(outp);
+    if (pp && lumx_pattern_check(outp) < 0) {
+        ret = cli_usage_error(&st, usage, "-o: %s", lumx_errmsg());
         goto out;
     }
-    if (pp >= 0 && !timestep) {
+    if (pp && !timestep) {
         ret = cli_usage_error(&st, usage, "one file per step (-o NAME%%d) is for timestep");
         goto out;
     }
-    if (timestep && pp >= 0) {
+    if (timestep && pp) {
         /* under MPI, one file per step is written by rank 0 alone */
         ret = cli_mpi_rank0() ? per_step(&st, argv + optind, n, &mo, timestep, &sel, outp, to)
                               : 0;

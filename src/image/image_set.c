@@ -45,7 +45,9 @@ static int pattern_find(const char *pat, size_t *start, size_t *conv)
         while (pat[j] >= '0' && pat[j] <= '9')
             j++;
         if (pat[j] != 'd' && pat[j] != 'i' && pat[j] != 'u')
-            return lumx_fail(LUMX_EARG, "pattern \"%s\": only one %%d conversion is allowed", pat);
+            return lumx_fail(LUMX_EARG, "pattern \"%s\": only one %%d-style conversion (and %%%%) "
+                                        "is allowed",
+                             pat);
         if (found++)
             return lumx_fail(LUMX_EARG, "pattern \"%s\" has more than one %%d", pat);
         if (j - i > 8)
@@ -56,6 +58,14 @@ static int pattern_find(const char *pat, size_t *start, size_t *conv)
     }
     if (!found)
         return lumx_fail(LUMX_EARG, "pattern \"%s\" has no %%d (e.g. frame_%%04d.hdr)", pat);
+    return 0;
+}
+
+int lumx_pattern_is(const char *name)
+{
+    for (const char *p = strchr(name, '%'); p; p = strchr(p + 2, '%'))
+        if (p[1] != '%')
+            return 1;
     return 0;
 }
 

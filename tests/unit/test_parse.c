@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
-/* Unit tests of the public parsers (lumx/lumx_parse.h), through the
- * installed header alone: what each accepts, what it refuses and says. */
+/* Unit tests of the public parsers (lumx/lumx_parse.h, and the output
+ * patterns of lumx/lumx_image.h), through the installed headers alone: what
+ * each accepts, what it refuses and says. */
 #include "testutil.h"
 
 /* s parses to the ranges want[0..nwant) (first, count pairs). */
@@ -102,9 +103,38 @@ static void test_numbers(void **state)
     assert_int_equal(z, 65536);
 }
 
+static void test_patterns(void **state)
+{
+    (void)state;
+    /* a plain name, "%%" included, is not a pattern */
+    assert_int_equal(lumx_pattern_is("step.mtx"), 0);
+    assert_int_equal(lumx_pattern_is("100%%.mtx"), 0);
+    assert_int_equal(lumx_pattern_is("step_%04d.mtx"), 1);
+    assert_int_equal(lumx_pattern_is("%%%d"), 1);
+    assert_int_equal(lumx_pattern_is("x%s"), 1);
+    assert_int_equal(lumx_pattern_is("end%"), 1);
+    const char *good[] = {"f_%d.hdr", "f_%04d.exr", "%-5u", "%+i", "100%%_%03d"};
+    for (size_t i = 0; i < sizeof good / sizeof *good; i++)
+        assert_ok(lumx_pattern_check(good[i]));
+    const char *bad[] = {"x%s%d", "%d_%d", "%ld", "%.3d", "%0000000012d", "end%", "plain"};
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        if (lumx_pattern_check(bad[i]) != LUMX_EARG)
+            fail_msg("accepted: %s", bad[i]);
+        assert_non_null(strstr(lumx_errmsg(), bad[i]));
+    }
+    /* an index beyond 2^32 is written whole, not cut to an int */
+    char name[64];
+    assert_ok(lumx_pattern_format("s_%04d_%%.mtx", UINT64_C(4294967301), name, sizeof name));
+    assert_string_equal(name, "s_4294967301_%.mtx");
+    assert_ok(lumx_pattern_format("s_%04d.mtx", 7, name, sizeof name));
+    assert_string_equal(name, "s_0007.mtx");
+    assert_fails(lumx_pattern_format("s_%04d.mtx", 7, name, 8), LUMX_ELIMIT);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_ranges),
-                                       cmocka_unit_test(test_numbers)};
+                                       cmocka_unit_test(test_numbers),
+                                       cmocka_unit_test(test_patterns)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

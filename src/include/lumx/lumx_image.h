@@ -195,10 +195,17 @@ LUMX_NODISCARD int lumx_images_source_new(lumx_source **out, const char *const *
 LUMX_NODISCARD int lumx_pattern_expand(const char *pattern, uint64_t count, char ***paths,
                                        size_t *n);
 void lumx_paths_free(char **paths, size_t n);
-/* Validate a pattern: exactly one %d/%i/%u conversion (flags, width allowed)
- * and no other conversion but %%. */
+/* Whether an output name asks for one file per index: 1 when it holds a '%'
+ * that is not part of "%%" (lumx_pattern_check then says whether it is a
+ * valid pattern), 0 for a plain name (whose "%%" stay as they are). */
+int lumx_pattern_is(const char *name);
+/* Validate a pattern: exactly one %d, %i or %u conversion, with flags out
+ * of "-+ 0#" and a width (8 characters at most from the '%'), and no other
+ * conversion but %%.  0, or LUMX_EARG quoting the pattern. */
 LUMX_NODISCARD int lumx_pattern_check(const char *pattern);
-/* Format a pattern with an index. */
+/* Format a pattern with an index (any uint64_t: the conversion is made
+ * unsigned long long), "%%" becoming "%", into buf of size bytes: LUMX_EARG
+ * for an invalid pattern, LUMX_ELIMIT for a name that does not fit. */
 LUMX_NODISCARD int lumx_pattern_format(const char *pattern, uint64_t index, char *buf,
                                        size_t size);
 
