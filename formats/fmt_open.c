@@ -8,6 +8,7 @@
 
 #include "fmt_lmx.h"
 #include "fmt_rad.h"
+#include "lumx/lumx_bsdf.h"
 #include "lumx/lumx_formats.h"
 
 lumx_format lumx_rad_source_format(const lumx_source *s);
@@ -96,6 +97,66 @@ int lumx_open(lumx_source **out, const char *path, unsigned flags, const lumx_op
     lumx_stream *s;
     LUMX_TRY(lumx_stream_open_read(&s, path, flags));
     return lumx_open_stream(out, s, o);
+}
+
+int lumx_operand_is_bsdf(const char *path)
+{
+    size_t n = strlen(path);
+    return n > 4 && !strcasecmp(path + n - 4, ".xml") && path[0] != '!';
+}
+
+/* An XML operand is what rmtxop and dctimestep make of it: its T matrix,
+ * with the window frame its Klems neighbour records (formats/radiance.md §6). */
+static int open_bsdf(lumx_source **out, const char *path, const lumx_axis *frame,
+                     lumx_bsdf_band band, const lumx_opts *o)
+{
+    lumx_bsdf *b;
+    LUMX_TRY(lumx_bsdf_read(&b, path, 0, o));
+    lumx_bsdf_mopts mo;
+    lumx_bsdf_mopts_init(&mo);
+    mo.band = band;
+    if (frame && frame->kind == LUMX_AXIS_KLEMS && frame->has_frame) {
+        memcpy(mo.normal, frame->normal, sizeof mo.normal);
+        memcpy(mo.up, frame->up, sizeof mo.up);
+    }
+    int rc = lumx_bsdf_matrix_new(out, b, &mo, NULL);
+    lumx_bsdf_free(b);
+    return rc;
+}
+
+int lumx_open_operand(lumx_source **out, const char *path, const lumx_axis *frame,
+                      lumx_bsdf_band band, unsigned flags, const lumx_opts *o)
+{
+    *out = NULL;
+    if (lumx_operand_is_bsdf(path))
+        return open_bsdf(out, path, frame, band, o);
+    return lumx_open(out, path, flags, o);
+}
+
+int lumx_open_operands(lumx_source **ops, const char *const *paths, size_t n,
+                       lumx_bsdf_band band, unsigned flags, const lumx_opts *o)
+{
+    for (size_t i = 0; i < n; i++)
+        ops[i] = NULL;
+    int rc = 0;
+    /* the matrices first: an XML operand takes its frame from a neighbour */
+    for (size_t i = 0; i < n && rc == 0; i++)
+        if (!lumx_operand_is_bsdf(paths[i]))
+            rc = lumx_open(&ops[i], paths[i], flags, o);
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        if (!lumx_operand_is_bsdf(paths[i]))
+            continue;
+        const lumx_axis *fr = i > 0 && ops[i - 1]       ? &ops[i - 1]->hdr.cols
+                              : i + 1 < n && ops[i + 1] ? &ops[i + 1]->hdr.rows
+                                                        : NULL;
+        rc = open_bsdf(&ops[i], paths[i], fr, band, o);
+    }
+    if (rc < 0)
+        for (size_t i = 0; i < n; i++) {
+            lumx_source_free(ops[i]);
+            ops[i] = NULL;
+        }
+    return rc;
 }
 
 lumx_format lumx_source_format(const lumx_source *s)

@@ -267,6 +267,13 @@ int cli_open_input(cli_state *st, const char *path, lumx_source **out)
     return 0;
 }
 
+lumx_opts cli_input_opts(const cli_state *st)
+{
+    lumx_opts io = st->opts;
+    io.tile_rows = io.tile_cols = 0;
+    return io;
+}
+
 int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
 {
     int rc = lumx_header_copy(out, h);

@@ -133,6 +133,15 @@ int cli_finish_output(cli_state *st, lumx_stream *s, int rc);
 
 /* Open an input ("-" = stdin, "!cmd" allowed: it came from the command line). */
 int cli_open_input(cli_state *st, const char *path, lumx_source **out);
+/* The options to read the operands of a product with: --tile is the
+ * output's grid, not theirs. */
+lumx_opts cli_input_opts(const cli_state *st);
+
+/* Write a picture under outp (atomic, with this command line in its history):
+ * HDR or EXR with wo, or a PNG preview with po (cmd_image.c; timestep's
+ * per-step pictures too).  Returns an exit code. */
+int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
+                      const lumx_image_wopts *wo, const lumx_png_opts *po);
 
 /* Header for an output: copy of h with this command appended to history. */
 int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out);

@@ -221,11 +221,6 @@ static int open_random(cli_state *st, const char *path, lumx_source **out)
     return 0;
 }
 
-/* Write a picture under outp (atomic, with this command line in its history):
- * HDR or EXR with wo, or a PNG preview with po.  Shared with timestep's
- * per-step pictures. */
-int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
-                      const lumx_image_wopts *wo, const lumx_png_opts *po);
 int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
                       const lumx_image_wopts *wo, const lumx_png_opts *po)
 {

@@ -69,91 +69,22 @@ static double now(void)
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
-static int is_xml(const char *name)
-{
-    size_t n = strlen(name);
-    return n > 4 && !strcasecmp(name + n - 4, ".xml") && name[0] != '!';
-}
-
-/* A BSDF XML operand becomes its T matrix (what rmtxop and dctimestep do),
- * in the window frame of its Klems neighbour, or Radiance's kbinS frame. */
-static int open_xml(cli_state *st, const char *name, const lumx_axis *frame, int solar,
-                    lumx_source **out)
-{
-    lumx_bsdf *b;
-    int rc = lumx_bsdf_read(&b, name, 0, &st->opts);
-    if (rc < 0)
-        return rc;
-    lumx_bsdf_mopts mo;
-    lumx_bsdf_mopts_init(&mo);
-    mo.band = solar ? LUMX_BSDF_SOLAR : LUMX_BSDF_VISIBLE;
-    if (frame && frame->kind == LUMX_AXIS_KLEMS && frame->has_frame) {
-        memcpy(mo.normal, frame->normal, sizeof mo.normal);
-        memcpy(mo.up, frame->up, sizeof mo.up);
-    }
-    rc = lumx_bsdf_matrix_new(out, b, &mo, NULL);
-    lumx_bsdf_free(b);
-    return rc;
-}
-
-/* One operand: a matrix, or a BSDF XML file as its T in `frame` (the
- * Klems axis of its neighbour; NULL = Radiance's kbinS).  Exit code. */
-int cli_open_operand(cli_state *st, const char *name, const lumx_axis *frame, lumx_source **out);
-int cli_open_operand(cli_state *st, const char *name, const lumx_axis *frame, lumx_source **out)
-{
-    int rc;
-    if (is_xml(name)) {
-        rc = open_xml(st, name, frame, 0, out);
-    } else {
-        lumx_opts io = st->opts;
-        io.tile_rows = io.tile_cols = 0;
-        rc = lumx_open(out, name, LUMX_STREAM_ALLOW_CMD, &io);
-    }
-    return rc < 0 ? cli_fail(st, rc) : 0;
-}
-
-static int open_operands(cli_state *st, char **names, size_t n, int solar, lumx_source **ops)
-{
-    for (size_t i = 0; i < n; i++)
-        ops[i] = NULL;
-    int rc = 0;
-    for (size_t i = 0; i < n && rc == 0; i++) {
-        if (is_xml(names[i]))
-            continue; /* once its neighbours are open */
-        lumx_opts io = st->opts;
-        io.tile_rows = io.tile_cols = 0;
-        rc = lumx_open(&ops[i], names[i], LUMX_STREAM_ALLOW_CMD, &io);
-    }
-    for (size_t i = 0; i < n && rc == 0; i++) {
-        if (!is_xml(names[i]))
-            continue;
-        const lumx_axis *fr = i > 0 && ops[i - 1] ? &ops[i - 1]->hdr.cols
-                              : i + 1 < n && ops[i + 1] ? &ops[i + 1]->hdr.rows
-                                                        : NULL;
-        rc = open_xml(st, names[i], fr, solar, &ops[i]);
-    }
-    if (rc < 0) {
-        for (size_t j = 0; j < n; j++)
-            lumx_source_free(ops[j]);
-        return cli_fail(st, rc);
-    }
-    return 0;
-}
-
 /* The product of the named operands, with units as timestep defines them. */
-static int solar_band;
+static lumx_bsdf_band xml_band;
 
 static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
                         int timestep, lumx_source **out)
 {
     lumx_source *ops[64];
-    int ret = open_operands(st, names, n, solar_band, ops);
-    if (ret)
-        return ret;
+    lumx_opts io = cli_input_opts(st);
+    int rc = lumx_open_operands(ops, (const char *const *)names, n, xml_band,
+                                LUMX_STREAM_ALLOW_CMD, &io);
+    if (rc < 0)
+        return cli_fail(st, rc);
     int sensor_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_SENSOR;
     int pixel_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_PIXEL;
     lumx_units sky = ops[n - 1]->hdr.units;
-    int rc = lumx_matmul_new(out, ops, n, mo, &st->opts);
+    rc = lumx_matmul_new(out, ops, n, mo, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
     if (timestep && sky == LUMX_UNITS_RADIANCE)
@@ -162,10 +93,6 @@ static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul
                                          : (*out)->hdr.units;
     return 0;
 }
-
-/* cmd_image.c */
-int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lumx_image_format f,
-                      const lumx_image_wopts *wo, const lumx_png_opts *po);
 
 /* One step as a picture: EXR half with PIZ (on noisy renderings faster than
  * zip and as small: 100 frames of 256 x 256 in 0.89 s and 11.4 MB, zip 1.47 s
@@ -366,7 +293,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         case OPT_EXACT: mo.precision = LUMX_PREC_EXACT; break;
         case OPT_FLOAT: mo.precision = LUMX_PREC_FLOAT; break;
         case OPT_FORCE_CHAIN: mo.force = 1; break;
-        case OPT_SOLAR: solar_band = 1; break;
+        case OPT_SOLAR: xml_band = LUMX_BSDF_SOLAR; break;
         case OPT_RESUME: resume = 1; break;
         case 'o': outp = optarg; break;
         case 'v': verbose = 1; break;

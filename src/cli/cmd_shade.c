@@ -29,7 +29,14 @@ void usage_shade(FILE *f)
 
 enum { OPT_TO = 1, OPT_EXACT, OPT_FORCE_CHAIN };
 
-int cli_open_operand(cli_state *st, const char *name, const lumx_axis *frame, lumx_source **out);
+/* One matrix of a band, or a BSDF XML file as its T in `frame`. */
+static int open_operand(cli_state *st, const char *name, const lumx_axis *frame,
+                        lumx_source **out)
+{
+    lumx_opts io = cli_input_opts(st);
+    int rc = lumx_open_operand(out, name, frame, LUMX_BSDF_VISIBLE, LUMX_STREAM_ALLOW_CMD, &io);
+    return rc < 0 ? cli_fail(st, rc) : 0;
+}
 
 int cmd_shade(int argc, char **argv)
 {
@@ -127,11 +134,11 @@ int cmd_shade(int argc, char **argv)
         bands[b].t = cli_calloc(n - 2, sizeof *bands[b].t);
         ret = bands[b].t ? 0 : cli_fail(&st, LUMX_ENOMEM);
         if (ret == 0)
-            ret = cli_open_operand(&st, names[0], NULL, &bands[b].v);
+            ret = open_operand(&st, names[0], NULL, &bands[b].v);
         if (ret == 0)
-            ret = cli_open_operand(&st, names[1], NULL, &bands[b].d);
+            ret = open_operand(&st, names[1], NULL, &bands[b].d);
         for (size_t k = 2; ret == 0 && k < n; k++) {
-            ret = cli_open_operand(&st, names[k], &bands[b].v->hdr.cols, &bands[b].t[k - 2]);
+            ret = open_operand(&st, names[k], &bands[b].v->hdr.cols, &bands[b].t[k - 2]);
             if (ret == 0)
                 bands[b].nstates++;
         }

@@ -11,6 +11,7 @@
 #ifndef LUMX_FORMATS_H
 #define LUMX_FORMATS_H
 
+#include "lumx_bsdf.h"
 #include "lumx_source.h"
 #include "lumx_stream.h"
 
@@ -78,6 +79,31 @@ LUMX_NODISCARD int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_h
 LUMX_NODISCARD int lumx_open(lumx_source **out, const char *path, unsigned flags,
                              const lumx_opts *o);
 LUMX_NODISCARD int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o);
+
+/* ---- operands of a product ------------------------------------------------ */
+
+/* 1 when path names a BSDF XML operand: it ends in ".xml" (any case) and is
+ * not a "!command". */
+int lumx_operand_is_bsdf(const char *path);
+
+/* Open one operand of a matrix product, as rmtxop and dctimestep do: a
+ * matrix by content (lumx_open, with flags), or a WINDOW6 BSDF XML file
+ * (lumx_operand_is_bsdf) as its T matrix (lumx_bsdf_matrix_new: transmission
+ * into the room, in `band`) in the window frame of `frame`, the Klems axis
+ * of the operand it multiplies: its normal and up vectors when the axis is
+ * Klems and records them, else (or for a NULL frame) Radiance's kbinS frame,
+ * as lumx_bsdf_mopts_init.  *out belongs to the caller; NULL on failure. */
+LUMX_NODISCARD int lumx_open_operand(lumx_source **out, const char *path, const lumx_axis *frame,
+                                     lumx_bsdf_band band, unsigned flags, const lumx_opts *o);
+
+/* Open the n operands of a chain paths[0] . paths[1] ...: the matrices
+ * first, then each XML operand (in order) in the frame of its left
+ * neighbour's columns, else of its right neighbour's rows (an XML operand to
+ * the left is open by then, so "V T1.xml T2.xml D" gives T2 the frame T1
+ * took from V), as lumx_open_operand.  On failure every operand is freed
+ * and ops[0..n) are NULL. */
+LUMX_NODISCARD int lumx_open_operands(lumx_source **ops, const char *const *paths, size_t n,
+                                      lumx_bsdf_band band, unsigned flags, const lumx_opts *o);
 
 /* Which format is this open source read from (LUMX_FMT_AUTO for operators). */
 lumx_format lumx_source_format(const lumx_source *s);
