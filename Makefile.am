@@ -67,6 +67,7 @@ bin_PROGRAMS = lumx
 lumx_SOURCES = \
 	src/cli/cli.h \
 	src/cli/cli.c \
+	src/cli/cli_opt.c \
 	src/cli/lumx.c \
 	src/cli/cmd_info.c \
 	src/cli/cmd_convert.c \

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT */
-#include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,7 +102,7 @@ void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
  * the option word before it ("--threads N").  Found by address among the
  * original arguments, so neither getopt's permutation nor a subcommand's
  * shifted argv matters. */
-static void drop_from_history(cli_state *st, const char *arg)
+void cli_history_drop(cli_state *st, const char *arg)
 {
     if (!st->args || !arg || st->ndrop + 2 > (int)(sizeof st->drop / sizeof *st->drop))
         return;
@@ -124,6 +124,7 @@ static void drop_from_history(cli_state *st, const char *arg)
 
 void cli_done(cli_state *st)
 {
+    cli_parse_free(st);
     free(st->cmdline);
     st->cmdline = NULL;
     free(st->args);
@@ -164,20 +165,73 @@ int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt,
 
 static int parse_tile(const char *s, uint32_t *r, uint32_t *c)
 {
-    unsigned long a, b;
-    char *e;
-    errno = 0;
-    a = strtoul(s, &e, 10);
-    if (e == s || (*e != 'x' && *e != 'X'))
+    uint64_t v[2];
+    if (cli_dims_parse(s, 2, 2, UINT64_C(1) << 24, v) < 0)
         return -1;
-    const char *t = e + 1;
-    b = strtoul(t, &e, 10);
-    if (e == t || *e || errno || !a || !b || a > (1ul << 24) || b > (1ul << 24))
-        return -1;
-    *r = (uint32_t)a;
-    *c = (uint32_t)b;
+    *r = (uint32_t)v[0];
+    *c = (uint32_t)v[1];
     return 0;
 }
+
+static int common_tile(const cli_opt *e, void *m, const char *s)
+{
+    (void)e;
+    lumx_opts *o = m;
+    return parse_tile(s, &o->tile_rows, &o->tile_cols) < 0 ? LUMX_EARG : 0;
+}
+
+static int common_level(const cli_opt *e, void *m, const char *s)
+{
+    (void)e;
+    int i;
+    if (lumx_parse_int(s, &i) < 0 || i < -7 || i > 22)
+        return LUMX_EARG;
+    *(int *)m = i ? i : LUMX_LEVEL_RAW;
+    return 0;
+}
+
+const cli_opt cli_common_opts[] = {
+    CLI_LINE("Common options:"),
+    {"threads", 0, CLI_UINT, CLI_AT(cli_state, opts.threads), "N", "worker threads [all cores]",
+     .lo = 1, .hi = 256, .expect = "1..256", .flags = CLI_NOHIST},
+    {"mem", 0, CLI_SIZE, CLI_AT(cli_state, opts.mem), "SIZE",
+     "memory budget, e.g. 512M [1/8 of RAM, 256M..4G]", .lo = 1 << 20, .hi = HUGE_VAL,
+     .expect = "a size of at least 1M (e.g. 512M, 2G)"},
+    {"tmpdir", 0, CLI_STR, CLI_AT(cli_state, opts.tmpdir), "DIR", "where to spill [$TMPDIR or /tmp]"},
+    {"level", 0, CLI_CALL, CLI_AT(cli_state, opts.level), "N",
+     "zstd level of LMX output, 0 = raw tiles [1]", .parse = common_level,
+     .expect = "a zstd level -7..22, or 0 for raw tiles"},
+    {"tile", 0, CLI_CALL, CLI_AT(cli_state, opts), "RxC", "tile grid of LMX output [about 1 MiB tiles]",
+     .parse = common_tile, .expect = "ROWSxCOLS (e.g. 64x1024)"},
+    {"dtype", 0, CLI_ENUM, CLI_AT(cli_state, opts.dtype), "T",
+     "element type: float32 or float64 [as the input]", .expect = "float32 or float64",
+     .names = (const cli_name[]){{"float32", LUMX_F32}, {"float", LUMX_F32}, {"f32", LUMX_F32},
+                                 {"float64", LUMX_F64}, {"double", LUMX_F64}, {"f64", LUMX_F64},
+                                 {NULL, 0}}},
+    {"allow-nonfinite", 0, CLI_FLAG, CLI_AT(cli_state, opts.allow_nonfinite), NULL,
+     "pass NaN/Inf through instead of failing"},
+    {"no-history", 0, CLI_FLAG, CLI_AT(cli_state, no_history), NULL,
+     "do not append this command line to the output header"},
+    {"fsync", 0, CLI_OR, CLI_AT(cli_state, opts.stream_flags), NULL,
+     "fsync outputs before renaming them into place", .ival = LUMX_STREAM_FSYNC},
+    {"force", 'f', CLI_FLAG, CLI_AT(cli_state, force), NULL, "write binary data to a terminal"},
+    {"progress", 0, CLI_FLAG, CLI_AT(cli_state, progress), NULL,
+     "progress on stderr (commands that report it: trace)"},
+    {"quiet", 'q', CLI_FLAG, CLI_AT(cli_state, quiet), NULL, "no report on stderr"},
+    {"help", 0, CLI_HELP_OPT, .help = "this text"},
+    {0}};
+
+const cli_opt cli_out_opts[] = {
+    {"output", 'o', CLI_STR, CLI_AT(cli_out, path), "FILE", "output [- = stdout]",
+     .label = "-o FILE"},
+    {"to", 0, CLI_STR, CLI_AT(cli_out, to), "FMT", "lmx, ascii, float, double"},
+    {0}};
+
+const cli_opt cli_out_ext_opts[] = {
+    {"output", 'o', CLI_STR, CLI_AT(cli_out, path), "FILE",
+     "output [- = stdout]; format from the extension or --to", .label = "-o FILE"},
+    {"to", 0, CLI_STR, CLI_AT(cli_out, to), "FMT", "lmx, ascii, float, double [lmx for stdout]"},
+    {0}};
 
 int cli_global_opt(cli_state *st, int c, const char *arg)
 {
@@ -190,7 +244,7 @@ int cli_global_opt(cli_state *st, int c, const char *arg)
             return -1;
         }
         st->opts.threads = (unsigned)u;
-        drop_from_history(st, arg);
+        cli_history_drop(st, arg);
         return 1;
     case OPT_MEM:
         if (lumx_parse_size(arg, &st->opts.mem) < 0 || st->opts.mem < (1u << 20)) {
@@ -264,6 +318,19 @@ int cli_open_input(cli_state *st, const char *path, lumx_source **out)
     int rc = lumx_open(out, path, LUMX_STREAM_ALLOW_CMD, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
+    return 0;
+}
+
+int cli_open_inputs(cli_state *st, char **paths, size_t n, lumx_source **out)
+{
+    for (size_t i = 0; i < n; i++) {
+        int ret = cli_open_input(st, paths[i], &out[i]);
+        if (ret) {
+            while (i--)
+                lumx_source_free(out[i]);
+            return ret;
+        }
+    }
     return 0;
 }
 

@@ -5,6 +5,7 @@
 #define LUMX_CLI_H
 
 #include <getopt.h>
+#include <stddef.h>
 #include <stdio.h>
 
 #include "lumx/lumx.h"
@@ -107,11 +108,130 @@ typedef struct cli_state {
      * permuted argv, and those to leave out */
     char **args, *drop[8];
     int nargs, ndrop;
+    /* after cli_parse: the operands (the arguments that are not options) */
+    char **ops;
+    int nops;
+    char prog[64]; /* "lumx CMD", argv[0] for getopt's own messages */
+    struct cli_parse_mem *pm;
 } cli_state;
 
 /* Initialise from argv (records the command line). */
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv);
 void cli_done(cli_state *st);
+/* Leave the option whose argument is arg (a pointer into argv) out of the
+ * history line. */
+void cli_history_drop(cli_state *st, const char *arg);
+
+/* ---- option tables ----------------------------------------------------------------
+ * Each command describes its options in one table, an array of cli_opt ending
+ * in {0}; cli_parse makes getopt_long's arrays from it (and from
+ * cli_common_opts, which every command takes), parses each value by its kind
+ * into the member the entry names, and prints the uniform messages
+ *     lumx CMD: --opt: expected WHAT, got "ARG"          (exit 2)
+ * cli_help prints the option lines of --help from the same table.
+ *
+ * An option entry: {name, letter, kind, CLI_AT(type, member), arg, help, ...}
+ *   name    long name without "--" (NULL: none); letter: short option (0: none)
+ *   CLI_AT  where the value goes: a member of the struct passed to cli_parse
+ *           (of a struct included with CLI_USE); its size is checked against
+ *           the kind
+ *   arg     the value's name in --help ("FILE"); help: the text of its line,
+ *           a '\n' continues at the help column; NULL: the option is
+ *           documented on another entry's line (an alias)
+ *   label   the line's left part when it is not "-l, --name ARG"
+ *   expect  WHAT of the message, when not made from the kind and bounds
+ *   lo, hi  bounds of a number, inclusive unless flags has CLI_GT / CLI_LT;
+ *           both 0: none (a double must be finite all the same)
+ *   seen    CLI_SEEN(type, member): an int member set to 1 when the option is
+ *           given, for rules between options
+ * Other entries: CLI_LINE(text) a line of the help, CLI_COL(n) the help column
+ * of the lines after it (CLI_COL_INDENT: long-only options under the long
+ * names of "-l, --name"), CLI_USE(type, member, table) the options of another
+ * table whose members are those of `member`. */
+typedef struct cli_ranges {
+    lumx_range *v;
+    size_t n;
+} cli_ranges;
+
+typedef struct cli_name {
+    const char *name;
+    int value;
+} cli_name;
+
+typedef enum cli_kind {
+    CLI_END = 0,
+    CLI_FLAG,     /* no value: the int member becomes 1 */
+    CLI_SET,      /* no value: the integer member becomes ival */
+    CLI_OR,       /* no value: ival is or-ed into the unsigned member */
+    CLI_STR,      /* const char *: the value itself (borrowed from argv) */
+    CLI_INT,      /* an integer member (1, 2, 4 or 8 bytes): lumx_parse_int, bounds */
+    CLI_UINT,     /* an unsigned member: lumx_parse_u64, bounds, the member's range */
+    CLI_DOUBLE,   /* double: lumx_parse_double, finite, bounds */
+    CLI_SIZE,     /* size_t: lumx_parse_size, bounds */
+    CLI_ENUM,     /* an integer member: the value of the name given, from names */
+    CLI_RANGES,   /* cli_ranges: lumx_ranges_parse (a list given before is freed) */
+    CLI_CALL,     /* parse(entry, member, value): 0, LUMX_EARG (the message: expect,
+                     else "--opt: " and the callback's message), another error (exit 1) */
+    CLI_HELP_OPT, /* --help: the usage on stdout, exit 0 */
+    CLI_DOC,      /* only a line of the help: an option the command parses itself */
+    CLI_TEXT,
+    CLI_COLUMN,
+    CLI_INCLUDE
+} cli_kind;
+
+enum { CLI_GT = 1, CLI_LT = 2, CLI_NOHIST = 4, CLI_INDENT_LONG = 8 };
+
+typedef struct cli_opt {
+    const char *name;
+    char letter;
+    cli_kind kind;
+    size_t off, size;
+    const char *arg, *help, *label, *expect;
+    double lo, hi;
+    unsigned flags; /* CLI_GT, CLI_LT; CLI_NOHIST: left out of the history line */
+    int ival;
+    const cli_name *names; /* CLI_ENUM: ending in {NULL} */
+    int (*parse)(const struct cli_opt *o, void *member, const char *value);
+    size_t seen;
+    const struct cli_opt *sub;
+} cli_opt;
+
+#define CLI_AT(type, member) .off = offsetof(type, member), .size = sizeof(((type *)0)->member)
+#define CLI_WHOLE(type) .off = 0, .size = sizeof(type)
+#define CLI_SEEN(type, member) .seen = offsetof(type, member) + 1
+#define CLI_LINE(text) {.kind = CLI_TEXT, .help = (text)}
+#define CLI_COL(n) {.kind = CLI_COLUMN, .ival = (n)}
+#define CLI_COL_INDENT(n) {.kind = CLI_COLUMN, .ival = (n), .flags = CLI_INDENT_LONG}
+#define CLI_USE(type, member, table) {.kind = CLI_INCLUDE, CLI_AT(type, member), .sub = (table)}
+
+/* The options every command takes (--threads, --mem, ... --help), members of
+ * cli_state. */
+extern const cli_opt cli_common_opts[];
+
+#define CLI_RUN (-1)
+/* Parse argv[1..argc) by the table opts (members in *args) and the common
+ * options (members of *st).  CLI_RUN: go on, the operands are st->ops[0 ..
+ * st->nops); else the exit status to return at once: 0 after --help,
+ * EXIT_USAGE after the message (and usage on stderr for an unknown option or
+ * a missing value, which getopt names), EXIT_DATA when memory ran out.  The
+ * operands are valid until cli_done. */
+int cli_parse(cli_state *st, const cli_opt *opts, void *args, void (*usage)(FILE *), int argc,
+              char **argv);
+void cli_parse_free(cli_state *st);
+/* The option lines of --help: opts', a blank line, the common options'. */
+void cli_help(FILE *f, const cli_opt *opts);
+
+/* "AxB" or "AxBxC" (decimal digits, x or X between): n values with nmin <= n
+ * <= nmax, each 1..max, into v.  n, or -1. */
+int cli_dims_parse(const char *s, int nmin, int nmax, uint64_t max, uint64_t *v);
+
+/* -o FILE and --to FMT, as most commands take them: cli_out_opts says
+ * "output [- = stdout]" and lists the formats, cli_out_ext_opts adds where
+ * the format comes from.  The path defaults to whatever the command set. */
+typedef struct cli_out {
+    const char *path, *to;
+} cli_out;
+extern const cli_opt cli_out_opts[], cli_out_ext_opts[];
 
 /* Handle a global option returned by getopt_long.  Returns 1 if handled, 0
  * if not a global option, -1 on a bad value (message printed). */
@@ -133,6 +253,8 @@ int cli_finish_output(cli_state *st, lumx_stream *s, int rc);
 
 /* Open an input ("-" = stdin, "!cmd" allowed: it came from the command line). */
 int cli_open_input(cli_state *st, const char *path, lumx_source **out);
+/* Open n inputs into out[0..n); on failure those opened are freed. */
+int cli_open_inputs(cli_state *st, char **paths, size_t n, lumx_source **out);
 /* The options to read the operands of a product with: --tile is the
  * output's grid, not theirs. */
 lumx_opts cli_input_opts(const cli_state *st);

@@ -5,68 +5,47 @@
 
 #include "cli.h"
 
+#define TOLERANCE(name, member, arg, help)                                                    \
+    {name, 0, CLI_DOUBLE, CLI_AT(lumx_cmp_opts, member), arg, help, .lo = 0, .hi = HUGE_VAL,    \
+     .expect = "a tolerance >= 0"}
+
+static const cli_opt cmp_opts[] = {
+    CLI_COL(13),
+    TOLERANCE("rtol", rtol, "R", "relative tolerance per value [1e-6]"),
+    TOLERANCE("atol", atol, "A", "absolute tolerance per value [0]"),
+    TOLERANCE("rms", rms, "X", "bound on the relative RMS difference [off]"),
+    {"exact", 0, CLI_FLAG, CLI_AT(lumx_cmp_opts, exact), NULL,
+     "values must be bit-identical (-0 differs from +0)"},
+    {0}};
+
 void usage_cmp(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx cmp [options] A B\n\n"
-            "Compare two matrices (any formats lumx reads) value by value.  A value\n"
-            "passes when |a-b| <= atol + rtol*max(|a|,|b|); NaN matches only NaN and an\n"
-            "infinity only the same infinity.  With --rms, the relative RMS difference\n"
-            "sqrt(sum (a-b)^2 / sum (a^2+b^2)/2) must also stay within the bound.\n"
-            "Prints one line about the worst value; exits 0 when the matrices agree,\n"
-            "1 when they differ (or cannot be read), 2 on a usage error.\n\n"
-            "Options:\n"
-            "  --rtol R   relative tolerance per value [1e-6]\n"
-            "  --atol A   absolute tolerance per value [0]\n"
-            "  --rms X    bound on the relative RMS difference [off]\n"
-            "  --exact    values must be bit-identical (-0 differs from +0)\n\n" CLI_GLOBAL_HELP);
+    fputs("Usage: lumx cmp [options] A B\n\n"
+          "Compare two matrices (any formats lumx reads) value by value.  A value\n"
+          "passes when |a-b| <= atol + rtol*max(|a|,|b|); NaN matches only NaN and an\n"
+          "infinity only the same infinity.  With --rms, the relative RMS difference\n"
+          "sqrt(sum (a-b)^2 / sum (a^2+b^2)/2) must also stay within the bound.\n"
+          "Prints one line about the worst value; exits 0 when the matrices agree,\n"
+          "1 when they differ (or cannot be read), 2 on a usage error.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, cmp_opts);
 }
-
-enum { OPT_RTOL = 1, OPT_ATOL, OPT_RMS, OPT_EXACT };
 
 int cmd_cmp(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"rtol", required_argument, NULL, OPT_RTOL},
-                                          {"atol", required_argument, NULL, OPT_ATOL},
-                                          {"rms", required_argument, NULL, OPT_RMS},
-                                          {"exact", no_argument, NULL, OPT_EXACT},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "cmp", argc, argv);
     lumx_cmp_opts co = {.rtol = 1e-6, .atol = 0, .rms = -1};
-    int c, ret = EXIT_OK;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        double v;
-        switch (c) {
-        case OPT_RTOL:
-        case OPT_ATOL:
-        case OPT_RMS:
-            if (lumx_parse_double(optarg, &v) < 0 || !(v >= 0) || !isfinite(v)) {
-                ret = cli_usage_error(&st, usage_cmp, "expected a tolerance >= 0, got \"%s\"",
-                                      optarg);
-                goto out;
-            }
-            *(c == OPT_RTOL ? &co.rtol : c == OPT_ATOL ? &co.atol : &co.rms) = v;
-            break;
-        case OPT_EXACT: co.exact = 1; break;
-        case OPT_HELP: usage_cmp(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_cmp, "bad option"); goto out;
-        }
-    }
-    if (argc - optind != 2) {
+    int ret = cli_parse(&st, cmp_opts, &co, usage_cmp, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    if (st.nops != 2) {
         ret = cli_usage_error(&st, usage_cmp, "expected two matrices");
         goto out;
     }
-    const char *pa = argv[optind], *pb = argv[optind + 1];
+    const char *pa = st.ops[0], *pb = st.ops[1];
     lumx_source *a = NULL, *b = NULL;
     if ((ret = cli_open_input(&st, pa, &a)) != 0)
         goto out;

@@ -6,17 +6,25 @@
 
 #include "cli.h"
 
+typedef struct info_args {
+    int stats;
+} info_args;
+
+static const cli_opt info_opts[] = {
+    CLI_COL(13),
+    {"stats", 0, CLI_FLAG, CLI_AT(info_args, stats), NULL,
+     "also min/max/mean and counts of zeros, NaN and Inf per component"},
+    {0}};
+
 void usage_info(FILE *f)
 {
-    fprintf(f, "Usage: lumx info [options] FILE...\n\n"
-               "Print dimensions, element type, axes, units, components, history, the\n"
-               "Radiance header lines kept, and for LMX the tile grid and compression.\n\n"
-               "Options:\n"
-               "  --stats    also min/max/mean and counts of zeros, NaN and Inf per component\n\n"
-               CLI_GLOBAL_HELP);
+    fputs("Usage: lumx info [options] FILE...\n\n"
+          "Print dimensions, element type, axes, units, components, history, the\n"
+          "Radiance header lines kept, and for LMX the tile grid and compression.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, info_opts);
 }
-
-enum { OPT_STATS = 1 };
 
 static void human(char *buf, size_t n, double bytes)
 {
@@ -130,34 +138,21 @@ static int info_one(cli_state *st, const char *path, int stats)
 
 int cmd_info(int argc, char **argv)
 {
-    static const struct option lopts[] = {
-        {"stats", no_argument, NULL, OPT_STATS}, CLI_GLOBAL_LONGOPTS, {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "info", argc, argv);
-    int c, ret = EXIT_OK, stats = 0;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_STATS: stats = 1; break;
-        case OPT_HELP: usage_info(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_info, "bad option"); goto out;
-        }
-    }
-    if (optind >= argc) {
+    info_args a = {0};
+    int ret = cli_parse(&st, info_opts, &a, usage_info, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    if (st.nops < 1) {
         ret = cli_usage_error(&st, usage_info, "expected a file");
         goto out;
     }
-    for (int i = optind; i < argc; i++) {
-        if (i > optind)
+    for (int i = 0; i < st.nops; i++) {
+        if (i > 0)
             printf("\n");
-        int r = info_one(&st, argv[i], stats);
+        int r = info_one(&st, st.ops[i], a.stats);
         if (r)
             ret = r;
     }
