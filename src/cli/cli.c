@@ -357,7 +357,7 @@ int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
     return 0;
 }
 
-int cli_set_header_key(lumx_header *h, const char *key, const char *val)
+static int set_header_key(lumx_header *h, const char *key, const char *val)
 {
     size_t len = strlen(key) + strlen(val) + 2;
     char *t = cli_calloc(len + 1, 1);
@@ -366,6 +366,35 @@ int cli_set_header_key(lumx_header *h, const char *key, const char *val)
     snprintf(t, len + 1, "%s=%s\n", key, val);
     int rc = lumx_header_meta_parse(h, t, len);
     free(t);
+    return rc;
+}
+
+int cli_keys_opt(const cli_opt *o, void *member, const char *val)
+{
+    cli_keys *k = member;
+    const char *eq = strchr(val, '=');
+    if (o->ival && (!eq || eq == val))
+        return lumx_fail(LUMX_EARG, "expected KEY=VALUE, got \"%s\"", val);
+    if (k->n == sizeof k->key / sizeof *k->key)
+        return lumx_fail(LUMX_EARG, "more than %zu header options", k->n);
+    k->key[k->n] = o->ival ? NULL : o->name;
+    k->val[k->n++] = val;
+    return 0;
+}
+
+int cli_keys_apply(const cli_keys *k, lumx_header *h)
+{
+    int rc = 0;
+    for (size_t i = 0; i < k->n && rc == 0; i++) {
+        if (k->key[i]) {
+            rc = set_header_key(h, k->key[i], k->val[i]);
+        } else {
+            const char *v = k->val[i], *eq = strchr(v, '=');
+            char key[128];
+            snprintf(key, sizeof key, "meta.%.*s", (int)(eq - v), v);
+            rc = lumx_meta_add(&h->meta, key, eq + 1);
+        }
+    }
     return rc;
 }
 

@@ -316,9 +316,19 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
  * Returns 0 or an exit code (then *src is freed or NULL). */
 int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src);
 
-/* Set a structural header key ("rows", "cols", "units", "components") from
- * its LMX metadata text form. */
-int cli_set_header_key(lumx_header *h, const char *key, const char *val);
+/* Header keys given as options (convert, gen), applied in their order:
+ * --rows, --cols, --units, --components AXIS (the option's name is the key,
+ * the value its LMX metadata text form) and --meta KEY=VALUE (the entry's
+ * ival 1: free metadata "meta.KEY"). */
+typedef struct cli_keys {
+    size_t n;
+    const char *key[64], *val[64]; /* key NULL: --meta */
+} cli_keys;
+/* The CLI_CALL parse of those options (a cli_keys member). */
+int cli_keys_opt(const cli_opt *o, void *member, const char *val);
+/* Apply them to h: 0, or the error of the first value the header refuses
+ * (the user's, unless it is LUMX_ENOMEM). */
+int cli_keys_apply(const cli_keys *k, lumx_header *h);
 
 /* MPI ranks (cli_mpi.c; stubs without MPI).  start/end wrap main; skip: 1
  * when this rank must not run the command (it is not MPI-aware and this is

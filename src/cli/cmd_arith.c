@@ -6,6 +6,39 @@
 
 #include "cli.h"
 
+typedef struct arith_args {
+    cli_out out;
+    double factors[LUMX_MAX_NCOMP];
+    size_t nf;
+} arith_args;
+
+/* -s F[,F...]: up to one factor per component (a trailing comma is allowed). */
+static int parse_factors(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    arith_args *a = m;
+    a->nf = 0;
+    while (*s && a->nf < LUMX_MAX_NCOMP) {
+        char *e;
+        double v = strtod(s, &e);
+        if (e == s || !isfinite(v) || (*e && *e != ','))
+            return LUMX_EARG;
+        a->factors[a->nf++] = v;
+        s = *e ? e + 1 : e;
+    }
+    return 0;
+}
+
+static const cli_opt arith_opts[] = {
+    CLI_COL(13), CLI_USE(arith_args, out, cli_out_ext_opts), {0}};
+static const cli_opt scale_opts[] = {
+    CLI_COL(13),
+    CLI_USE(arith_args, out, cli_out_ext_opts),
+    {"scale", 's', CLI_CALL, CLI_WHOLE(arith_args), "F[,F...]",
+     "factor, one for all components or one per component", .label = "-s F[,F...]",
+     .parse = parse_factors, .expect = "numbers separated by commas"},
+    {0}};
+
 static void usage_common(FILE *f, const char *name, const char *what, const char *args)
 {
     int scale = !strcmp(name, "scale"), by_one = !strcmp(name, "mul") || !strcmp(name, "div");
@@ -13,15 +46,13 @@ static void usage_common(FILE *f, const char *name, const char *what, const char
             "Usage: lumx %s [options] %s\n\n%s\n%s"
             "Arithmetic in float64, one rounding to the output type (float64 if any\n"
             "input is).\n\n"
-            "Options:\n"
-            "  -o FILE    output [- = stdout]; format from the extension or --to\n"
-            "  --to FMT   lmx, ascii, float, double [lmx for stdout]\n%s\n" CLI_GLOBAL_HELP,
+            "Options:\n",
             name, args, what,
             scale    ? ""
             : by_one ? "Inputs must have equal dimensions; B may have one component, which\n"
                        "applies to all.  "
-                     : "Inputs must have equal dimensions.  ",
-            scale ? "  -s F[,F...] factor, one for all components or one per component\n" : "");
+                     : "Inputs must have equal dimensions.  ");
+    cli_help(f, scale ? scale_opts : arith_opts);
 }
 
 void usage_add(FILE *f)
@@ -39,79 +70,34 @@ void usage_div(FILE *f)
 }
 void usage_scale(FILE *f) { usage_common(f, "scale", "Multiply every value by a factor.", "-s F IN"); }
 
-enum { OPT_TO = 1 };
-
 static int run(int argc, char **argv, const char *name, lumx_arith op, void (*usage)(FILE *))
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          {"output", required_argument, NULL, 'o'},
-                                          {"scale", required_argument, NULL, 's'},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, name, argc, argv);
-    const char *to = NULL, *outp = "-";
-    double factors[LUMX_MAX_NCOMP];
-    size_t nf = 0;
-    int c, ret = EXIT_OK;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:s:fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_TO: to = optarg; break;
-        case 'o': outp = optarg; break;
-        case 's': {
-            if (op != LUMX_SCALE) {
-                ret = cli_usage_error(&st, usage, "-s is for scale");
-                goto out;
-            }
-            char *p = optarg;
-            nf = 0;
-            while (*p && nf < LUMX_MAX_NCOMP) {
-                char *e;
-                factors[nf] = strtod(p, &e);
-                if (e == p || !isfinite(factors[nf]) || (*e && *e != ',')) {
-                    ret = cli_usage_error(&st, usage, "-s: expected numbers separated by commas");
-                    goto out;
-                }
-                nf++;
-                p = *e ? e + 1 : e;
-            }
-            break;
-        }
-        case OPT_HELP: usage(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage, "bad option"); goto out;
-        }
-    }
-    size_t n = (size_t)(argc - optind);
+    arith_args a = {.out.path = "-"};
+    int ret = cli_parse(&st, op == LUMX_SCALE ? scale_opts : arith_opts, &a, usage, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    size_t n = (size_t)st.nops;
     size_t need = op == LUMX_SCALE ? 1 : 2;
     if (n < need || (op >= LUMX_MUL && n != need) || n > 256) {
         ret = cli_usage_error(&st, usage, "expected %s input%s", op == LUMX_SCALE ? "one" : op >= LUMX_MUL ? "two" : "two or more",
                               op == LUMX_SCALE ? "" : "s");
         goto out;
     }
-    if (op == LUMX_SCALE && !nf) {
+    if (op == LUMX_SCALE && !a.nf) {
         ret = cli_usage_error(&st, usage, "scale needs -s FACTOR");
         goto out;
     }
     lumx_format f;
-    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+    if ((ret = cli_output_format(&st, a.out.path, a.out.to, &f)) != 0)
         goto out;
     lumx_source *in[256];
-    for (size_t i = 0; i < n; i++)
-        if ((ret = cli_open_input(&st, argv[optind + (int)i], &in[i])) != 0) {
-            for (size_t j = 0; j < i; j++)
-                lumx_source_free(in[j]);
-            goto out;
-        }
+    if ((ret = cli_open_inputs(&st, st.ops, n, in)) != 0)
+        goto out;
     lumx_source *r;
-    int rc = lumx_arith_new(&r, op, in, n, factors, nf, &st.opts);
+    int rc = lumx_arith_new(&r, op, in, n, a.factors, a.nf, &st.opts);
     if (rc < 0) {
         ret = cli_fail(&st, rc);
         goto out;
@@ -120,7 +106,7 @@ static int run(int argc, char **argv, const char *name, lumx_arith op, void (*us
     lumx_header oh;
     if ((ret = cli_output_header(&st, &r->hdr, &oh)) == 0) {
         lumx_stream *os;
-        if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+        if ((ret = cli_open_output(&st, a.out.path, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
             ret = cli_finish_output(&st, os, lumx_write(r, os, &oh, f, &st.opts));
         lumx_header_free(&oh);
         uint64_t z = lumx_arith_zero_divides(r);

@@ -6,39 +6,54 @@
 
 #include "cli.h"
 
+typedef struct comp_args {
+    cli_out out;
+    int force_units; /* lux: 1 luminance, 2 illuminance */
+    const char *mtx, *tocomps;
+} comp_args;
+
+static const cli_opt lux_opts[] = {
+    CLI_COL(16),
+    CLI_USE(comp_args, out, cli_out_opts),
+    {"luminance", 0, CLI_SET, CLI_AT(comp_args, force_units), NULL,
+     "label the result cd/m2 whatever the input units", .ival = 1},
+    {"illuminance", 0, CLI_SET, CLI_AT(comp_args, force_units), NULL,
+     "label the result lux whatever the input units", .ival = 2},
+    {0}};
+
+static const cli_opt comp_opts[] = {
+    CLI_COL(19),
+    CLI_USE(comp_args, out, cli_out_opts),
+    {"matrix", 'm', CLI_STR, CLI_AT(comp_args, mtx), "MATRIX", "the coefficients",
+     .label = "-m MATRIX"},
+    {"to-comps", 0, CLI_STR, CLI_AT(comp_args, tocomps), "NAME",
+     "Y (RGB -> Y), XYZ (RGB -> XYZ), RGB (XYZ -> RGB)"},
+    {0}};
+
 void usage_lux(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx lux [options] IN\n\n"
-            "RGB radiance or irradiance to luminance (cd/m2) or illuminance (lux):\n"
-            "179 lm/W x (0.265105820 R + 0.670105820 G + 0.064788360 B), Radiance's\n"
-            "exact weights.  Radiance becomes luminance, anything else illuminance\n"
-            "(irradiance from a sensor V matrix); a 1-component input is multiplied\n"
-            "by 179.\n\n"
-            "Options:\n"
-            "  -o FILE       output [- = stdout]\n"
-            "  --to FMT      lmx, ascii, float, double\n"
-            "  --luminance   label the result cd/m2 whatever the input units\n"
-            "  --illuminance label the result lux whatever the input units\n\n" CLI_GLOBAL_HELP);
+    fputs("Usage: lumx lux [options] IN\n\n"
+          "RGB radiance or irradiance to luminance (cd/m2) or illuminance (lux):\n"
+          "179 lm/W x (0.265105820 R + 0.670105820 G + 0.064788360 B), Radiance's\n"
+          "exact weights.  Radiance becomes luminance, anything else illuminance\n"
+          "(irradiance from a sensor V matrix); a 1-component input is multiplied\n"
+          "by 179.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, lux_opts);
 }
 
 void usage_comp(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx comp [options] (-m MATRIX | --to-comps Y|XYZ|RGB) IN\n\n"
-            "Transform the components of every element: out[k] = sum_j M[k][j] in[j].\n"
-            "MATRIX lists rows separated by ';', values by spaces or commas, e.g.\n"
-            "\"0.265 0.670 0.065\" (3 -> 1) or \"1 0 0; 0 1 0\".  Y and XYZ use\n"
-            "Radiance's primaries (no 179 factor: use lux for photometric units).\n\n"
-            "Options:\n"
-            "  -o FILE          output [- = stdout]\n"
-            "  --to FMT         lmx, ascii, float, double\n"
-            "  -m MATRIX        the coefficients\n"
-            "  --to-comps NAME  Y (RGB -> Y), XYZ (RGB -> XYZ), RGB (XYZ -> RGB)\n\n"
-            CLI_GLOBAL_HELP);
+    fputs("Usage: lumx comp [options] (-m MATRIX | --to-comps Y|XYZ|RGB) IN\n\n"
+          "Transform the components of every element: out[k] = sum_j M[k][j] in[j].\n"
+          "MATRIX lists rows separated by ';', values by spaces or commas, e.g.\n"
+          "\"0.265 0.670 0.065\" (3 -> 1) or \"1 0 0; 0 1 0\".  Y and XYZ use\n"
+          "Radiance's primaries (no 179 factor: use lux for photometric units).\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, comp_opts);
 }
-
-enum { OPT_TO = 1, OPT_LUM, OPT_ILL, OPT_TOCOMPS };
 
 static int invert3(const double m[9], double r[9])
 {
@@ -60,62 +75,28 @@ static int invert3(const double m[9], double r[9])
 
 static int run(int argc, char **argv, int lux)
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          {"output", required_argument, NULL, 'o'},
-                                          {"luminance", no_argument, NULL, OPT_LUM},
-                                          {"illuminance", no_argument, NULL, OPT_ILL},
-                                          {"matrix", required_argument, NULL, 'm'},
-                                          {"to-comps", required_argument, NULL, OPT_TOCOMPS},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     const char *name = lux ? "lux" : "comp";
     void (*usage)(FILE *) = lux ? usage_lux : usage_comp;
     cli_state st;
     cli_init(&st, name, argc, argv);
-    const char *to = NULL, *outp = "-", *mtx = NULL, *tocomps = NULL;
-    int c, ret = EXIT_OK, force_units = 0;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:m:fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_TO: to = optarg; break;
-        case 'o': outp = optarg; break;
-        case OPT_LUM:
-        case OPT_ILL:
-            if (!lux) {
-                ret = cli_usage_error(&st, usage, "--luminance/--illuminance are options of lux");
-                goto out;
-            }
-            force_units = c == OPT_LUM ? 1 : 2;
-            break;
-        case 'm':
-        case OPT_TOCOMPS:
-            if (lux) {
-                ret = cli_usage_error(&st, usage, "-m and --to-comps are options of comp");
-                goto out;
-            }
-            *(c == 'm' ? &mtx : &tocomps) = optarg;
-            break;
-        case OPT_HELP: usage(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage, "bad option"); goto out;
-        }
-    }
-    if (argc - optind != 1 || (!lux && !mtx == !tocomps)) {
+    comp_args a = {.out.path = "-"};
+    int ret = cli_parse(&st, lux ? lux_opts : comp_opts, &a, usage, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    const char *mtx = a.mtx, *tocomps = a.tocomps;
+    int force_units = a.force_units;
+    if (st.nops != 1 || (!lux && !mtx == !tocomps)) {
         ret = cli_usage_error(&st, usage, lux ? "expected one input"
                                               : "expected -m MATRIX or --to-comps, and one input");
         goto out;
     }
+    const char *inp = st.ops[0];
     lumx_format f;
-    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+    if ((ret = cli_output_format(&st, a.out.path, a.out.to, &f)) != 0)
         goto out;
     lumx_source *in;
-    if ((ret = cli_open_input(&st, argv[optind], &in)) != 0)
+    if ((ret = cli_open_input(&st, inp, &in)) != 0)
         goto out;
     uint32_t nin = in->hdr.ncomp, nout = 0;
     double m[4096];
@@ -126,7 +107,7 @@ static int run(int argc, char **argv, int lux)
         lumx_source_free(in);
         ret = cli_fail(&st, lumx_fail(LUMX_EARG, "%s: already photometric (units %s): lux "
                                                  "would multiply by 179 again",
-                                      argv[optind], lumx_units_name(units)));
+                                      inp, lumx_units_name(units)));
         goto out;
     }
     if (lux) {
@@ -143,7 +124,7 @@ static int run(int argc, char **argv, int lux)
         } else {
             lumx_source_free(in);
             ret = cli_usage_error(&st, NULL, "%s: lux needs 3 (RGB) or 1 components, not %u",
-                                  argv[optind], nin);
+                                  inp, nin);
             goto out;
         }
         nout = 1;
@@ -155,7 +136,7 @@ static int run(int argc, char **argv, int lux)
     } else if (tocomps) {
         if (nin != 3) {
             lumx_source_free(in);
-            ret = cli_usage_error(&st, NULL, "%s: --to-comps needs 3 components", argv[optind]);
+            ret = cli_usage_error(&st, NULL, "%s: --to-comps needs 3 components", inp);
             goto out;
         }
         /* from what the input says it holds (unlabelled: RGB, or XYZ for
@@ -169,7 +150,7 @@ static int run(int argc, char **argv, int lux)
              (cin != LUMX_COMPS_UNKNOWN && cin != LUMX_COMPS_RGB && cin != LUMX_COMPS_XYZ))) {
             lumx_source_free(in);
             ret = cli_fail(&st, lumx_fail(LUMX_EARG, "%s: components %s cannot become %s",
-                                          argv[optind], lumx_comps_name(cin), tocomps));
+                                          inp, lumx_comps_name(cin), tocomps));
             goto out;
         }
         if (!strcmp(tocomps, "Y") && cin == LUMX_COMPS_XYZ) {
@@ -234,7 +215,7 @@ static int run(int argc, char **argv, int lux)
         ret = cli_fail(&st, rc);
         goto out;
     }
-    ret = cli_emit(&st, r, outp, f);
+    ret = cli_emit(&st, r, a.out.path, f);
 out:
     cli_done(&st);
     return ret;

@@ -5,78 +5,53 @@
 
 #include "cli.h"
 
+typedef struct convert_args {
+    const char *to;
+    cli_keys keys;
+} convert_args;
+
+#define KEY(name, arg, help, meta)                                                            \
+    {name, 0, CLI_CALL, CLI_AT(convert_args, keys), arg, help, .parse = cli_keys_opt,          \
+     .ival = meta}
+
+static const cli_opt convert_opts[] = {
+    CLI_COL(21),
+    {"to", 0, CLI_STR, CLI_AT(convert_args, to), "FMT", "lmx, ascii, float or double"},
+    KEY("rows", "AXIS", "set the row axis, e.g. \"klems basis=full normal=0,1,0 up=0,0,1\"", 0),
+    KEY("cols", "AXIS", "set the column axis, e.g. \"sky mf=4 ground=first\"", 0),
+    KEY("units", "U", "radiance, irradiance, illuminance, luminance, coefficient", 0),
+    KEY("components", "C", "rgb, y, xyz, spectral", 0),
+    KEY("meta", "KEY=VALUE", "add free metadata (repeatable)", 1),
+    {0}};
+
 void usage_convert(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx convert [options] IN OUT\n\n"
-            "Convert a matrix between LMX and Radiance formats, streaming in bounded\n"
-            "memory.  IN is a file, \"-\" (stdin) or \"!command\"; its format is detected\n"
-            "from its content.  OUT's format comes from --to, else from its extension\n"
-            "(.lmx = LMX, .txt/.dat/.vec = Radiance ascii, anything else = Radiance\n"
-            "float); for OUT \"-\" the default is LMX, or Radiance float when IN is LMX.\n\n"
-            "Options:\n"
-            "  --to FMT           lmx, ascii, float or double\n"
-            "  --rows AXIS        set the row axis, e.g. \"klems basis=full normal=0,1,0 up=0,0,1\"\n"
-            "  --cols AXIS        set the column axis, e.g. \"sky mf=4 ground=first\"\n"
-            "  --units U          radiance, irradiance, illuminance, luminance, coefficient\n"
-            "  --components C     rgb, y, xyz, spectral\n"
-            "  --meta KEY=VALUE   add free metadata (repeatable)\n\n" CLI_GLOBAL_HELP);
+    fputs("Usage: lumx convert [options] IN OUT\n\n"
+          "Convert a matrix between LMX and Radiance formats, streaming in bounded\n"
+          "memory.  IN is a file, \"-\" (stdin) or \"!command\"; its format is detected\n"
+          "from its content.  OUT's format comes from --to, else from its extension\n"
+          "(.lmx = LMX, .txt/.dat/.vec = Radiance ascii, anything else = Radiance\n"
+          "float); for OUT \"-\" the default is LMX, or Radiance float when IN is LMX.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, convert_opts);
 }
-
-enum { OPT_TO = 1, OPT_ROWS, OPT_COLS, OPT_UNITS, OPT_COMPS, OPT_META };
 
 int cmd_convert(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          {"rows", required_argument, NULL, OPT_ROWS},
-                                          {"cols", required_argument, NULL, OPT_COLS},
-                                          {"units", required_argument, NULL, OPT_UNITS},
-                                          {"components", required_argument, NULL, OPT_COMPS},
-                                          {"meta", required_argument, NULL, OPT_META},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "convert", argc, argv);
-    const char *to = NULL;
-    const char *sets[64][2];
-    int nsets = 0, c, ret = EXIT_OK;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_TO: to = optarg; break;
-        case OPT_ROWS:
-        case OPT_COLS:
-        case OPT_UNITS:
-        case OPT_COMPS:
-        case OPT_META:
-            if (nsets == 64) {
-                ret = cli_usage_error(&st, NULL, "too many header options");
-                goto out;
-            }
-            sets[nsets][0] = c == OPT_ROWS    ? "rows"
-                             : c == OPT_COLS  ? "cols"
-                             : c == OPT_UNITS ? "units"
-                             : c == OPT_COMPS ? "components"
-                                              : NULL;
-            sets[nsets][1] = optarg;
-            nsets++;
-            break;
-        case OPT_HELP: usage_convert(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_convert, "bad option"); goto out;
-        }
-    }
-    if (argc - optind != 2) {
+    convert_args a = {0};
+    int ret = cli_parse(&st, convert_opts, &a, usage_convert, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    const char *to = a.to;
+    if (st.nops != 2) {
         ret = cli_usage_error(&st, usage_convert, "expected IN and OUT");
         goto out;
     }
-    const char *in = argv[optind], *outp = argv[optind + 1];
+    const char *in = st.ops[0], *outp = st.ops[1];
     lumx_format f = LUMX_FMT_AUTO;
     if (to && lumx_format_parse(to, &f) < 0) {
         ret = cli_usage_error(&st, usage_convert, "%s", lumx_errmsg());
@@ -107,20 +82,7 @@ int cmd_convert(int argc, char **argv)
         lumx_source_free(src);
         goto out;
     }
-    for (int i = 0; i < nsets && rc == 0; i++) {
-        if (sets[i][0]) {
-            rc = cli_set_header_key(&oh, sets[i][0], sets[i][1]);
-        } else {
-            const char *eq = strchr(sets[i][1], '=');
-            if (!eq || eq == sets[i][1]) {
-                rc = lumx_fail(LUMX_EARG, "--meta wants KEY=VALUE, got \"%s\"", sets[i][1]);
-            } else {
-                char key[128];
-                snprintf(key, sizeof key, "meta.%.*s", (int)(eq - sets[i][1]), sets[i][1]);
-                rc = lumx_meta_add(&oh.meta, key, eq + 1);
-            }
-        }
-    }
+    rc = cli_keys_apply(&a.keys, &oh);
     if (rc == 0)
         rc = lumx_header_check(&oh);
     if (rc < 0) {

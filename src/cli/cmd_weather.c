@@ -10,76 +10,55 @@
 #include "cli.h"
 #include "lumx/lumx_sky.h"
 
+typedef struct weather_args {
+    int clear;
+    double lat, lon, tz, elev, taub, taud;
+    const char *place;
+} weather_args;
+
+#define NUMBER(name, member, arg, help)                                                       \
+    {name, 0, CLI_DOUBLE, CLI_AT(weather_args, member), arg, help}
+
+static const cli_opt weather_opts[] = {
+    CLI_COL(21),
+    {"clear", 0, CLI_FLAG, CLI_AT(weather_args, clear), NULL,
+     "the clear-sky year (the only kind so far)"},
+    NUMBER("lat", lat, "DEG", "latitude, north [37.72]"),
+    NUMBER("lon", lon, "DEG", "longitude, EAST [-122.22]"),
+    NUMBER("tz", tz, "H", "standard time zone, hours EAST of UTC [-8]"),
+    NUMBER("elev", elev, "M", "site elevation [0]"),
+    {"place", 0, CLI_STR, CLI_AT(weather_args, place), "NAME", "place name [clear_sky]"},
+    {"taub", 0, CLI_DOUBLE, CLI_AT(weather_args, taub), "T",
+     "ASHRAE beam and diffuse optical depths [0.40, 2.30]", .label = "--taub T, --taud T"},
+    NUMBER("taud", taud, "T", NULL),
+    {0}};
+
 void usage_weather(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx weather --clear [options] OUT.wea\n\n"
-            "Write a clear-sky weather year as a WEA file (what lumx sky and gendaymtx\n"
-            "read): hourly direct normal and diffuse horizontal irradiance from ASHRAE's\n"
-            "clear-sky model (2013 Handbook: Eb = E0 exp(-taub m^ab), Ed = E0 exp(-taud m^ad); air mass\n"
-            "of Kasten & Young), the sun from Radiance's algorithm, stamped at half past\n"
-            "each hour of a typical year (no leap day).\n\n"
-            "Options:\n"
-            "  --clear            the clear-sky year (the only kind so far)\n"
-            "  --lat DEG          latitude, north [37.72]\n"
-            "  --lon DEG          longitude, EAST [-122.22]\n"
-            "  --tz H             standard time zone, hours EAST of UTC [-8]\n"
-            "  --elev M           site elevation [0]\n"
-            "  --place NAME       place name [clear_sky]\n"
-            "  --taub T, --taud T ASHRAE beam and diffuse optical depths [0.40, 2.30]\n\n"
-            CLI_GLOBAL_HELP);
+    fputs("Usage: lumx weather --clear [options] OUT.wea\n\n"
+          "Write a clear-sky weather year as a WEA file (what lumx sky and gendaymtx\n"
+          "read): hourly direct normal and diffuse horizontal irradiance from ASHRAE's\n"
+          "clear-sky model (2013 Handbook: Eb = E0 exp(-taub m^ab), Ed = E0 exp(-taud m^ad); air mass\n"
+          "of Kasten & Young), the sun from Radiance's algorithm, stamped at half past\n"
+          "each hour of a typical year (no leap day).\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, weather_opts);
 }
-
-enum { OPT_CLEAR = 1, OPT_LAT, OPT_LON, OPT_TZ, OPT_ELEV, OPT_PLACE, OPT_TAUB, OPT_TAUD };
 
 int cmd_weather(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"clear", no_argument, NULL, OPT_CLEAR},
-                                          {"lat", required_argument, NULL, OPT_LAT},
-                                          {"lon", required_argument, NULL, OPT_LON},
-                                          {"tz", required_argument, NULL, OPT_TZ},
-                                          {"elev", required_argument, NULL, OPT_ELEV},
-                                          {"place", required_argument, NULL, OPT_PLACE},
-                                          {"taub", required_argument, NULL, OPT_TAUB},
-                                          {"taud", required_argument, NULL, OPT_TAUD},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "weather", argc, argv);
-    double lat = 37.72, lon = -122.22, tz = -8, elev = 0, taub = 0.40, taud = 2.30;
-    const char *place = "clear_sky";
-    int c, ret = EXIT_OK, clear = 0;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        double *dst = c == OPT_LAT    ? &lat
-                      : c == OPT_LON  ? &lon
-                      : c == OPT_TZ   ? &tz
-                      : c == OPT_ELEV ? &elev
-                      : c == OPT_TAUB ? &taub
-                      : c == OPT_TAUD ? &taud
-                                      : NULL;
-        if (dst) {
-            if (lumx_parse_double(optarg, dst) < 0 || !isfinite(*dst)) {
-                ret = cli_usage_error(&st, usage_weather, "expected a number, got \"%s\"", optarg);
-                goto out;
-            }
-            continue;
-        }
-        switch (c) {
-        case OPT_CLEAR: clear = 1; break;
-        case OPT_PLACE: place = optarg; break;
-        case OPT_HELP: usage_weather(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_weather, "bad option"); goto out;
-        }
-    }
-    if (!clear || argc - optind != 1) {
+    weather_args a = {.lat = 37.72, .lon = -122.22, .tz = -8, .taub = 0.40, .taud = 2.30,
+                      .place = "clear_sky"};
+    int ret = cli_parse(&st, weather_opts, &a, usage_weather, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    double lat = a.lat, lon = a.lon, tz = a.tz, elev = a.elev, taub = a.taub, taud = a.taud;
+    const char *place = a.place;
+    if (!a.clear || st.nops != 1) {
         ret = cli_usage_error(&st, usage_weather, "expected --clear and OUT");
         goto out;
     }
@@ -126,7 +105,7 @@ int cmd_weather(int argc, char **argv)
         goto out;
     }
     lumx_stream *os;
-    if ((ret = cli_open_output(&st, argv[optind], 0, &os)) == 0)
+    if ((ret = cli_open_output(&st, st.ops[0], 0, &os)) == 0)
         ret = cli_finish_output(&st, os, lumx_stream_write(os, text, len));
     free(text);
 out:
