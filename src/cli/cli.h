@@ -274,40 +274,19 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
  * Takes ownership of src.  Returns an exit code. */
 int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f);
 
-/* Row/column/time selection options, shared by slice and timestep. */
-enum {
-    OPT_SEL_ROWS = 1100,
-    OPT_SEL_COLS,
-    OPT_SEL_HOURS,
-    OPT_SEL_MONTHS,
-    OPT_SEL_DATES,
-    OPT_SEL_DAYLIGHT
-};
-#define CLI_SEL_LONGOPTS                                                                       \
-    {"rows", required_argument, NULL, OPT_SEL_ROWS},                                           \
-        {"cols", required_argument, NULL, OPT_SEL_COLS},                                       \
-        {"hours", required_argument, NULL, OPT_SEL_HOURS},                                     \
-        {"months", required_argument, NULL, OPT_SEL_MONTHS},                                   \
-        {"dates", required_argument, NULL, OPT_SEL_DATES},                                     \
-        {"daylight", no_argument, NULL, OPT_SEL_DAYLIGHT}
-#define CLI_SEL_HELP                                                                           \
-    "  --rows RANGES      keep these rows\n"                                                   \
-    "  --cols RANGES      keep these columns\n"                                                \
-    "  --hours H0-H1      time steps whose hour of day is in [H0, H1)\n"                        \
-    "  --months M0-M1     time steps in these months (1-12, inclusive)\n"                      \
-    "  --dates MM-DD..MM-DD  time steps in this date range (inclusive; may wrap the year)\n"   \
-    "  --daylight         columns that are not all zero (night steps dropped)\n"
+/* Row/column/time selection options, shared by slice, matmul and timestep
+ * (cmd_slice.c): the table cli_sel_opts, whose members are a cli_sel's. */
 typedef struct cli_sel {
-    lumx_range *rows, *cols;
-    size_t nrows, ncols;
+    cli_ranges rows, cols;
     int has_hours, has_months, has_dates, daylight;
     double h0, h1;
     int m0, m1, d0, d1;
 } cli_sel;
-void cli_sel_init(cli_sel *s);
+extern const cli_opt cli_sel_opts[];
 void cli_sel_free(cli_sel *s);
-/* 1 if c was a selection option, 0 if not, -1 on a bad value (printed). */
-int cli_sel_opt(cli_state *st, cli_sel *s, int c, const char *arg);
+/* "H0-H1": hours of the day, 0 <= H0 < H1 <= 24 (decimal; metrics --occupied
+ * too).  0 or LUMX_EARG. */
+int cli_hours_parse(const char *s, double *h0, double *h1);
 /* The row and column ranges a selection keeps of *src (NULL = all); *src
  * may be replaced (spilled).  Returns 0 or an exit code. */
 int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_range **rows,

@@ -2,65 +2,81 @@
 /* lumx matmul and lumx timestep: chains of products in the cheapest order. */
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 #include <time.h>
 
 #include "cli.h"
 #include "lumx/lumx_image.h"
 
-#define PRODUCT_OPTS_HELP                                                                      \
-    "  -o FILE     output [- = stdout]; format from the extension or --to\n"                   \
-    "  --to FMT    lmx, ascii, float, double [lmx for stdout]\n"                               \
-    "  --exact     accumulate in float64 throughout\n"                                         \
-    "  --float     float32 GEMM everywhere (fastest, least accurate)\n"                        \
-    "              [default: float32 GEMM for calls whose factors are both\n"                  \
-    "              non-negative, in pieces of at most 256 terms summed in float64;\n"          \
-    "              float64 for calls with a negative factor]\n"                                \
-    "  --force-chain  multiply even when the axis descriptors do not chain\n"                  \
-    "  --solar     a BSDF XML operand gives its solar band [visible]\n"                       \
-    "  -v          report the order, the work done and skipped, and the time\n"                  \
-    "  --resume    (MPI) reuse the parts an interrupted run left beside the output,\n"          \
-    "              compute only what is missing (see lumx-mpi(7))\n"
+typedef struct product_args {
+    cli_out out;
+    lumx_matmul_opts mo;
+    lumx_bsdf_band band; /* of BSDF XML operands */
+    int verbose, resume;
+    cli_sel sel;
+} product_args;
+
+static const cli_opt product_opts[] = {
+    CLI_COL(14),
+    CLI_USE(product_args, out, cli_out_ext_opts),
+    {"exact", 0, CLI_SET, CLI_AT(product_args, mo.precision), NULL,
+     "accumulate in float64 throughout", .ival = LUMX_PREC_EXACT},
+    {"float", 0, CLI_SET, CLI_AT(product_args, mo.precision), NULL,
+     "float32 GEMM everywhere (fastest, least accurate)\n"
+     "[default: float32 GEMM for calls whose factors are both\n"
+     "non-negative, in pieces of at most 256 terms summed in float64;\n"
+     "float64 for calls with a negative factor]",
+     .ival = LUMX_PREC_FLOAT},
+    {"force-chain", 0, CLI_FLAG, CLI_AT(product_args, mo.force), NULL,
+     "multiply even when the axis descriptors do not chain"},
+    {"solar", 0, CLI_SET, CLI_AT(product_args, band), NULL,
+     "a BSDF XML operand gives its solar band [visible]", .ival = LUMX_BSDF_SOLAR},
+    {"verbose", 'v', CLI_FLAG, CLI_AT(product_args, verbose), NULL,
+     "report the order, the work done and skipped, and the time", .label = "-v"},
+    {"resume", 0, CLI_FLAG, CLI_AT(product_args, resume), NULL,
+     "(MPI) reuse the parts an interrupted run left beside the output,\n"
+     "compute only what is missing (see lumx-mpi(7))"},
+    CLI_USE(product_args, sel, cli_sel_opts),
+    {0}};
 
 void usage_matmul(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx matmul [options] A B [C ...]\n\n"
-            "Multiply a chain of matrices (any formats lumx reads).  Components multiply\n"
-            "per channel (3 x 3 -> 3); a 1-component operand broadcasts.  The columns of\n"
-            "each operand must chain with the rows of the next: counts equal, and axis\n"
-            "descriptors compatible (Klems with Klems of the same basis and orientation,\n"
-            "sky with sky of the same subdivision); a mismatch prints both descriptors.\n"
-            "The association order is chosen from the dimensions by cost; the first\n"
-            "operand is streamed when that order allows it (its rows are read once),\n"
-            "the rest is held in memory within --mem.  Selections (--rows, --cols and\n"
-            "the time filters) are pushed into the operands: only what is kept is\n"
-            "computed.\n\n"
-            "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
+    fputs("Usage: lumx matmul [options] A B [C ...]\n\n"
+          "Multiply a chain of matrices (any formats lumx reads).  Components multiply\n"
+          "per channel (3 x 3 -> 3); a 1-component operand broadcasts.  The columns of\n"
+          "each operand must chain with the rows of the next: counts equal, and axis\n"
+          "descriptors compatible (Klems with Klems of the same basis and orientation,\n"
+          "sky with sky of the same subdivision); a mismatch prints both descriptors.\n"
+          "The association order is chosen from the dimensions by cost; the first\n"
+          "operand is streamed when that order allows it (its rows are read once),\n"
+          "the rest is held in memory within --mem.  Selections (--rows, --cols and\n"
+          "the time filters) are pushed into the operands: only what is kept is\n"
+          "computed.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, product_opts);
 }
 
 void usage_timestep(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx timestep [options] V T D S\n"
-            "       lumx timestep [options] DC S\n\n"
-            "The three-phase product V.T.D.S (what Radiance's dctimestep does): V maps\n"
-            "window bins to sensors or pixels, T is the window's BSDF (Klems x Klems),\n"
-            "D maps sky patches to window bins, S is a sky vector or an annual sky\n"
-            "matrix (patches x time steps); or the two-phase DC.S.  The bases must chain.\n"
-            "T may be a WINDOW6 BSDF XML file: its T matrix is built as Radiance does\n"
-            "(Transmission Front, or Transmission Back by reciprocity), in V's window\n"
-            "frame.\n"
-            "The result has V's rows and S's columns; with a sensor V its units are\n"
-            "irradiance (lux after `lumx lux`), with an image V radiance.\n"
-            "With -o NAME containing %%d (e.g. step_%%04d.mtx) one file per time step is\n"
-            "written, named by the step's index in S (operands must then be files); with\n"
-            "an image V and a name ending .hdr, .exr or .png, one picture per step\n"
-            "(EXR: half, PIZ; PNG: a tone-mapped preview).\n\n"
-            "Options:\n" PRODUCT_OPTS_HELP CLI_SEL_HELP "\n" CLI_GLOBAL_HELP);
+    fputs("Usage: lumx timestep [options] V T D S\n"
+          "       lumx timestep [options] DC S\n\n"
+          "The three-phase product V.T.D.S (what Radiance's dctimestep does): V maps\n"
+          "window bins to sensors or pixels, T is the window's BSDF (Klems x Klems),\n"
+          "D maps sky patches to window bins, S is a sky vector or an annual sky\n"
+          "matrix (patches x time steps); or the two-phase DC.S.  The bases must chain.\n"
+          "T may be a WINDOW6 BSDF XML file: its T matrix is built as Radiance does\n"
+          "(Transmission Front, or Transmission Back by reciprocity), in V's window\n"
+          "frame.\n"
+          "The result has V's rows and S's columns; with a sensor V its units are\n"
+          "irradiance (lux after `lumx lux`), with an image V radiance.\n"
+          "With -o NAME containing %d (e.g. step_%04d.mtx) one file per time step is\n"
+          "written, named by the step's index in S (operands must then be files); with\n"
+          "an image V and a name ending .hdr, .exr or .png, one picture per step\n"
+          "(EXR: half, PIZ; PNG: a tone-mapped preview).\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, product_opts);
 }
-
-enum { OPT_TO = 1, OPT_EXACT, OPT_FLOAT, OPT_FORCE_CHAIN, OPT_SOLAR, OPT_RESUME };
 
 static double now(void)
 {
@@ -70,21 +86,19 @@ static double now(void)
 }
 
 /* The product of the named operands, with units as timestep defines them. */
-static lumx_bsdf_band xml_band;
-
-static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
+static int make_product(cli_state *st, const product_args *a, char **names, size_t n,
                         int timestep, lumx_source **out)
 {
     lumx_source *ops[64];
     lumx_opts io = cli_input_opts(st);
-    int rc = lumx_open_operands(ops, (const char *const *)names, n, xml_band,
+    int rc = lumx_open_operands(ops, (const char *const *)names, n, a->band,
                                 LUMX_STREAM_ALLOW_CMD, &io);
     if (rc < 0)
         return cli_fail(st, rc);
     int sensor_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_SENSOR;
     int pixel_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_PIXEL;
     lumx_units sky = ops[n - 1]->hdr.units;
-    rc = lumx_matmul_new(out, ops, n, mo, &st->opts);
+    rc = lumx_matmul_new(out, ops, n, &a->mo, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
     if (timestep && sky == LUMX_UNITS_RADIANCE)
@@ -113,21 +127,21 @@ static int emit_picture(cli_state *st, lumx_source *cs, const char *name, lumx_i
 
 /* One file per kept column of the product: in groups that fit in --mem,
  * each group a fresh product restricted to its columns. */
-static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opts *mo,
-                    int timestep, const cli_sel *sel, const char *pattern, const char *to)
+static int per_step(cli_state *st, const product_args *a, char **names, size_t n, int timestep)
 {
+    const char *pattern = a->out.path, *to = a->out.to;
     for (size_t i = 0; i < n; i++)
         if (!strcmp(names[i], "-") || names[i][0] == '!')
             return cli_usage_error(st, NULL, "one file per time step reads the operands once per "
                                              "group of steps: %s must be a file",
                                    names[i]);
     lumx_source *p;
-    int ret = make_product(st, names, n, mo, timestep, &p);
+    int ret = make_product(st, a, names, n, timestep, &p);
     if (ret)
         return ret;
     lumx_range *rows = NULL, *cols = NULL;
     size_t nr = 0, nc = 0;
-    if ((ret = cli_sel_resolve(st, sel, &p, &rows, &nr, &cols, &nc)) != 0) {
+    if ((ret = cli_sel_resolve(st, &a->sel, &p, &rows, &nr, &cols, &nc)) != 0) {
         lumx_source_free(p);
         return ret;
     }
@@ -149,9 +163,9 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
         goto done;
     }
     for (uint64_t q = 0, i = 0; i < (cols ? nc : 1); i++) {
-        uint64_t a = cols ? cols[i].first : 0, cnt = cols ? cols[i].count : N;
+        uint64_t c0 = cols ? cols[i].first : 0, cnt = cols ? cols[i].count : N;
         for (uint64_t k = 0; k < cnt; k++)
-            keep[q++] = a + k;
+            keep[q++] = c0 + k;
     }
     lumx_axis_kind p_rows_kind = p->hdr.rows.kind;
     lumx_source_free(p);
@@ -189,7 +203,7 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
                 gc[ngc++] = (lumx_range){c, 1};
         }
         lumx_source *q = NULL, *s = NULL;
-        ret = make_product(st, names, n, mo, timestep, &q);
+        ret = make_product(st, a, names, n, timestep, &q);
         int rc = 0;
         if (!ret && (rc = lumx_slice_new(&s, q, rows, nr, gc, ngc, &st->opts)) < 0)
             ret = cli_fail(st, rc);
@@ -259,49 +273,16 @@ done:
 
 static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *), int timestep)
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          {"exact", no_argument, NULL, OPT_EXACT},
-                                          {"float", no_argument, NULL, OPT_FLOAT},
-                                          {"force-chain", no_argument, NULL, OPT_FORCE_CHAIN},
-                                          {"solar", no_argument, NULL, OPT_SOLAR},
-                                          {"resume", no_argument, NULL, OPT_RESUME},
-                                          {"output", required_argument, NULL, 'o'},
-                                          {"verbose", no_argument, NULL, 'v'},
-                                          CLI_SEL_LONGOPTS,
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, cmd, argc, argv);
-    cli_sel sel;
-    cli_sel_init(&sel);
-    const char *to = NULL, *outp = "-";
-    lumx_matmul_opts mo = {0};
-    int c, ret = EXIT_OK, verbose = 0, resume = 0;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:vfq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g == 0)
-            g = cli_sel_opt(&st, &sel, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_TO: to = optarg; break;
-        case OPT_EXACT: mo.precision = LUMX_PREC_EXACT; break;
-        case OPT_FLOAT: mo.precision = LUMX_PREC_FLOAT; break;
-        case OPT_FORCE_CHAIN: mo.force = 1; break;
-        case OPT_SOLAR: xml_band = LUMX_BSDF_SOLAR; break;
-        case OPT_RESUME: resume = 1; break;
-        case 'o': outp = optarg; break;
-        case 'v': verbose = 1; break;
-        case OPT_HELP: usage(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage, "bad option"); goto out;
-        }
-    }
-    size_t n = (size_t)(argc - optind);
+    product_args a = {.out.path = "-"};
+    int ret = cli_parse(&st, product_opts, &a, usage, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    const char *outp = a.out.path;
+    char **ops = st.ops;
+    size_t n = (size_t)st.nops;
     if (timestep ? n != 2 && n != 4 : n < 2 || n > 64) {
         ret = cli_usage_error(&st, usage, timestep ? "expected V T D S, or DC S"
                                                    : "expected 2 to 64 operands");
@@ -309,7 +290,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     }
     int stdin_used = 0;
     for (size_t i = 0; i < n; i++)
-        if (!strcmp(argv[optind + (int)i], "-") && stdin_used++) {
+        if (!strcmp(ops[i], "-") && stdin_used++) {
             ret = cli_usage_error(&st, usage, "stdin (-) can be only one operand");
             goto out;
         }
@@ -324,12 +305,12 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     }
     if (timestep && pp) {
         /* under MPI, one file per step is written by rank 0 alone */
-        ret = cli_mpi_rank0() ? per_step(&st, argv + optind, n, &mo, timestep, &sel, outp, to)
+        ret = cli_mpi_rank0() ? per_step(&st, &a, ops, n, timestep)
                               : 0;
         goto out;
     }
     lumx_format f;
-    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+    if ((ret = cli_output_format(&st, outp, a.out.to, &f)) != 0)
         goto out;
     /* Radiance output is written by whole rows: tiles as wide as the matrix
      * save a copy; LMX keeps its column tiles for random access */
@@ -337,12 +318,12 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         st.opts.tile_cols = 1u << 24;
     double t0 = now();
     for (size_t i = 0; i < n && !cli_mpi_rank0(); i++)
-        if (!strcmp(argv[optind + (int)i], "-") || argv[optind + (int)i][0] == '!')
+        if (!strcmp(ops[i], "-") || ops[i][0] == '!')
             goto out; /* a pipe: rank 0 reads it and computes alone */
     lumx_source *prod;
-    if ((ret = make_product(&st, argv + optind, n, &mo, timestep, &prod)) != 0)
+    if ((ret = make_product(&st, &a, ops, n, timestep, &prod)) != 0)
         goto out;
-    if ((ret = cli_sel_apply(&st, &sel, &prod)) != 0)
+    if ((ret = cli_sel_apply(&st, &a.sel, &prod)) != 0)
         goto out;
     lumx_header oh;
     cli_strip_resume(&st);
@@ -355,15 +336,15 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
      * computes it alone; pipes are read by rank 0 only */
     int piped = 0;
     for (size_t i = 0; i < n; i++)
-        piped |= !strcmp(argv[optind + (int)i], "-") || argv[optind + (int)i][0] == '!';
+        piped |= !strcmp(ops[i], "-") || ops[i][0] == '!';
     ret = -1;
-    if (cli_mpi_wanted(resume) && !piped)
-        ret = cli_mpi_product(&st, prod, outp, f, &oh, argv + optind, n, resume, verbose);
+    if (cli_mpi_wanted(a.resume) && !piped)
+        ret = cli_mpi_product(&st, prod, outp, f, &oh, ops, n, a.resume, a.verbose);
     if (ret == -1 && !cli_mpi_rank0())
         ret = 0;
     else if (ret == -1 && (ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
         ret = cli_finish_output(&st, os, lumx_write(prod, os, &oh, f, &st.opts));
-    if (verbose && ret == 0 && cli_mpi_rank0()) {
+    if (a.verbose && ret == 0 && cli_mpi_rank0()) {
         lumx_matmul_info mi;
         if (lumx_matmul_info_get(prod, &mi) == 0)
             fprintf(stderr,
@@ -379,7 +360,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     lumx_header_free(&oh);
     lumx_source_free(prod);
 out:
-    cli_sel_free(&sel);
+    cli_sel_free(&a.sel);
     cli_done(&st);
     return ret;
 }

@@ -6,28 +6,36 @@
 
 #include "cli.h"
 
+typedef struct shade_args {
+    cli_out out;
+    lumx_matmul_opts mo;
+} shade_args;
+
+static const cli_opt shade_opts[] = {
+    CLI_COL(14),
+    CLI_USE(shade_args, out, cli_out_opts),
+    {"exact", 0, CLI_SET, CLI_AT(shade_args, mo.precision), NULL, "float64 throughout",
+     .ival = LUMX_PREC_EXACT},
+    {"force-chain", 0, CLI_FLAG, CLI_AT(shade_args, mo.force), NULL,
+     "multiply even when the axis descriptors do not chain"},
+    {0}};
+
 void usage_shade(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx shade [options] SCHEDULE SKY BAND [BAND ...]\n\n"
-            "The three-phase product for windows split into bands whose shades change\n"
-            "with time (what Radiance's dctimestep cannot do in one pass):\n"
-            "  I[:, t] = sum over bands b of  V_b . T_b[state(b, t)] . D_b . S[:, t]\n"
-            "BAND is V,D,T0[,T1,...]: the band's view and daylight matrices and one T\n"
-            "per shade state (matrix files or WINDOW6 BSDF XML).  SCHEDULE is a matrix\n"
-            "of one row per band and one column per time step of SKY, 1 component,\n"
-            "holding the state index (0, 1, ...) of the band at that step.  SKY is\n"
-            "read once, in its own tile order (a pipe will do); each step costs one\n"
-            "product, whatever the number of states, and night steps cost nothing.\n\n"
-            "Options:\n"
-            "  -o FILE     output [- = stdout]\n"
-            "  --to FMT    lmx, ascii, float, double\n"
-            "  --exact     float64 throughout\n"
-            "  --force-chain  multiply even when the axis descriptors do not chain\n\n"
-            CLI_GLOBAL_HELP);
+    fputs("Usage: lumx shade [options] SCHEDULE SKY BAND [BAND ...]\n\n"
+          "The three-phase product for windows split into bands whose shades change\n"
+          "with time (what Radiance's dctimestep cannot do in one pass):\n"
+          "  I[:, t] = sum over bands b of  V_b . T_b[state(b, t)] . D_b . S[:, t]\n"
+          "BAND is V,D,T0[,T1,...]: the band's view and daylight matrices and one T\n"
+          "per shade state (matrix files or WINDOW6 BSDF XML).  SCHEDULE is a matrix\n"
+          "of one row per band and one column per time step of SKY, 1 component,\n"
+          "holding the state index (0, 1, ...) of the band at that step.  SKY is\n"
+          "read once, in its own tile order (a pipe will do); each step costs one\n"
+          "product, whatever the number of states, and night steps cost nothing.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, shade_opts);
 }
-
-enum { OPT_TO = 1, OPT_EXACT, OPT_FORCE_CHAIN };
 
 /* One matrix of a band, or a BSDF XML file as its T in `frame`. */
 static int open_operand(cli_state *st, const char *name, const lumx_axis *frame,
@@ -40,42 +48,21 @@ static int open_operand(cli_state *st, const char *name, const lumx_axis *frame,
 
 int cmd_shade(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          {"exact", no_argument, NULL, OPT_EXACT},
-                                          {"force-chain", no_argument, NULL, OPT_FORCE_CHAIN},
-                                          {"output", required_argument, NULL, 'o'},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "shade", argc, argv);
-    const char *to = NULL, *outp = "-";
-    lumx_matmul_opts mo = {0};
-    int c, ret = EXIT_OK;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_TO: to = optarg; break;
-        case OPT_EXACT: mo.precision = LUMX_PREC_EXACT; break;
-        case OPT_FORCE_CHAIN: mo.force = 1; break;
-        case 'o': outp = optarg; break;
-        case OPT_HELP: usage_shade(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_shade, "bad option"); goto out;
-        }
-    }
-    size_t nb = (size_t)(argc - optind - 2);
-    if (argc - optind < 3 || nb > 256) {
+    shade_args a = {.out.path = "-"};
+    int ret = cli_parse(&st, shade_opts, &a, usage_shade, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    char **ops = st.ops;
+    size_t nb = (size_t)(st.nops - 2);
+    if (st.nops < 3 || nb > 256) {
         ret = cli_usage_error(&st, usage_shade, "expected SCHEDULE SKY and 1 to 256 bands");
         goto out;
     }
     lumx_format f;
-    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+    if ((ret = cli_output_format(&st, a.out.path, a.out.to, &f)) != 0)
         goto out;
     lumx_source *sched_src = NULL, *sky = NULL;
     lumx_shade_band *bands = cli_calloc(nb, sizeof *bands);
@@ -85,16 +72,16 @@ int cmd_shade(int argc, char **argv)
         ret = cli_fail(&st, LUMX_ENOMEM);
         goto out;
     }
-    if ((ret = cli_open_input(&st, argv[optind + 1], &sky)) != 0)
+    if ((ret = cli_open_input(&st, ops[1], &sky)) != 0)
         goto done;
     uint64_t N = sky->hdr.ncols;
-    if ((ret = cli_open_input(&st, argv[optind], &sched_src)) != 0)
+    if ((ret = cli_open_input(&st, ops[0], &sched_src)) != 0)
         goto done;
     int rc = 0;
     if (sched_src->hdr.nrows != nb || sched_src->hdr.ncols != N || sched_src->hdr.ncomp != 1)
         rc = lumx_fail(LUMX_EDIM, "%s: the schedule must be %zu x %llu x 1 (bands x time steps "
                                   "of %s), it is %llu x %llu x %u",
-                       argv[optind], nb, (unsigned long long)N, argv[optind + 1],
+                       ops[0], nb, (unsigned long long)N, ops[1],
                        (unsigned long long)sched_src->hdr.nrows,
                        (unsigned long long)sched_src->hdr.ncols, sched_src->hdr.ncomp);
     if (rc == 0)
@@ -104,7 +91,7 @@ int cmd_shade(int argc, char **argv)
     for (uint64_t i = 0; rc == 0 && i < nb * N; i++) {
         if (!(sv[i] >= 0 && sv[i] < 256 && sv[i] == floor(sv[i])))
             rc = lumx_fail(LUMX_EFORMAT, "%s: band %llu, step %llu: %g is not a state index 0..255",
-                           argv[optind], (unsigned long long)(i / N), (unsigned long long)(i % N),
+                           ops[0], (unsigned long long)(i / N), (unsigned long long)(i % N),
                            sv[i]);
         else
             sched[i] = (uint8_t)sv[i];
@@ -114,7 +101,7 @@ int cmd_shade(int argc, char **argv)
         goto done;
     }
     for (size_t b = 0; b < nb && ret == 0; b++) {
-        char *spec = cli_strdup(argv[optind + 2 + (int)b]);
+        char *spec = cli_strdup(ops[2 + b]);
         if (!spec) {
             ret = cli_fail(&st, LUMX_ENOMEM);
             break;
@@ -127,7 +114,7 @@ int cmd_shade(int argc, char **argv)
             ret = cli_usage_error(&st, usage_shade,
                                   "band %zu (bands count from 0): expected V,D,T0[,T1...], "
                                   "got \"%s\"",
-                                  b, argv[optind + 2 + (int)b]);
+                                  b, ops[2 + b]);
             free(spec);
             break;
         }
@@ -151,7 +138,7 @@ int cmd_shade(int argc, char **argv)
     int pixel_rows = bands[0].v->hdr.rows.kind == LUMX_AXIS_PIXEL;
     int sky_radiance = sky->hdr.units == LUMX_UNITS_RADIANCE;
     lumx_source *r;
-    rc = lumx_shade_new(&r, bands, nb, sched, sky, &mo, &st.opts);
+    rc = lumx_shade_new(&r, bands, nb, sched, sky, &a.mo, &st.opts);
     if (rc == 0 && sky_radiance && (sensor_rows || pixel_rows))
         r->hdr.units = sensor_rows ? LUMX_UNITS_IRRADIANCE : LUMX_UNITS_RADIANCE;
     sky = NULL;
@@ -165,7 +152,7 @@ int cmd_shade(int argc, char **argv)
         ret = cli_fail(&st, rc);
         goto done;
     }
-    ret = cli_emit(&st, r, outp, f);
+    ret = cli_emit(&st, r, a.out.path, f);
 done:
     for (size_t b = 0; b < nb; b++) {
         lumx_source_free(bands[b].v);

@@ -7,30 +7,6 @@
 
 #include "cli.h"
 
-void usage_slice(FILE *f)
-{
-    fprintf(f,
-            "Usage: lumx slice [options] IN\n\n"
-            "Keep some rows and columns.  Index ranges are 0-based and inclusive,\n"
-            "\"a-b,c,d-e\".  Time filters need a time axis (lumx sky writes one; set one\n"
-            "with convert --cols \"time n=8760 start=01-01T00:30 step=60\") and apply to\n"
-            "the columns (or to the rows when only the rows are time).  Filters combine:\n"
-            "a step is kept when it passes all of them.  On a product (the output of a\n"
-            "matmul in the same pipeline) only the kept rows and columns are computed.\n\n"
-            "Options:\n" CLI_SEL_HELP
-            "  -o FILE            output [- = stdout]\n"
-            "  --to FMT           lmx, ascii, float, double\n\n" CLI_GLOBAL_HELP);
-}
-
-void cli_sel_init(cli_sel *s) { memset(s, 0, sizeof *s); }
-
-void cli_sel_free(cli_sel *s)
-{
-    free(s->rows);
-    free(s->cols);
-    cli_sel_init(s);
-}
-
 static int parse_pair(const char *s, const char *sep, double *a, double *b)
 {
     char *e;
@@ -48,70 +24,104 @@ static int parse_pair(const char *s, const char *sep, double *a, double *b)
     return e == t || *e ? -1 : 0;
 }
 
-int cli_sel_opt(cli_state *st, cli_sel *s, int c, const char *arg)
+int cli_hours_parse(const char *s, double *h0, double *h1)
 {
-    switch (c) {
-    case OPT_SEL_ROWS:
-        free(s->rows);
-        if (lumx_ranges_parse(arg, &s->rows, &s->nrows) < 0) {
-            cli_error(st, "--rows: expected ascending ranges like 0-99,200, got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_SEL_COLS:
-        free(s->cols);
-        if (lumx_ranges_parse(arg, &s->cols, &s->ncols) < 0) {
-            cli_error(st, "--cols: expected ascending ranges like 0-99,200, got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_SEL_HOURS:
-        if (parse_pair(arg, "-", &s->h0, &s->h1) < 0 || s->h0 < 0 || s->h1 > 24 ||
-            !(s->h1 > s->h0)) {
-            cli_error(st, "--hours: expected H0-H1 within 0-24 (decimal hours, H1 excluded), got "
-                          "\"%s\"", arg);
-            return -1;
-        }
-        s->has_hours = 1;
-        return 1;
-    case OPT_SEL_MONTHS: {
-        double a, b;
-        if (parse_pair(arg, "-", &a, &b) < 0 || a < 1 || b > 12 || b < a || a != floor(a) ||
-            b != floor(b)) {
-            cli_error(st, "--months: expected M0-M1 within 1-12, got \"%s\"", arg);
-            return -1;
-        }
-        s->m0 = (int)a;
-        s->m1 = (int)b;
-        s->has_months = 1;
-        return 1;
-    }
-    case OPT_SEL_DATES: {
-        const char *dots = strstr(arg, "..");
-        char a[64], b[64];
-        size_t la = dots ? (size_t)(dots - arg) : strlen(arg);
-        if (la >= sizeof a || (dots && strlen(dots + 2) >= sizeof b)) {
-            cli_error(st, "--dates: too long");
-            return -1;
-        }
-        memcpy(a, arg, la);
-        a[la] = 0;
-        snprintf(b, sizeof b, "%s", dots ? dots + 2 : a);
-        int ma, da, mb, db, n1 = 0, n2 = 0;
-        if (sscanf(a, "%d-%d%n", &ma, &da, &n1) != 2 || a[n1] || sscanf(b, "%d-%d%n", &mb, &db, &n2) != 2 ||
-            b[n2] || ma < 1 || ma > 12 || mb < 1 || mb > 12 || da < 1 || da > 31 || db < 1 ||
-            db > 31) {
-            cli_error(st, "--dates: expected MM-DD..MM-DD (inclusive), got \"%s\"", arg);
-            return -1;
-        }
-        s->d0 = ma * 100 + da;
-        s->d1 = mb * 100 + db;
-        s->has_dates = 1;
-        return 1;
-    }
-    case OPT_SEL_DAYLIGHT: s->daylight = 1; return 1;
-    default: return 0;
-    }
+    double a, b;
+    if (parse_pair(s, "-", &a, &b) < 0 || a < 0 || b > 24 || !(b > a))
+        return LUMX_EARG;
+    *h0 = a;
+    *h1 = b;
+    return 0;
+}
+
+static int sel_hours(const cli_opt *o, void *m, const char *arg)
+{
+    (void)o;
+    cli_sel *s = m;
+    return cli_hours_parse(arg, &s->h0, &s->h1);
+}
+
+static int sel_months(const cli_opt *o, void *m, const char *arg)
+{
+    (void)o;
+    cli_sel *s = m;
+    double a, b;
+    if (parse_pair(arg, "-", &a, &b) < 0 || a < 1 || b > 12 || b < a || a != floor(a) ||
+        b != floor(b))
+        return LUMX_EARG;
+    s->m0 = (int)a;
+    s->m1 = (int)b;
+    return 0;
+}
+
+static int sel_dates(const cli_opt *o, void *m, const char *arg)
+{
+    (void)o;
+    cli_sel *s = m;
+    const char *dots = strstr(arg, "..");
+    char a[64], b[64];
+    size_t la = dots ? (size_t)(dots - arg) : strlen(arg);
+    if (la >= sizeof a || (dots && strlen(dots + 2) >= sizeof b))
+        return LUMX_EARG;
+    memcpy(a, arg, la);
+    a[la] = 0;
+    snprintf(b, sizeof b, "%s", dots ? dots + 2 : a);
+    int ma, da, mb, db, n1 = 0, n2 = 0;
+    if (sscanf(a, "%d-%d%n", &ma, &da, &n1) != 2 || a[n1] ||
+        sscanf(b, "%d-%d%n", &mb, &db, &n2) != 2 || b[n2] || ma < 1 || ma > 12 || mb < 1 ||
+        mb > 12 || da < 1 || da > 31 || db < 1 || db > 31)
+        return LUMX_EARG;
+    s->d0 = ma * 100 + da;
+    s->d1 = mb * 100 + db;
+    return 0;
+}
+
+const cli_opt cli_sel_opts[] = {
+    CLI_COL(21),
+    {"rows", 0, CLI_RANGES, CLI_AT(cli_sel, rows), "RANGES", "keep these rows",
+     .expect = "ascending ranges like 0-99,200"},
+    {"cols", 0, CLI_RANGES, CLI_AT(cli_sel, cols), "RANGES", "keep these columns",
+     .expect = "ascending ranges like 0-99,200"},
+    {"hours", 0, CLI_CALL, CLI_WHOLE(cli_sel), "H0-H1",
+     "time steps whose hour of day is in [H0, H1)", .parse = sel_hours,
+     CLI_SEEN(cli_sel, has_hours), .expect = "H0-H1 within 0-24 (decimal hours, H1 excluded)"},
+    {"months", 0, CLI_CALL, CLI_WHOLE(cli_sel), "M0-M1",
+     "time steps in these months (1-12, inclusive)", .parse = sel_months,
+     CLI_SEEN(cli_sel, has_months), .expect = "M0-M1 within 1-12"},
+    {"dates", 0, CLI_CALL, CLI_WHOLE(cli_sel), "MM-DD..MM-DD",
+     "time steps in this date range (inclusive; may wrap the year)", .parse = sel_dates,
+     CLI_SEEN(cli_sel, has_dates), .expect = "MM-DD..MM-DD (inclusive)"},
+    {"daylight", 0, CLI_FLAG, CLI_AT(cli_sel, daylight), NULL,
+     "columns that are not all zero (night steps dropped)"},
+    {0}};
+
+typedef struct slice_args {
+    cli_sel sel;
+    cli_out out;
+} slice_args;
+
+static const cli_opt slice_opts[] = {
+    CLI_USE(slice_args, sel, cli_sel_opts), CLI_USE(slice_args, out, cli_out_opts), {0}};
+
+void usage_slice(FILE *f)
+{
+    fputs("Usage: lumx slice [options] IN\n\n"
+          "Keep some rows and columns.  Index ranges are 0-based and inclusive,\n"
+          "\"a-b,c,d-e\".  Time filters need a time axis (lumx sky writes one; set one\n"
+          "with convert --cols \"time n=8760 start=01-01T00:30 step=60\") and apply to\n"
+          "the columns (or to the rows when only the rows are time).  Filters combine:\n"
+          "a step is kept when it passes all of them.  On a product (the output of a\n"
+          "matmul in the same pipeline) only the kept rows and columns are computed.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, slice_opts);
+}
+
+void cli_sel_free(cli_sel *s)
+{
+    free(s->rows.v);
+    free(s->cols.v);
+    memset(s, 0, sizeof *s);
 }
 
 static int pred(void *ud, int month, int day, double hour)
@@ -176,17 +186,17 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
 {
     lumx_source *in = *src;
     lumx_range *rows = NULL, *cols = NULL;
-    size_t nr = s->nrows, nc = s->ncols;
-    if (s->rows && !(rows = cli_calloc(nr + 1, sizeof *rows)))
+    size_t nr = s->rows.n, nc = s->cols.n;
+    if (s->rows.v && !(rows = cli_calloc(nr + 1, sizeof *rows)))
         return cli_fail(st, LUMX_ENOMEM);
-    if (s->cols && !(cols = cli_calloc(nc + 1, sizeof *cols))) {
+    if (s->cols.v && !(cols = cli_calloc(nc + 1, sizeof *cols))) {
         free(rows);
         return cli_fail(st, LUMX_ENOMEM);
     }
     if (rows)
-        memcpy(rows, s->rows, nr * sizeof *rows);
+        memcpy(rows, s->rows.v, nr * sizeof *rows);
     if (cols)
-        memcpy(cols, s->cols, nc * sizeof *cols);
+        memcpy(cols, s->cols.v, nc * sizeof *cols);
     int timef = s->has_hours || s->has_months || s->has_dates;
     int rc = 0;
     /* time filters apply to the columns, or to the rows if only they are time */
@@ -232,7 +242,7 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
 
 int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src)
 {
-    if (!s->rows && !s->cols && !s->has_hours && !s->has_months && !s->has_dates && !s->daylight)
+    if (!s->rows.v && !s->cols.v && !s->has_hours && !s->has_months && !s->has_dates && !s->daylight)
         return 0;
     lumx_range *rows, *cols;
     size_t nr, nc;
@@ -252,54 +262,30 @@ int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src)
     return rc < 0 ? cli_fail(st, rc) : 0;
 }
 
-enum { OPT_TO = 1 };
-
 int cmd_slice(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          {"output", required_argument, NULL, 'o'},
-                                          CLI_SEL_LONGOPTS,
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "slice", argc, argv);
-    cli_sel sel;
-    cli_sel_init(&sel);
-    const char *to = NULL, *outp = "-";
-    int c, ret = EXIT_OK;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g == 0)
-            g = cli_sel_opt(&st, &sel, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_TO: to = optarg; break;
-        case 'o': outp = optarg; break;
-        case OPT_HELP: usage_slice(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_slice, "bad option"); goto out;
-        }
-    }
-    if (argc - optind != 1) {
+    slice_args a = {.out.path = "-"};
+    int ret = cli_parse(&st, slice_opts, &a, usage_slice, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    if (st.nops != 1) {
         ret = cli_usage_error(&st, usage_slice, "expected one input");
         goto out;
     }
     lumx_format f;
-    if ((ret = cli_output_format(&st, outp, to, &f)) != 0)
+    if ((ret = cli_output_format(&st, a.out.path, a.out.to, &f)) != 0)
         goto out;
     lumx_source *in;
-    if ((ret = cli_open_input(&st, argv[optind], &in)) != 0)
+    if ((ret = cli_open_input(&st, st.ops[0], &in)) != 0)
         goto out;
-    if ((ret = cli_sel_apply(&st, &sel, &in)) != 0)
+    if ((ret = cli_sel_apply(&st, &a.sel, &in)) != 0)
         goto out;
-    ret = cli_emit(&st, in, outp, f);
+    ret = cli_emit(&st, in, a.out.path, f);
 out:
-    cli_sel_free(&sel);
+    cli_sel_free(&a.sel);
     cli_done(&st);
     return ret;
 }
