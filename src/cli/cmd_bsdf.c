@@ -7,50 +7,82 @@
 #include "cli.h"
 #include "lumx/lumx_bsdf.h"
 
-void usage_bsdf(FILE *f)
-{
-    fprintf(f,
-            "Usage: lumx bsdf [options] FILE.xml OUT\n"
-            "       lumx bsdf --glazing TVIS [--index N] [--xml PANE.xml] [options] OUT\n"
-            "       lumx bsdf --list FILE.xml\n\n"
-            "The T matrix of the three-phase method from a WINDOW6/LBNL BSDF XML file\n"
-            "with Klems bases, as Radiance's rmtxop/dctimestep build it: \"Transmission\n"
-            "Front\" x the incident projected solid angle, or \"Transmission Back\" by\n"
-            "reciprocity.  Rows = outgoing, columns = incident Klems bins of light\n"
-            "entering the room through the window given by --normal/--up.  RGB,\n"
-            "coefficients.  With --glazing: the T of a plain specular pane.\n\n"
-            "Options:\n"
-            "  --solar              the Solar band [Visible]\n"
-            "  --reflection SIDE    a reflection matrix instead: room (the room side,\n"
-            "                       rmtxop -rf) or outside (rmtxop -rb)\n"
-            "  --normal X,Y,Z       window normal pointing into the room [0,1,0]\n"
-            "  --up X,Y,Z           up vector [0,0,1] (the default is Radiance's kbinS)\n"
-            "  --layer N            the N-th <Layer> of the file [the first with data]\n"
-            "  --list               describe the layers, blocks and bases, write nothing\n"
-            "  --glazing TVIS       a single uncoated pane with this normal transmittance\n"
-            "  --index N            its refractive index [1.52]\n"
-            "  --basis B            its Klems basis: full, half, quarter [full]\n"
-            "  --xml FILE           also write the pane as WINDOW6 XML\n"
-            "  --to FMT             lmx, ascii, float, double [from OUT's extension;\n"
-            "                       - = lmx]\n\n" CLI_GLOBAL_HELP);
-}
+typedef struct bsdf_args {
+    lumx_bsdf_mopts mo;
+    const char *to, *xml;
+    int layer, list, glazing, up_given;
+    double tvis, index;
+    lumx_klems basis;
+} bsdf_args;
 
-enum { OPT_SOLAR = 1, OPT_REFL, OPT_NORMAL, OPT_UP, OPT_LAYER, OPT_LIST, OPT_GLAZING, OPT_INDEX,
-       OPT_BASIS, OPT_XML, OPT_TO };
-
-static int parse_vec(const char *s, double v[3])
+/* X,Y,Z (commas or blanks between) */
+static int parse_vec(const cli_opt *o, void *m, const char *s)
 {
+    (void)o;
+    double v[3];
     char *e;
     const char *p = s;
     for (int k = 0; k < 3; k++) {
         v[k] = strtod(p, &e);
         if (e == p || !isfinite(v[k]))
-            return -1;
+            return LUMX_EARG;
         p = e;
         while (*p == ' ' || (*p == ',' && k < 2))
             p++;
     }
-    return *p ? -1 : 0;
+    if (*p)
+        return LUMX_EARG;
+    memcpy(m, v, sizeof v);
+    return 0;
+}
+
+static const cli_opt bsdf_opts[] = {
+    CLI_COL(23),
+    {"solar", 0, CLI_SET, CLI_AT(bsdf_args, mo.band), NULL, "the Solar band [Visible]",
+     .ival = LUMX_BSDF_SOLAR},
+    {"reflection", 0, CLI_ENUM, CLI_AT(bsdf_args, mo.kind), "SIDE",
+     "a reflection matrix instead: room (the room side,\nrmtxop -rf) or outside (rmtxop -rb)",
+     .names = (const cli_name[]){{"room", LUMX_BSDF_R_ROOM}, {"outside", LUMX_BSDF_R_OUT}, {NULL, 0}}},
+    {"normal", 0, CLI_CALL, CLI_AT(bsdf_args, mo.normal), "X,Y,Z",
+     "window normal pointing into the room [0,1,0]", .parse = parse_vec, .expect = "X,Y,Z"},
+    {"up", 0, CLI_CALL, CLI_AT(bsdf_args, mo.up), "X,Y,Z",
+     "up vector [0,0,1] (the default is Radiance's kbinS)", .parse = parse_vec,
+     .expect = "X,Y,Z", CLI_SEEN(bsdf_args, up_given)},
+    {"layer", 0, CLI_INT, CLI_AT(bsdf_args, layer), "N",
+     "the N-th <Layer> of the file [the first with data]", .lo = 1, .hi = HUGE_VAL,
+     .expect = "a number >= 1"},
+    {"list", 0, CLI_FLAG, CLI_AT(bsdf_args, list), NULL,
+     "describe the layers, blocks and bases, write nothing"},
+    {"glazing", 0, CLI_DOUBLE, CLI_AT(bsdf_args, tvis), "TVIS",
+     "a single uncoated pane with this normal transmittance", .lo = 0, .hi = 1,
+     .flags = CLI_GT | CLI_LT, .expect = "a transmittance between 0 and 1",
+     CLI_SEEN(bsdf_args, glazing)},
+    {"index", 0, CLI_DOUBLE, CLI_AT(bsdf_args, index), "N", "its refractive index [1.52]",
+     .lo = 1, .hi = 4, .expect = "a refractive index 1..4"},
+    {"basis", 0, CLI_ENUM, CLI_AT(bsdf_args, basis), "B", "its Klems basis: full, half, quarter [full]",
+     .names = (const cli_name[]){{"full", LUMX_KLEMS_FULL},
+                                 {"half", LUMX_KLEMS_HALF},
+                                 {"quarter", LUMX_KLEMS_QUARTER},
+                                 {NULL, 0}}},
+    {"xml", 0, CLI_STR, CLI_AT(bsdf_args, xml), "FILE", "also write the pane as WINDOW6 XML"},
+    {"to", 0, CLI_STR, CLI_AT(bsdf_args, to), "FMT",
+     "lmx, ascii, float, double [from OUT's extension;\n- = lmx]"},
+    {0}};
+
+void usage_bsdf(FILE *f)
+{
+    fputs("Usage: lumx bsdf [options] FILE.xml OUT\n"
+          "       lumx bsdf --glazing TVIS [--index N] [--xml PANE.xml] [options] OUT\n"
+          "       lumx bsdf --list FILE.xml\n\n"
+          "The T matrix of the three-phase method from a WINDOW6/LBNL BSDF XML file\n"
+          "with Klems bases, as Radiance's rmtxop/dctimestep build it: \"Transmission\n"
+          "Front\" x the incident projected solid angle, or \"Transmission Back\" by\n"
+          "reciprocity.  Rows = outgoing, columns = incident Klems bins of light\n"
+          "entering the room through the window given by --normal/--up.  RGB,\n"
+          "coefficients.  With --glazing: the T of a plain specular pane.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, bsdf_opts);
 }
 
 static void list(const lumx_bsdf *b)
@@ -80,97 +112,20 @@ static void list(const lumx_bsdf *b)
 
 int cmd_bsdf(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"solar", no_argument, NULL, OPT_SOLAR},
-                                          {"reflection", required_argument, NULL, OPT_REFL},
-                                          {"normal", required_argument, NULL, OPT_NORMAL},
-                                          {"up", required_argument, NULL, OPT_UP},
-                                          {"layer", required_argument, NULL, OPT_LAYER},
-                                          {"list", no_argument, NULL, OPT_LIST},
-                                          {"glazing", required_argument, NULL, OPT_GLAZING},
-                                          {"index", required_argument, NULL, OPT_INDEX},
-                                          {"basis", required_argument, NULL, OPT_BASIS},
-                                          {"xml", required_argument, NULL, OPT_XML},
-                                          {"to", required_argument, NULL, OPT_TO},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "bsdf", argc, argv);
-    lumx_bsdf_mopts mo;
-    lumx_bsdf_mopts_init(&mo);
-    const char *to = NULL, *xml = NULL;
-    int c, ret = EXIT_OK, layer = 0, dolist = 0, glazing = 0, up_given = 0;
-    double tvis = 0, index = 1.52;
-    lumx_klems basis = LUMX_KLEMS_FULL;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
-        int gl = cli_global_opt(&st, c, optarg);
-        if (gl < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (gl)
-            continue;
-        switch (c) {
-        case OPT_SOLAR: mo.band = LUMX_BSDF_SOLAR; break;
-        case OPT_REFL:
-            if (!strcmp(optarg, "room"))
-                mo.kind = LUMX_BSDF_R_ROOM;
-            else if (!strcmp(optarg, "outside"))
-                mo.kind = LUMX_BSDF_R_OUT;
-            else {
-                ret = cli_usage_error(&st, usage_bsdf, "--reflection: expected room or outside");
-                goto out;
-            }
-            break;
-        case OPT_NORMAL:
-        case OPT_UP:
-            if (parse_vec(optarg, c == OPT_NORMAL ? mo.normal : mo.up) < 0) {
-                ret = cli_usage_error(&st, usage_bsdf, "--normal/--up: expected X,Y,Z");
-                goto out;
-            }
-            up_given |= c == OPT_UP;
-            break;
-        case OPT_LAYER:
-            if (lumx_parse_int(optarg, &layer) < 0 || layer < 1) {
-                ret = cli_usage_error(&st, usage_bsdf, "--layer: expected a number >= 1");
-                goto out;
-            }
-            break;
-        case OPT_LIST: dolist = 1; break;
-        case OPT_GLAZING:
-            if (lumx_parse_double(optarg, &tvis) < 0 || !(tvis > 0) || tvis >= 1) {
-                ret = cli_usage_error(&st, usage_bsdf, "--glazing: expected a transmittance "
-                                                       "between 0 and 1");
-                goto out;
-            }
-            glazing = 1;
-            break;
-        case OPT_INDEX:
-            if (lumx_parse_double(optarg, &index) < 0 || !(index >= 1) || index > 4) {
-                ret = cli_usage_error(&st, usage_bsdf, "--index: expected a refractive index "
-                                                       "1..4");
-                goto out;
-            }
-            break;
-        case OPT_BASIS:
-            if (!strcmp(optarg, "full"))
-                basis = LUMX_KLEMS_FULL;
-            else if (!strcmp(optarg, "half"))
-                basis = LUMX_KLEMS_HALF;
-            else if (!strcmp(optarg, "quarter"))
-                basis = LUMX_KLEMS_QUARTER;
-            else {
-                ret = cli_usage_error(&st, usage_bsdf, "--basis: expected full, half or quarter");
-                goto out;
-            }
-            break;
-        case OPT_XML: xml = optarg; break;
-        case OPT_TO: to = optarg; break;
-        case OPT_HELP: usage_bsdf(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_bsdf, "bad option"); goto out;
-        }
-    }
-    int nargs = argc - optind;
+    bsdf_args a = {.index = 1.52, .basis = LUMX_KLEMS_FULL};
+    lumx_bsdf_mopts_init(&a.mo);
+    int ret = cli_parse(&st, bsdf_opts, &a, usage_bsdf, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    lumx_bsdf_mopts mo = a.mo;
+    const char *to = a.to, *xml = a.xml;
+    int layer = a.layer, dolist = a.list, glazing = a.glazing;
+    double tvis = a.tvis, index = a.index;
+    lumx_klems basis = a.basis;
+    int nargs = st.nops;
     if (dolist ? nargs != 1 || glazing : glazing ? nargs != 1 : nargs != 2) {
         ret = cli_usage_error(&st, usage_bsdf, dolist    ? "--list takes FILE.xml"
                                                : glazing ? "with --glazing, expected OUT only"
@@ -181,7 +136,7 @@ int cmd_bsdf(int argc, char **argv)
         ret = cli_usage_error(&st, usage_bsdf, "--xml and --index go with --glazing");
         goto out;
     }
-    if (!up_given) /* rfluxmtx's rule for a window whose normal is (nearly) vertical */
+    if (!a.up_given) /* rfluxmtx's rule for a window whose normal is (nearly) vertical */
         lumx_frame_default_up(mo.normal, mo.up);
     lumx_frame fr;
     if (lumx_frame_make(&fr, mo.normal, mo.up) < 0) {
@@ -198,7 +153,7 @@ int cmd_bsdf(int argc, char **argv)
         }
         rc = lumx_glazing_bsdf(&b, &g, basis);
     } else {
-        rc = lumx_bsdf_read(&b, argv[optind], layer, &st.opts);
+        rc = lumx_bsdf_read(&b, st.ops[0], layer, &st.opts);
     }
     if (rc < 0) {
         ret = cli_fail(&st, rc);
@@ -217,7 +172,7 @@ int cmd_bsdf(int argc, char **argv)
             goto out;
         }
     }
-    const char *outp = argv[argc - 1];
+    const char *outp = st.ops[nargs - 1];
     lumx_format f = lumx_format_from_name(outp);
     if (to && lumx_format_parse(to, &f) < 0) {
         ret = cli_usage_error(&st, usage_bsdf, "%s", lumx_errmsg());
@@ -239,12 +194,12 @@ int cmd_bsdf(int argc, char **argv)
         goto out;
     }
     if (!st.quiet && nneg)
-        cli_error(&st, "%s: warning: %llu negative BSDF values made 0", argv[optind],
+        cli_error(&st, "%s: warning: %llu negative BSDF values made 0", st.ops[0],
                   (unsigned long long)nneg);
     if (!st.quiet && mi.nneg)
         cli_error(&st, "%s: warning: %llu values fell below the extracted diffuse part and were "
                   "set to it (as Radiance does)",
-                  argv[optind], (unsigned long long)mi.nneg);
+                  st.ops[0], (unsigned long long)mi.nneg);
     lumx_header oh;
     if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
         lumx_stream *os;

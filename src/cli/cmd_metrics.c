@@ -7,58 +7,108 @@
 #include "cli.h"
 #include "lumx/lumx_image.h"
 
-void usage_metrics(FILE *f)
+typedef struct metrics_args {
+    lumx_metrics_opts mo;
+    const char *outp, *occf, *directf, *weightf, *heatmap;
+    int csv;
+    double hmax;
+} metrics_args;
+
+static int parse_occupied(const cli_opt *o, void *m, const char *s)
 {
-    fprintf(f,
-            "Usage: lumx metrics [options] ILLUMINANCE\n\n"
-            "Annual daylight metrics of an illuminance matrix (sensors x time steps,\n"
-            "in lux; an RGB irradiance matrix, what timestep makes with a sensor V, is\n"
-            "turned into lux with 179 lm/W and Radiance's exact weights).  Over the\n"
-            "occupied steps (hour of day of each step in [H0, H1), local standard time;\n"
-            "the columns need a time axis, or 8760 of them for an hourly year):\n"
-            "  DA     fraction of steps with E >= threshold (daylight autonomy)\n"
-            "  cDA    the same, with partial credit E/threshold below it\n"
-            "  UDI    fractions below LO (fell short), LO..SPLIT (UDI-s), SPLIT..HI\n"
-            "         (UDI-a), above HI (exceeded)  [Nabil & Mardaljevic, 100-3000 lux]\n"
-            "  sDA    fraction of sensors (area-weighted) with DA >= 50 %% [IES LM-83]\n"
-            "  ASE    fraction of sensors with more than 250 h of direct sun >= 1000 lux\n"
-            "         [LM-83]; needs --direct, the direct-sun-only illuminance\n\n"
-            "Options:\n"
-            "  --occupied H0-H1     occupied hours of the day [8-18]\n"
-            "  --occupancy FILE     also a 0/1 per time step (a 1 x N or N x 1 matrix)\n"
-            "  --threshold LUX      DA and cDA threshold [300]\n"
-            "  --udi LO,HI[,SPLIT]  UDI band and split [100,3000,300]\n"
-            "  --sda FRACTION       sDA: DA needed at a sensor [0.5]\n"
-            "  --ase LUX,HOURS      ASE [1000,250]\n"
-            "  --direct FILE        direct-sun-only illuminance, for ASE\n"
-            "  --weights FILE       area per sensor (N x 1 matrix) for sDA and ASE\n"
-            "  --strict             thresholds with > instead of >=\n"
-            "  --absent zero|skip   occupied steps of the time axis that the input does\n"
-            "                       not hold (a daylight-only sky, lumx sky -u or slice\n"
-            "                       --daylight): count them as 0 lux, or leave them out\n"
-            "                       (a deliberate slice, e.g. --months) [zero]\n"
-            "  --csv                a comma-separated table\n"
-            "  -o FILE              the table [- = stdout]\n"
-            "  --heatmap FILE.png   the grid's mean illuminance, day of year x hour of day,\n"
-            "                       in false colour with a legend in lux\n"
-            "  --heatmap-max LUX    top of the legend [automatic]\n\n" CLI_GLOBAL_HELP);
+    (void)o;
+    lumx_metrics_opts *mo = m;
+    return cli_hours_parse(s, &mo->occ_h0, &mo->occ_h1);
 }
 
-enum {
-    OPT_OCCUPIED = 1,
-    OPT_OCCFILE,
-    OPT_THRESH,
-    OPT_UDI,
-    OPT_SDA,
-    OPT_ASE,
-    OPT_DIRECT,
-    OPT_WEIGHTS,
-    OPT_STRICT,
-    OPT_ABSENT,
-    OPT_CSV,
-    OPT_HEATMAP,
-    OPT_HMAX
-};
+/* LO,HI[,SPLIT]: without SPLIT, the default one if it lies in the band, else
+ * the geometric mean. */
+static int parse_udi(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    lumx_metrics_opts *mo = m;
+    double lo, hi, split = mo->udi_split;
+    int n = 0, k = sscanf(s, "%lf,%lf%n,%lf%n", &lo, &hi, &n, &split, &n);
+    if (k < 2 || s[n] || !(lo > 0) || !(hi > lo) || (k == 3 && !(split > lo && split < hi)))
+        return LUMX_EARG;
+    if (k == 2 && !(split > lo && split < hi))
+        split = sqrt(lo * hi);
+    mo->udi_lo = lo;
+    mo->udi_hi = hi;
+    mo->udi_split = split;
+    return 0;
+}
+
+static int parse_ase(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    lumx_metrics_opts *mo = m;
+    double lux, hours;
+    int n = 0;
+    if (sscanf(s, "%lf,%lf%n", &lux, &hours, &n) != 2 || s[n] || !(lux > 0) || hours < 0)
+        return LUMX_EARG;
+    mo->ase_lux = lux;
+    mo->ase_hours = hours;
+    return 0;
+}
+
+static const cli_opt metrics_opts[] = {
+    CLI_COL(23),
+    {"occupied", 0, CLI_CALL, CLI_AT(metrics_args, mo), "H0-H1", "occupied hours of the day [8-18]",
+     .parse = parse_occupied, .expect = "H0-H1 within 0-24"},
+    {"occupancy", 0, CLI_STR, CLI_AT(metrics_args, occf), "FILE",
+     "also a 0/1 per time step (a 1 x N or N x 1 matrix)"},
+    {"threshold", 0, CLI_DOUBLE, CLI_AT(metrics_args, mo.da), "LUX", "DA and cDA threshold [300]",
+     .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT, .expect = "a positive illuminance"},
+    {"udi", 0, CLI_CALL, CLI_AT(metrics_args, mo), "LO,HI[,SPLIT]",
+     "UDI band and split [100,3000,300]", .parse = parse_udi,
+     .expect = "LO,HI[,SPLIT] with LO < SPLIT < HI"},
+    {"sda", 0, CLI_DOUBLE, CLI_AT(metrics_args, mo.sda_frac), "FRACTION",
+     "sDA: DA needed at a sensor [0.5]", .lo = 0, .hi = 1, .expect = "a fraction 0..1"},
+    {"ase", 0, CLI_CALL, CLI_AT(metrics_args, mo), "LUX,HOURS", "ASE [1000,250]",
+     .parse = parse_ase, .expect = "LUX,HOURS"},
+    {"direct", 0, CLI_STR, CLI_AT(metrics_args, directf), "FILE",
+     "direct-sun-only illuminance, for ASE"},
+    {"weights", 0, CLI_STR, CLI_AT(metrics_args, weightf), "FILE",
+     "area per sensor (N x 1 matrix) for sDA and ASE"},
+    {"strict", 0, CLI_FLAG, CLI_AT(metrics_args, mo.strict), NULL,
+     "thresholds with > instead of >="},
+    {"absent", 0, CLI_ENUM, CLI_AT(metrics_args, mo.skip_absent), "zero|skip",
+     "occupied steps of the time axis that the input does\n"
+     "not hold (a daylight-only sky, lumx sky -u or slice\n"
+     "--daylight): count them as 0 lux, or leave them out\n"
+     "(a deliberate slice, e.g. --months) [zero]",
+     .names = (const cli_name[]){{"zero", 0}, {"skip", 1}, {NULL, 0}}},
+    {"csv", 0, CLI_FLAG, CLI_AT(metrics_args, csv), NULL, "a comma-separated table"},
+    {"output", 'o', CLI_STR, CLI_AT(metrics_args, outp), "FILE", "the table [- = stdout]",
+     .label = "-o FILE"},
+    {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE.png",
+     "the grid's mean illuminance, day of year x hour of day,\n"
+     "in false colour with a legend in lux"},
+    {"heatmap-max", 0, CLI_DOUBLE, CLI_AT(metrics_args, hmax), "LUX",
+     "top of the legend [automatic]", .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT,
+     .expect = "a positive illuminance"},
+    {0}};
+
+void usage_metrics(FILE *f)
+{
+    fputs("Usage: lumx metrics [options] ILLUMINANCE\n\n"
+          "Annual daylight metrics of an illuminance matrix (sensors x time steps,\n"
+          "in lux; an RGB irradiance matrix, what timestep makes with a sensor V, is\n"
+          "turned into lux with 179 lm/W and Radiance's exact weights).  Over the\n"
+          "occupied steps (hour of day of each step in [H0, H1), local standard time;\n"
+          "the columns need a time axis, or 8760 of them for an hourly year):\n"
+          "  DA     fraction of steps with E >= threshold (daylight autonomy)\n"
+          "  cDA    the same, with partial credit E/threshold below it\n"
+          "  UDI    fractions below LO (fell short), LO..SPLIT (UDI-s), SPLIT..HI\n"
+          "         (UDI-a), above HI (exceeded)  [Nabil & Mardaljevic, 100-3000 lux]\n"
+          "  sDA    fraction of sensors (area-weighted) with DA >= 50 % [IES LM-83]\n"
+          "  ASE    fraction of sensors with more than 250 h of direct sun >= 1000 lux\n"
+          "         [LM-83]; needs --direct, the direct-sun-only illuminance\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, metrics_opts);
+}
 
 /* Read a small vector (1 x N or N x 1) as doubles. */
 static int read_vector(cli_state *st, const char *path, uint64_t want, double **out)
@@ -125,109 +175,27 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
 
 int cmd_metrics(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"occupied", required_argument, NULL, OPT_OCCUPIED},
-                                          {"occupancy", required_argument, NULL, OPT_OCCFILE},
-                                          {"threshold", required_argument, NULL, OPT_THRESH},
-                                          {"udi", required_argument, NULL, OPT_UDI},
-                                          {"sda", required_argument, NULL, OPT_SDA},
-                                          {"ase", required_argument, NULL, OPT_ASE},
-                                          {"direct", required_argument, NULL, OPT_DIRECT},
-                                          {"weights", required_argument, NULL, OPT_WEIGHTS},
-                                          {"strict", no_argument, NULL, OPT_STRICT},
-                                          {"absent", required_argument, NULL, OPT_ABSENT},
-                                          {"csv", no_argument, NULL, OPT_CSV},
-                                          {"heatmap", required_argument, NULL, OPT_HEATMAP},
-                                          {"heatmap-max", required_argument, NULL, OPT_HMAX},
-                                          {"output", required_argument, NULL, 'o'},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "metrics", argc, argv);
-    lumx_metrics_opts mo;
-    lumx_metrics_opts_init(&mo);
-    const char *outp = "-", *occf = NULL, *directf = NULL, *weightf = NULL, *hm = NULL;
-    int c, ret = EXIT_OK, csv = 0, n;
-    double hmax = 0;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        n = 0;
-        switch (c) {
-        case OPT_OCCUPIED:
-            if (sscanf(optarg, "%lf-%lf%n", &mo.occ_h0, &mo.occ_h1, &n) != 2 || optarg[n] ||
-                mo.occ_h0 < 0 || mo.occ_h1 > 24 || !(mo.occ_h1 > mo.occ_h0)) {
-                ret = cli_usage_error(&st, usage_metrics, "--occupied: H0-H1 within 0-24");
-                goto out;
-            }
-            break;
-        case OPT_OCCFILE: occf = optarg; break;
-        case OPT_THRESH:
-            if (lumx_parse_double(optarg, &mo.da) < 0 || !(mo.da > 0)) {
-                ret = cli_usage_error(&st, usage_metrics, "--threshold: a positive illuminance");
-                goto out;
-            }
-            break;
-        case OPT_UDI: {
-            int k = sscanf(optarg, "%lf,%lf%n,%lf%n", &mo.udi_lo, &mo.udi_hi, &n, &mo.udi_split, &n);
-            if (k < 2 || optarg[n] || !(mo.udi_lo > 0) || !(mo.udi_hi > mo.udi_lo) ||
-                (k == 3 && !(mo.udi_split > mo.udi_lo && mo.udi_split < mo.udi_hi))) {
-                ret = cli_usage_error(&st, usage_metrics, "--udi: LO,HI[,SPLIT] with LO < SPLIT < HI");
-                goto out;
-            }
-            if (k == 2 && !(mo.udi_split > mo.udi_lo && mo.udi_split < mo.udi_hi))
-                mo.udi_split = sqrt(mo.udi_lo * mo.udi_hi);
-            break;
-        }
-        case OPT_SDA:
-            if (lumx_parse_double(optarg, &mo.sda_frac) < 0 || mo.sda_frac < 0 || mo.sda_frac > 1) {
-                ret = cli_usage_error(&st, usage_metrics, "--sda: a fraction 0..1");
-                goto out;
-            }
-            break;
-        case OPT_ASE:
-            if (sscanf(optarg, "%lf,%lf%n", &mo.ase_lux, &mo.ase_hours, &n) != 2 || optarg[n] ||
-                !(mo.ase_lux > 0) || mo.ase_hours < 0) {
-                ret = cli_usage_error(&st, usage_metrics, "--ase: LUX,HOURS");
-                goto out;
-            }
-            break;
-        case OPT_DIRECT: directf = optarg; break;
-        case OPT_WEIGHTS: weightf = optarg; break;
-        case OPT_STRICT: mo.strict = 1; break;
-        case OPT_ABSENT:
-            if (strcmp(optarg, "zero") && strcmp(optarg, "skip")) {
-                ret = cli_usage_error(&st, usage_metrics, "--absent: zero or skip");
-                goto out;
-            }
-            mo.skip_absent = optarg[0] == 's';
-            break;
-        case OPT_CSV: csv = 1; break;
-        case OPT_HEATMAP: hm = optarg; break;
-        case OPT_HMAX:
-            if (lumx_parse_double(optarg, &hmax) < 0 || !(hmax > 0)) {
-                ret = cli_usage_error(&st, usage_metrics, "--heatmap-max: a positive illuminance");
-                goto out;
-            }
-            break;
-        case 'o': outp = optarg; break;
-        case OPT_HELP: usage_metrics(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_metrics, "bad option"); goto out;
-        }
-    }
-    if (argc - optind != 1) {
+    metrics_args a = {.outp = "-"};
+    lumx_metrics_opts_init(&a.mo);
+    int ret = cli_parse(&st, metrics_opts, &a, usage_metrics, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    lumx_metrics_opts mo = a.mo;
+    const char *outp = a.outp, *occf = a.occf, *directf = a.directf, *weightf = a.weightf,
+               *hm = a.heatmap;
+    int csv = a.csv;
+    double hmax = a.hmax;
+    if (st.nops != 1) {
         ret = cli_usage_error(&st, usage_metrics, "expected one illuminance matrix");
         goto out;
     }
     lumx_source *ill = NULL, *dir = NULL;
     double *occv = NULL, *wv = NULL;
     uint8_t *occ = NULL;
-    if ((ret = cli_open_input(&st, argv[optind], &ill)) != 0)
+    if ((ret = cli_open_input(&st, st.ops[0], &ill)) != 0)
         goto out;
     uint64_t N = ill->hdr.ncols;
     if (directf && (ret = cli_open_input(&st, directf, &dir)) != 0)

@@ -9,87 +9,163 @@
 #include "lumx/lumx_sky.h"
 #include "lumx/lumx_trace.h"
 
-void usage_sky(FILE *f)
-{
-    fprintf(f,
-            "Usage: lumx sky [options] WEATHER OUT\n"
-            "       lumx sky --at \"MM DD HH:MM\" [options] OUT\n"
-            "       lumx sky --sensors FILE [-m N] OUT\n\n"
-            "With a weather file (EPW, read directly, or WEA): the annual sky matrix of\n"
-            "the Perez all-weather model as gendaymtx makes it: rows = sky patches\n"
-            "(ground first), columns = time steps, RGB radiance in W/sr/m2 (x 179 =\n"
-            "cd/m2).  An hourly EPW record for hour h is computed and stamped at h-0.5.\n"
-            "With --at: one sky vector, a CIE sky as gensky + genskyvec make it, or the\n"
-            "Perez sky of given direct and diffuse values.\n"
-            "With --sensors: not a sky but the daylight coefficients of unobstructed\n"
-            "sensors (x y z dx dy dz per line), such as one on a roof: rows = sensors,\n"
-            "columns = the patches of MF:N (ground first, the lower hemisphere), the\n"
-            "irradiance per unit patch radiance, integrated exactly over each patch\n"
-            "(a row sums to pi).  `lumx timestep DC SKY | lumx lux -` is the sensors'\n"
-            "illuminance.\n\n"
-            "Sky options (gendaymtx's letters):\n"
-            "  -m, --mf N            Reinhart subdivision, 1 = Tregenza [1; with --at or\n"
-            "                        --sensors 4]\n"
-            "  -g, --ground R[,G,B]  ground reflectance [0.2]\n"
-            "  -c, --color R,G,B     sky colour [0.960,1.004,1.118]\n"
-            "  -r, --rotate DEG      turn the sky counter-clockwise about the zenith [0]\n"
-            "  -d, --sun-only        only the direct sun (sky and ground 0)\n"
-            "  -s, --sky-only        no direct sun in the sky patches\n"
-            "  -u, --daylight        only time steps with the sun up; the time axis keeps\n"
-            "                        the others as unselected entries\n"
-            "  -O 0|1                0: visible radiance [default]; 1: solar radiance\n"
-            "      --dew-point C     dew point for the luminous efficacies [EPW: the\n"
-            "                        file's, 3-record mean; WEA: 11]\n"
-            "      --fill-missing    missing values (9999) become 0, counted (else an error)\n"
-            "      --clamp           negative or impossible values are clamped, counted\n"
-            "                        (else an error)\n"
-            "      --to FMT          lmx, ascii, float, double [from OUT's extension;\n"
-            "                        - = lmx]\n\n"
-            "One moment:\n"
-            "      --at \"MM DD HH:MM\" local standard time (a leading + : solar time)\n"
-            "      --cie TYPE        clear [default], clear-nosun, intermediate,\n"
-            "                        intermediate-nosun, overcast, uniform\n"
-            "      --perez DIR,DIF   Perez sky from direct normal and diffuse horizontal\n"
-            "                        irradiance (W/m2; see --units)\n"
-            "      --units 1|2|3     DIR,DIF as in a WEA file: 1 irradiance [default],\n"
-            "                        2 direct horizontal, 3 illuminance (lux)\n"
-            "      --lat DEG         site latitude, north [gensky's: 37.815]\n"
-            "      --lon DEG         site longitude, EAST [gensky's: -122.041]\n"
-            "      --tz H            time zone, hours EAST of UTC [-8]\n"
-            "      --turbidity T     CIE clear sky turbidity [2.45]\n"
-            "      --zenith W        CIE zenith radiance, W/sr/m2 [gensky's formula]\n"
-            "      --solar-radiance W  CIE sun radiance, W/sr/m2 [gensky's formula]\n\n"
-            CLI_GLOBAL_HELP);
-}
+typedef struct sky_args {
+    lumx_sky_opts so;
+    lumx_skyvec_opts vo;
+    lumx_weather_opts wo;
+    const char *to, *at, *cie, *sensors;
+    int mf, ng, perez, site, units;
+    int sky_opt; /* a sky option was given (refused with --sensors) */
+    double g[3], pz[2];
+} sky_args;
 
-enum { OPT_DEW = 1, OPT_FILL, OPT_CLAMP, OPT_TO, OPT_AT, OPT_CIE, OPT_PEREZ, OPT_UNITS,
-       OPT_LAT, OPT_LON, OPT_TZ, OPT_TURB, OPT_ZEN, OPT_SOLRAD, OPT_SENSORS };
-
-/* "a", "a,b,c" or "a b c" into 1 or 3 values. */
-static int parse_triple(const char *s, double v[3], int *n)
+/* "a", "a,b,c" or "a b c" into 1 or 3 values, all >= 0 (1: the three the
+ * same); the count, or -1. */
+static int parse_triple(const char *s, double v[3])
 {
     char *e;
     const char *p = s;
-    *n = 0;
-    while (*n < 3) {
-        v[*n] = strtod(p, &e);
-        if (e == p || !isfinite(v[*n]))
+    int n = 0;
+    while (n < 3) {
+        v[n] = strtod(p, &e);
+        if (e == p || !isfinite(v[n]) || v[n] < 0)
             return -1;
-        (*n)++;
+        n++;
         p = e;
         while (*p == ' ' || *p == ',')
             p++;
         if (!*p)
             break;
     }
-    if (*p || (*n != 1 && *n != 3))
+    if (*p || (n != 1 && n != 3))
         return -1;
-    if (*n == 1)
+    if (n == 1)
         v[1] = v[2] = v[0];
+    return n;
+}
+
+static int parse_ground(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    sky_args *a = m;
+    double v[3];
+    int n = parse_triple(s, v);
+    if (n < 0)
+        return LUMX_EARG;
+    memcpy(a->g, v, sizeof v);
+    a->ng = n;
     return 0;
 }
 
-static int parse_num(const char *s, double *v) { return lumx_parse_double(s, v) < 0 || !isfinite(*v) ? -1 : 0; }
+static int parse_color(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    double v[3];
+    if (parse_triple(s, v) < 0)
+        return LUMX_EARG;
+    memcpy(m, v, sizeof v);
+    return 0;
+}
+
+/* DIR,DIF (or DIR DIF), both >= 0 */
+static int parse_perez(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    double *pz = m;
+    char *e1, *e2;
+    double dir = strtod(s, &e1);
+    const char *q = e1;
+    while (*q == ' ' || *q == ',')
+        q++;
+    double dif = strtod(q, &e2);
+    if (e1 == s || q == e1 || e2 == q || *e2 || !(dir >= 0) || !(dif >= 0) || !isfinite(dir) ||
+        !isfinite(dif))
+        return LUMX_EARG;
+    pz[0] = dir;
+    pz[1] = dif;
+    return 0;
+}
+
+/* Every option but -m, --to and --sensors describes a sky. */
+#define SKY CLI_SEEN(sky_args, sky_opt)
+
+static const cli_opt sky_opts[] = {
+    CLI_COL_INDENT(24),
+    {"mf", 'm', CLI_INT, CLI_AT(sky_args, mf), "N",
+     "Reinhart subdivision, 1 = Tregenza [1; with --at or\n--sensors 4]", .lo = 1, .hi = 30},
+    {"ground", 'g', CLI_CALL, CLI_WHOLE(sky_args), "R[,G,B]", "ground reflectance [0.2]",
+     .parse = parse_ground, .expect = "R or R,G,B (>= 0)", SKY},
+    {"color", 'c', CLI_CALL, CLI_AT(sky_args, so.skycolor), "R,G,B",
+     "sky colour [0.960,1.004,1.118]", .parse = parse_color, .expect = "R,G,B (>= 0)", SKY},
+    {"rotate", 'r', CLI_DOUBLE, CLI_AT(sky_args, so.rotation), "DEG",
+     "turn the sky counter-clockwise about the zenith [0]", .expect = "degrees", SKY},
+    {"sun-only", 'd', CLI_FLAG, CLI_AT(sky_args, so.sun_only), NULL,
+     "only the direct sun (sky and ground 0)", SKY},
+    {"sky-only", 's', CLI_FLAG, CLI_AT(sky_args, so.sky_only), NULL,
+     "no direct sun in the sky patches", SKY},
+    {"daylight", 'u', CLI_FLAG, CLI_AT(sky_args, so.daylight_only), NULL,
+     "only time steps with the sun up; the time axis keeps\nthe others as unselected entries",
+     SKY},
+    {NULL, 'O', CLI_ENUM, CLI_AT(sky_args, so.solar), "0|1",
+     "0: visible radiance [default]; 1: solar radiance", .expect = "0 (visible) or 1 (solar)",
+     .names = (const cli_name[]){{"0", 0}, {"1", 1}, {NULL, 0}}, SKY},
+    {"dew-point", 0, CLI_DOUBLE, CLI_AT(sky_args, so.dew_point), "C",
+     "dew point for the luminous efficacies [EPW: the\nfile's, 3-record mean; WEA: 11]",
+     .lo = -70, .hi = 70, .expect = "deg C, -70..70", SKY},
+    {"fill-missing", 0, CLI_FLAG, CLI_AT(sky_args, wo.fill_missing), NULL,
+     "missing values (9999) become 0, counted (else an error)", SKY},
+    {"clamp", 0, CLI_FLAG, CLI_AT(sky_args, wo.clamp), NULL,
+     "negative or impossible values are clamped, counted\n(else an error)", SKY},
+    {"to", 0, CLI_STR, CLI_AT(sky_args, to), "FMT",
+     "lmx, ascii, float, double [from OUT's extension;\n- = lmx]"},
+    {"sensors", 0, CLI_STR, CLI_AT(sky_args, sensors), "FILE"},
+    CLI_LINE(""),
+    CLI_LINE("One moment:"),
+    {"at", 0, CLI_STR, CLI_AT(sky_args, at), "\"MM DD HH:MM\"",
+     "local standard time (a leading + : solar time)", SKY},
+    {"cie", 0, CLI_STR, CLI_AT(sky_args, cie), "TYPE",
+     "clear [default], clear-nosun, intermediate,\nintermediate-nosun, overcast, uniform", SKY},
+    {"perez", 0, CLI_CALL, CLI_AT(sky_args, pz), "DIR,DIF",
+     "Perez sky from direct normal and diffuse horizontal\nirradiance (W/m2; see --units)",
+     .parse = parse_perez, .expect = "DIR,DIF (>= 0)", CLI_SEEN(sky_args, perez)},
+    {"units", 0, CLI_ENUM, CLI_AT(sky_args, units), "1|2|3",
+     "DIR,DIF as in a WEA file: 1 irradiance [default],\n2 direct horizontal, 3 illuminance (lux)",
+     .names = (const cli_name[]){{"1", 1}, {"2", 2}, {"3", 3}, {NULL, 0}}, SKY},
+    {"lat", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.lat), "DEG", "site latitude, north [gensky's: 37.815]",
+     CLI_SEEN(sky_args, site)},
+    {"lon", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.lon), "DEG",
+     "site longitude, EAST [gensky's: -122.041]", CLI_SEEN(sky_args, site)},
+    {"tz", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.tz), "H", "time zone, hours EAST of UTC [-8]",
+     CLI_SEEN(sky_args, site)},
+    {"turbidity", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.turbidity), "T",
+     "CIE clear sky turbidity [2.45]", .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT, SKY},
+    {"zenith", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.zenith), "W",
+     "CIE zenith radiance, W/sr/m2 [gensky's formula]", .lo = 0, .hi = HUGE_VAL, SKY},
+    {"solar-radiance", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.solar_rad), "W",
+     "CIE sun radiance, W/sr/m2 [gensky's formula]", .lo = 0, .hi = HUGE_VAL, SKY},
+    {0}};
+
+void usage_sky(FILE *f)
+{
+    fputs("Usage: lumx sky [options] WEATHER OUT\n"
+          "       lumx sky --at \"MM DD HH:MM\" [options] OUT\n"
+          "       lumx sky --sensors FILE [-m N] OUT\n\n"
+          "With a weather file (EPW, read directly, or WEA): the annual sky matrix of\n"
+          "the Perez all-weather model as gendaymtx makes it: rows = sky patches\n"
+          "(ground first), columns = time steps, RGB radiance in W/sr/m2 (x 179 =\n"
+          "cd/m2).  An hourly EPW record for hour h is computed and stamped at h-0.5.\n"
+          "With --at: one sky vector, a CIE sky as gensky + genskyvec make it, or the\n"
+          "Perez sky of given direct and diffuse values.\n"
+          "With --sensors: not a sky but the daylight coefficients of unobstructed\n"
+          "sensors (x y z dx dy dz per line), such as one on a roof: rows = sensors,\n"
+          "columns = the patches of MF:N (ground first, the lower hemisphere), the\n"
+          "irradiance per unit patch radiance, integrated exactly over each patch\n"
+          "(a row sums to pi).  `lumx timestep DC SKY | lumx lux -` is the sensors'\n"
+          "illuminance.\n\n"
+          "Sky options (gendaymtx's letters):\n",
+          f);
+    cli_help(f, sky_opts);
+}
 
 static void report(cli_state *st, const lumx_weather *w, const lumx_sky_info *si)
 {
@@ -193,160 +269,28 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
 
 int cmd_sky(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"mf", required_argument, NULL, 'm'},
-                                          {"ground", required_argument, NULL, 'g'},
-                                          {"color", required_argument, NULL, 'c'},
-                                          {"rotate", required_argument, NULL, 'r'},
-                                          {"sun-only", no_argument, NULL, 'd'},
-                                          {"sky-only", no_argument, NULL, 's'},
-                                          {"daylight", no_argument, NULL, 'u'},
-                                          {"dew-point", required_argument, NULL, OPT_DEW},
-                                          {"fill-missing", no_argument, NULL, OPT_FILL},
-                                          {"clamp", no_argument, NULL, OPT_CLAMP},
-                                          {"to", required_argument, NULL, OPT_TO},
-                                          {"at", required_argument, NULL, OPT_AT},
-                                          {"sensors", required_argument, NULL, OPT_SENSORS},
-                                          {"cie", required_argument, NULL, OPT_CIE},
-                                          {"perez", required_argument, NULL, OPT_PEREZ},
-                                          {"units", required_argument, NULL, OPT_UNITS},
-                                          {"lat", required_argument, NULL, OPT_LAT},
-                                          {"lon", required_argument, NULL, OPT_LON},
-                                          {"tz", required_argument, NULL, OPT_TZ},
-                                          {"turbidity", required_argument, NULL, OPT_TURB},
-                                          {"zenith", required_argument, NULL, OPT_ZEN},
-                                          {"solar-radiance", required_argument, NULL, OPT_SOLRAD},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "sky", argc, argv);
-    lumx_sky_opts so;
-    lumx_sky_opts_init(&so);
-    lumx_skyvec_opts vo;
-    lumx_skyvec_opts_init(&vo);
-    lumx_weather_opts wo = {0};
-    const char *to = NULL, *at = NULL, *cie = NULL, *sensors = NULL;
-    int sky_opt = 0; /* the last sky option given (refused with --sensors) */
-    int mf = 0, c, ret = EXIT_OK, ng = 0, perez = 0, site = 0;
-    double g[3] = {0, 0, 0}, pz[3] = {0, 0, 0}, units = 1;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "m:g:c:r:dsuO:fq", lopts, NULL)) != -1) {
-        int gl = cli_global_opt(&st, c, optarg);
-        if (gl < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (gl)
-            continue;
-        int n;
-        /* everything but -m, --to and --sensors describes a sky */
-        if (c != 'm' && c != OPT_TO && c != OPT_SENSORS && c != OPT_HELP && c != '?')
-            sky_opt = c;
-        switch (c) {
-        case 'm':
-            if (lumx_parse_int(optarg, &mf) < 0 || mf < 1 || mf > 30) {
-                ret = cli_usage_error(&st, usage_sky, "-m: expected an integer 1..30");
-                goto out;
-            }
-            break;
-        case 'g':
-            if (parse_triple(optarg, g, &ng) < 0 || g[0] < 0 || g[1] < 0 || g[2] < 0) {
-                ret = cli_usage_error(&st, usage_sky, "-g: expected R or R,G,B (>= 0)");
-                goto out;
-            }
-            break;
-        case 'c':
-            if (parse_triple(optarg, so.skycolor, &n) < 0 || so.skycolor[0] < 0 ||
-                so.skycolor[1] < 0 || so.skycolor[2] < 0) {
-                ret = cli_usage_error(&st, usage_sky, "-c: expected R,G,B (>= 0)");
-                goto out;
-            }
-            memcpy(vo.skycolor, so.skycolor, sizeof so.skycolor);
-            break;
-        case 'r':
-            if (parse_num(optarg, &so.rotation) < 0) {
-                ret = cli_usage_error(&st, usage_sky, "-r: expected degrees");
-                goto out;
-            }
-            vo.rotation = so.rotation;
-            break;
-        case 'd': so.sun_only = vo.sun_only = 1; break;
-        case 's': so.sky_only = 1; break;
-        case 'u': so.daylight_only = 1; break;
-        case 'O':
-            if (strcmp(optarg, "0") && strcmp(optarg, "1")) {
-                ret = cli_usage_error(&st, usage_sky, "-O: expected 0 (visible) or 1 (solar)");
-                goto out;
-            }
-            so.solar = vo.solar = optarg[0] == '1';
-            break;
-        case OPT_DEW:
-            if (parse_num(optarg, &so.dew_point) < 0 ||
-                !(so.dew_point >= -70 && so.dew_point <= 70)) {
-                ret = cli_usage_error(&st, usage_sky, "--dew-point: expected deg C, -70..70");
-                goto out;
-            }
-            vo.dew_point = so.dew_point;
-            break;
-        case OPT_FILL: wo.fill_missing = 1; break;
-        case OPT_CLAMP: wo.clamp = 1; break;
-        case OPT_TO: to = optarg; break;
-        case OPT_AT: at = optarg; break;
-        case OPT_SENSORS: sensors = optarg; break;
-        case OPT_CIE: cie = optarg; break;
-        case OPT_PEREZ: {
-            char *e1, *e2;
-            pz[0] = strtod(optarg, &e1);
-            const char *q = e1;
-            while (*q == ' ' || *q == ',')
-                q++;
-            pz[1] = strtod(q, &e2);
-            if (e1 == optarg || q == e1 || e2 == q || *e2 || !(pz[0] >= 0) || !(pz[1] >= 0) ||
-                !isfinite(pz[0]) || !isfinite(pz[1])) {
-                ret = cli_usage_error(&st, usage_sky, "--perez: expected DIR,DIF (>= 0)");
-                goto out;
-            }
-            perez = 1;
-            break;
-        }
-        case OPT_UNITS:
-            if (parse_num(optarg, &units) < 0 || (units != 1 && units != 2 && units != 3)) {
-                ret = cli_usage_error(&st, usage_sky, "--units: expected 1, 2 or 3");
-                goto out;
-            }
-            break;
-        case OPT_LAT:
-        case OPT_LON:
-        case OPT_TZ: {
-            double v;
-            if (parse_num(optarg, &v) < 0) {
-                ret = cli_usage_error(&st, usage_sky, "--lat/--lon/--tz: expected a number");
-                goto out;
-            }
-            *(c == OPT_LAT ? &vo.lat : c == OPT_LON ? &vo.lon : &vo.tz) = v;
-            site = 1;
-            break;
-        }
-        case OPT_TURB:
-            if (parse_num(optarg, &vo.turbidity) < 0 || !(vo.turbidity > 0)) {
-                ret = cli_usage_error(&st, usage_sky, "--turbidity: expected a number > 0");
-                goto out;
-            }
-            break;
-        case OPT_ZEN:
-        case OPT_SOLRAD: {
-            double v;
-            if (parse_num(optarg, &v) < 0 || v < 0) {
-                ret = cli_usage_error(&st, usage_sky, "--zenith/--solar-radiance: expected >= 0");
-                goto out;
-            }
-            *(c == OPT_ZEN ? &vo.zenith : &vo.solar_rad) = v;
-            break;
-        }
-        case OPT_HELP: usage_sky(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_sky, "bad option"); goto out;
-        }
-    }
-    int nargs = argc - optind;
+    sky_args a = {.units = 1};
+    lumx_sky_opts_init(&a.so);
+    lumx_skyvec_opts_init(&a.vo);
+    int ret = cli_parse(&st, sky_opts, &a, usage_sky, argc, argv);
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    lumx_sky_opts so = a.so;
+    lumx_skyvec_opts vo = a.vo;
+    /* what the matrix and the vector share (their defaults are the same) */
+    memcpy(vo.skycolor, so.skycolor, sizeof so.skycolor);
+    vo.rotation = so.rotation;
+    vo.sun_only = so.sun_only;
+    vo.solar = so.solar;
+    vo.dew_point = so.dew_point;
+    const char *to = a.to, *at = a.at, *cie = a.cie, *sensors = a.sensors;
+    int mf = a.mf, ng = a.ng, perez = a.perez, site = a.site, units = a.units;
+    int sky_opt = a.sky_opt || perez || site;
+    const double *g = a.g, *pz = a.pz;
+    int nargs = st.nops;
     if (sensors) {
         if (nargs != 1 || at) {
             ret = cli_usage_error(&st, usage_sky, "with --sensors, expected OUT only");
@@ -357,7 +301,7 @@ int cmd_sky(int argc, char **argv)
                                                   "coefficients do not depend on a sky)");
             goto out;
         }
-        ret = sensor_coeffs(&st, sensors, mf ? mf : 4, to, argv[argc - 1]);
+        ret = sensor_coeffs(&st, sensors, mf ? mf : 4, to, st.ops[nargs - 1]);
         goto out;
     }
     if (at ? nargs != 1 : nargs != 2) {
@@ -369,13 +313,13 @@ int cmd_sky(int argc, char **argv)
         ret = cli_usage_error(&st, usage_sky, "--cie, --perez, --lat/--lon/--tz need --at");
         goto out;
     }
-    const char *outp = argv[argc - 1];
+    const char *outp = st.ops[nargs - 1];
     lumx_format f;
     if ((ret = out_format(&st, to, outp, &f)) != 0)
         goto out;
     if (ng) {
-        memcpy(so.ground, g, sizeof g);
-        memcpy(vo.ground, g, sizeof g);
+        memcpy(so.ground, a.g, sizeof a.g);
+        memcpy(vo.ground, a.g, sizeof a.g);
     }
     lumx_source *src = NULL;
     lumx_weather *w = NULL;
@@ -404,7 +348,7 @@ int cmd_sky(int argc, char **argv)
             vo.type = LUMX_SKYVEC_PEREZ;
             vo.dir = pz[0];
             vo.dif = pz[1];
-            vo.units = (lumx_weather_units)(int)units;
+            vo.units = (lumx_weather_units)units;
             vo.sky_only = so.sky_only;
             if (so.daylight_only) {
                 ret = cli_usage_error(&st, usage_sky, "-u is for annual skies, not one vector");
@@ -454,7 +398,7 @@ int cmd_sky(int argc, char **argv)
             goto out;
         }
     } else {
-        if ((rc = lumx_weather_open(&w, argv[optind], &wo, &st.opts)) < 0) {
+        if ((rc = lumx_weather_open(&w, st.ops[0], &a.wo, &st.opts)) < 0) {
             ret = cli_fail(&st, rc);
             goto out;
         }
