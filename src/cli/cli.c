@@ -62,7 +62,7 @@ static void quote_arg(FILE *f, const char *a)
 }
 
 /* The history line: "lumx CMD" and the arguments in their original order,
- * less those cli_global_opt marked as not affecting the output (--threads:
+ * less those marked CLI_NOHIST as not affecting the output (--threads:
  * the bytes of an output are the same for any thread count, README). */
 static char *history_line(const cli_state *st)
 {
@@ -163,21 +163,16 @@ int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt,
     return EXIT_USAGE;
 }
 
-static int parse_tile(const char *s, uint32_t *r, uint32_t *c)
-{
-    uint64_t v[2];
-    if (cli_dims_parse(s, 2, 2, UINT64_C(1) << 24, v) < 0)
-        return -1;
-    *r = (uint32_t)v[0];
-    *c = (uint32_t)v[1];
-    return 0;
-}
-
 static int common_tile(const cli_opt *e, void *m, const char *s)
 {
     (void)e;
     lumx_opts *o = m;
-    return parse_tile(s, &o->tile_rows, &o->tile_cols) < 0 ? LUMX_EARG : 0;
+    uint64_t v[2];
+    if (cli_dims_parse(s, 2, 2, UINT64_C(1) << 24, v) < 0)
+        return LUMX_EARG;
+    o->tile_rows = (uint32_t)v[0];
+    o->tile_cols = (uint32_t)v[1];
+    return 0;
 }
 
 static int common_level(const cli_opt *e, void *m, const char *s)
@@ -232,60 +227,6 @@ const cli_opt cli_out_ext_opts[] = {
      "output [- = stdout]; format from the extension or --to", .label = "-o FILE"},
     {"to", 0, CLI_STR, CLI_AT(cli_out, to), "FMT", "lmx, ascii, float, double [lmx for stdout]"},
     {0}};
-
-int cli_global_opt(cli_state *st, int c, const char *arg)
-{
-    uint64_t u;
-    int i;
-    switch (c) {
-    case OPT_THREADS:
-        if (lumx_parse_u64(arg, &u) < 0 || u < 1 || u > 256) {
-            cli_error(st, "--threads: expected 1..256, got \"%s\"", arg);
-            return -1;
-        }
-        st->opts.threads = (unsigned)u;
-        cli_history_drop(st, arg);
-        return 1;
-    case OPT_MEM:
-        if (lumx_parse_size(arg, &st->opts.mem) < 0 || st->opts.mem < (1u << 20)) {
-            cli_error(st, "--mem: expected a size of at least 1M (e.g. 512M, 2G), got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_TMPDIR: st->opts.tmpdir = arg; return 1;
-    case OPT_LEVEL:
-        if (lumx_parse_int(arg, &i) < 0 || i < -7 || i > 22) {
-            cli_error(st, "--level: expected a zstd level -7..22, or 0 for raw tiles, got \"%s\"",
-                      arg);
-            return -1;
-        }
-        st->opts.level = i ? i : LUMX_LEVEL_RAW;
-        return 1;
-    case OPT_TILE:
-        if (parse_tile(arg, &st->opts.tile_rows, &st->opts.tile_cols) < 0) {
-            cli_error(st, "--tile: expected ROWSxCOLS (e.g. 64x1024), got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_DTYPE:
-        if (!strcmp(arg, "float32") || !strcmp(arg, "float") || !strcmp(arg, "f32"))
-            st->opts.dtype = LUMX_F32;
-        else if (!strcmp(arg, "float64") || !strcmp(arg, "double") || !strcmp(arg, "f64"))
-            st->opts.dtype = LUMX_F64;
-        else {
-            cli_error(st, "--dtype: expected float32 or float64, got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_NO_HISTORY: st->no_history = 1; return 1;
-    case OPT_ALLOW_NONFINITE: st->opts.allow_nonfinite = 1; return 1;
-    case OPT_FSYNC: st->opts.stream_flags |= LUMX_STREAM_FSYNC; return 1;
-    case OPT_PROGRESS: st->progress = 1; return 1;
-    case 'f': st->force = 1; return 1;
-    case 'q': st->quiet = 1; return 1;
-    default: return 0;
-    }
-}
 
 int cli_open_output(cli_state *st, const char *path, int binary, lumx_stream **out)
 {

@@ -54,51 +54,6 @@ const char *cli_man_find(const char *name);
 int cli_man_render(const char *page, const char *roff, FILE *out);
 extern const size_t cli_ncommands;
 
-/* Global options every command accepts.  Long-only codes start at 1000. */
-enum {
-    OPT_THREADS = 1000,
-    OPT_MEM,
-    OPT_TMPDIR,
-    OPT_LEVEL,
-    OPT_TILE,
-    OPT_NO_HISTORY,
-    OPT_ALLOW_NONFINITE,
-    OPT_FSYNC,
-    OPT_PROGRESS,
-    OPT_DTYPE,
-    OPT_HELP
-};
-
-#define CLI_GLOBAL_LONGOPTS                                                                   \
-    {"threads", required_argument, NULL, OPT_THREADS},                                         \
-        {"mem", required_argument, NULL, OPT_MEM},                                             \
-        {"tmpdir", required_argument, NULL, OPT_TMPDIR},                                       \
-        {"level", required_argument, NULL, OPT_LEVEL},                                         \
-        {"tile", required_argument, NULL, OPT_TILE},                                           \
-        {"no-history", no_argument, NULL, OPT_NO_HISTORY},                                     \
-        {"allow-nonfinite", no_argument, NULL, OPT_ALLOW_NONFINITE},                           \
-        {"fsync", no_argument, NULL, OPT_FSYNC},                                               \
-        {"progress", no_argument, NULL, OPT_PROGRESS},                                         \
-        {"dtype", required_argument, NULL, OPT_DTYPE},                                         \
-        {"force", no_argument, NULL, 'f'}, {"quiet", no_argument, NULL, 'q'},                  \
-        {"help", no_argument, NULL, OPT_HELP}
-
-#define CLI_GLOBAL_HELP                                                                        \
-    "Common options:\n"                                                                        \
-    "  --threads N        worker threads [all cores]\n"                                        \
-    "  --mem SIZE         memory budget, e.g. 512M [1/8 of RAM, 256M..4G]\n"                   \
-    "  --tmpdir DIR       where to spill [$TMPDIR or /tmp]\n"                                  \
-    "  --level N          zstd level of LMX output, 0 = raw tiles [1]\n"                      \
-    "  --tile RxC         tile grid of LMX output [about 1 MiB tiles]\n"                       \
-    "  --dtype T          element type: float32 or float64 [as the input]\n"                 \
-    "  --allow-nonfinite  pass NaN/Inf through instead of failing\n"                           \
-    "  --no-history       do not append this command line to the output header\n"             \
-    "  --fsync            fsync outputs before renaming them into place\n"                     \
-    "  -f, --force        write binary data to a terminal\n"                                   \
-    "  --progress         progress on stderr (commands that report it: trace)\n"                  \
-    "  -q, --quiet        no report on stderr\n"                                               \
-    "  --help             this text\n"
-
 typedef struct cli_state {
     const char *cmd; /* command name for messages */
     lumx_opts opts;
@@ -232,10 +187,6 @@ typedef struct cli_out {
     const char *path, *to;
 } cli_out;
 extern const cli_opt cli_out_opts[], cli_out_ext_opts[];
-
-/* Handle a global option returned by getopt_long.  Returns 1 if handled, 0
- * if not a global option, -1 on a bad value (message printed). */
-int cli_global_opt(cli_state *st, int c, const char *arg);
 
 /* Print "lumx <cmd>: <msg>" to stderr (stdout flushed first). */
 void cli_error(const cli_state *st, const char *fmt, ...) LUMX_PRINTF(2, 3);

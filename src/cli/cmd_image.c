@@ -6,91 +6,9 @@
 
 #include "cli.h"
 
-void usage_image(FILE *f)
-{
-    fprintf(f,
-            "Usage: lumx image split [options] IN PATTERN\n"
-            "       lumx image join [options] OUT PATTERN|PICTURE...\n"
-            "       lumx image sheet [options] IN OUT\n"
-            "       lumx image convert [options] IN OUT\n\n"
-            "split   one picture per column of a pixels x N matrix (rows = pixels of a\n"
-            "        pixel axis, or --size), named PATTERN with a %%d (frame_%%04d.exr);\n"
-            "        .hdr = Radiance RGBE, .exr = OpenEXR, .png = 8-bit preview.  With\n"
-            "        --multipart PATTERN is one EXR holding a part per column.\n"
-            "join    pictures of one size (window_%%03d.hdr, or a list) become one matrix:\n"
-            "        rows = pixels (a pixel axis with the first picture's view), a column\n"
-            "        per picture, 3 components: what rcontrib writes for an image view\n"
-            "        matrix, as one V matrix.  OUT: .lmx or \"-\" = LMX, else Radiance float.\n"
-            "sheet   a contact sheet of selected columns in one picture.\n"
-            "convert a picture (HDR or EXR; --part N of a multi-part EXR) or one column\n"
-            "        (--col) of a pixels x N matrix to HDR, EXR or a PNG preview.\n\n"
-            "Selection (split, sheet, convert):\n"
-            "  --cols LIST        columns, e.g. 0-23,100 [all; convert: 0]\n"
-            "  --col N            one column\n"
-            "  --time T[..T2]     columns of a time axis between two times (MM-DDTHH:MM),\n"
-            "                     or the one nearest a time\n"
-            "  --size WxH         picture size when the rows are not a pixel axis\n"
-            "  --part N           convert: part N of a multi-part EXR [0]\n"
-            "  --number column|time  number split files by column or by the index in the\n"
-            "                     full time series [time for a time axis]\n"
-            "Pictures:\n"
-            "  --to hdr|exr|png   the picture format [from the output name]\n"
-            "  --float            EXR 32-bit float channels [half]\n"
-            "  --compression C    EXR: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa,\n"
-            "                     dwab [zip]\n"
-            "  --tile-size N      EXR tiled with N x N tiles [scanlines]\n"
-            "  --luminance        EXR: one Y channel\n"
-            "  --flat             HDR: flat scanlines [run-length]\n"
-            "  --exposure E       HDR: multiply by E and record EXPOSURE=E\n"
-            "  --multipart        split: one multi-part EXR\n"
-            "  --count N          join: the pattern names exactly N files [up to the first\n"
-            "                     missing one]\n"
-            "  --across N, --shrink K, --gap G   sheet: pictures per row [about square],\n"
-            "                     reduction factor [1], black pixels between [2]\n"
-            "PNG previews:\n"
-            "  --falsecolor       false colour with a legend [tone-mapped]\n"
-            "  --scale V          top of the false colour scale [a round value above the\n"
-            "                     99th percentile]\n"
-            "  --decades N        log scale over N decades [linear]\n"
-            "  --ndiv N           legend divisions [8]\n"
-            "  --multiplier M     value to lux or cd/m2 [179 for Radiance watts, else 1]\n"
-            "  --label TEXT       legend units [lux or cd/m2 from the units]\n"
-            "  --no-legend        no legend\n"
-            "  --png-exposure E   tone mapping exposure [automatic]\n\n" CLI_GLOBAL_HELP);
-}
-
-enum {
-    OPT_COLS = 1,
-    OPT_COL,
-    OPT_TIME,
-    OPT_SIZE,
-    OPT_NUMBER,
-    OPT_FLOAT,
-    OPT_COMPRESSION,
-    OPT_TILE_EXR,
-    OPT_LUMINANCE,
-    OPT_FLAT,
-    OPT_EXPOSURE,
-    OPT_MULTIPART,
-    OPT_COUNT,
-    OPT_ACROSS,
-    OPT_SHRINK,
-    OPT_GAP,
-    OPT_FALSECOLOR,
-    OPT_SCALE,
-    OPT_DECADES,
-    OPT_NDIV,
-    OPT_MULT,
-    OPT_LABEL,
-    OPT_NOLEGEND,
-    OPT_PNGEXPO,
-    OPT_PART,
-    OPT_TO
-};
-
 typedef struct img_args {
     const char *cols, *time;
-    int64_t col;
+    int64_t col; /* -1: none */
     uint32_t width, height;
     int number; /* -1 auto, 0 column, 1 time */
     uint64_t count;
@@ -99,6 +17,103 @@ typedef struct img_args {
     const char *to;
     lumx_frames_opts fo;
 } img_args;
+
+static int parse_size(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    img_args *a = m;
+    uint64_t v[2];
+    if (cli_dims_parse(s, 2, 2, LUMX_IMAGE_MAX_DIM, v) < 0)
+        return LUMX_EARG;
+    a->width = (uint32_t)v[0];
+    a->height = (uint32_t)v[1];
+    return 0;
+}
+
+static int parse_compression(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    return lumx_exr_compression_parse(s, m);
+}
+
+#define POSITIVE(name, member, arg, help)                                                     \
+    {name, 0, CLI_DOUBLE, CLI_AT(img_args, member), arg, help, .lo = 0, .hi = HUGE_VAL,        \
+     .flags = CLI_GT, .expect = "a positive number"}
+
+static const cli_opt image_opts[] = {
+    CLI_COL(21),
+    {"cols", 0, CLI_STR, CLI_AT(img_args, cols), "LIST", "columns, e.g. 0-23,100 [all; convert: 0]"},
+    {"col", 0, CLI_UINT, CLI_AT(img_args, col), "N", "one column", .lo = 0, .hi = LUMX_MAX_DIM,
+     .expect = "a column number"},
+    {"time", 0, CLI_STR, CLI_AT(img_args, time), "T[..T2]",
+     "columns of a time axis between two times (MM-DDTHH:MM),\nor the one nearest a time"},
+    {"size", 0, CLI_CALL, CLI_WHOLE(img_args), "WxH",
+     "picture size when the rows are not a pixel axis", .parse = parse_size, .expect = "WxH"},
+    {"part", 0, CLI_INT, CLI_AT(img_args, part), "N", "convert: part N of a multi-part EXR [0]",
+     .lo = 0, .hi = 100000, .expect = "a part number"},
+    {"number", 0, CLI_ENUM, CLI_AT(img_args, number), "column|time",
+     "number split files by column or by the index in the\nfull time series [time for a time axis]",
+     .names = (const cli_name[]){{"column", 0}, {"time", 1}, {NULL, 0}}},
+    CLI_LINE("Pictures:"),
+    {"to", 0, CLI_STR, CLI_AT(img_args, to), "hdr|exr|png", "the picture format [from the output name]"},
+    {"float", 0, CLI_FLAG, CLI_AT(img_args, fo.w.exr_float), NULL, "EXR 32-bit float channels [half]"},
+    {"compression", 0, CLI_CALL, CLI_AT(img_args, fo.w.compression), "C",
+     "EXR: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa,\ndwab [zip]",
+     .parse = parse_compression},
+    {"tile-size", 0, CLI_UINT, CLI_AT(img_args, fo.w.tile), "N",
+     "EXR tiled with N x N tiles [scanlines]", .lo = 1, .hi = 65536, .expect = "1..65536"},
+    {"luminance", 0, CLI_FLAG, CLI_AT(img_args, fo.w.luminance), NULL, "EXR: one Y channel"},
+    {"flat", 0, CLI_FLAG, CLI_AT(img_args, fo.w.flat), NULL, "HDR: flat scanlines [run-length]"},
+    POSITIVE("exposure", fo.w.exposure, "E", "HDR: multiply by E and record EXPOSURE=E"),
+    {"multipart", 0, CLI_FLAG, CLI_AT(img_args, fo.multipart), NULL, "split: one multi-part EXR"},
+    {"count", 0, CLI_UINT, CLI_AT(img_args, count), "N",
+     "join: the pattern names exactly N files [up to the first\nmissing one]", .lo = 1,
+     .hi = HUGE_VAL, .expect = "a positive count"},
+    {"across", 0, CLI_UINT, CLI_AT(img_args, across), "N",
+     "sheet: pictures per row [about square],\nreduction factor [1], black pixels between [2]",
+     .label = "--across N, --shrink K, --gap G", .lo = 1, .hi = 100000,
+     .expect = "a positive count"},
+    {"shrink", 0, CLI_UINT, CLI_AT(img_args, shrink), "K", .lo = 1, .hi = 1u << 16,
+     .expect = "a positive factor"},
+    {"gap", 0, CLI_UINT, CLI_AT(img_args, gap), "G", .lo = 0, .hi = 1u << 16, .expect = "pixels"},
+    CLI_LINE("PNG previews:"),
+    {"falsecolor", 0, CLI_FLAG, CLI_AT(img_args, fo.png.falsecolor), NULL,
+     "false colour with a legend [tone-mapped]"},
+    POSITIVE("scale", fo.png.scale, "V",
+             "top of the false colour scale [a round value above the\n99th percentile]"),
+    {"decades", 0, CLI_INT, CLI_AT(img_args, fo.png.decades), "N",
+     "log scale over N decades [linear]", .lo = 1, .hi = 20, .expect = "1..20"},
+    {"ndiv", 0, CLI_INT, CLI_AT(img_args, fo.png.ndiv), "N", "legend divisions [8]", .lo = 1,
+     .hi = 64, .expect = "1..64"},
+    POSITIVE("multiplier", fo.png.multiplier, "M",
+             "value to lux or cd/m2 [179 for Radiance watts, else 1]"),
+    {"label", 0, CLI_STR, CLI_AT(img_args, fo.png.label), "TEXT",
+     "legend units [lux or cd/m2 from the units]"},
+    {"no-legend", 0, CLI_SET, CLI_AT(img_args, fo.png.legend), NULL, "no legend", .ival = -1},
+    POSITIVE("png-exposure", fo.png.exposure, "E", "tone mapping exposure [automatic]"),
+    {0}};
+
+void usage_image(FILE *f)
+{
+    fputs("Usage: lumx image split [options] IN PATTERN\n"
+          "       lumx image join [options] OUT PATTERN|PICTURE...\n"
+          "       lumx image sheet [options] IN OUT\n"
+          "       lumx image convert [options] IN OUT\n\n"
+          "split   one picture per column of a pixels x N matrix (rows = pixels of a\n"
+          "        pixel axis, or --size), named PATTERN with a %d (frame_%04d.exr);\n"
+          "        .hdr = Radiance RGBE, .exr = OpenEXR, .png = 8-bit preview.  With\n"
+          "        --multipart PATTERN is one EXR holding a part per column.\n"
+          "join    pictures of one size (window_%03d.hdr, or a list) become one matrix:\n"
+          "        rows = pixels (a pixel axis with the first picture's view), a column\n"
+          "        per picture, 3 components: what rcontrib writes for an image view\n"
+          "        matrix, as one V matrix.  OUT: .lmx or \"-\" = LMX, else Radiance float.\n"
+          "sheet   a contact sheet of selected columns in one picture.\n"
+          "convert a picture (HDR or EXR; --part N of a multi-part EXR) or one column\n"
+          "        (--col) of a pixels x N matrix to HDR, EXR or a PNG preview.\n\n"
+          "Selection (split, sheet, convert):\n",
+          f);
+    cli_help(f, image_opts);
+}
 
 /* "0-23,100" into ranges within the columns of the matrix. */
 static int parse_cols(const char *s, uint64_t ncols, lumx_range **out, size_t *n)
@@ -425,49 +440,11 @@ static int do_convert(cli_state *st, img_args *a, const char *in, const char *ou
     return ret;
 }
 
-static int parse_u32(const char *s, uint32_t lo, uint32_t hi, uint32_t *out)
-{
-    uint64_t u;
-    if (lumx_parse_u64(s, &u) < 0 || u < lo || u > hi)
-        return -1;
-    *out = (uint32_t)u;
-    return 0;
-}
-
 int cmd_image(int argc, char **argv)
 {
-    static const struct option lopts[] = {
-        {"cols", required_argument, NULL, OPT_COLS},
-        {"col", required_argument, NULL, OPT_COL},
-        {"time", required_argument, NULL, OPT_TIME},
-        {"size", required_argument, NULL, OPT_SIZE},
-        {"number", required_argument, NULL, OPT_NUMBER},
-        {"float", no_argument, NULL, OPT_FLOAT},
-        {"compression", required_argument, NULL, OPT_COMPRESSION},
-        {"tile-size", required_argument, NULL, OPT_TILE_EXR},
-        {"luminance", no_argument, NULL, OPT_LUMINANCE},
-        {"flat", no_argument, NULL, OPT_FLAT},
-        {"exposure", required_argument, NULL, OPT_EXPOSURE},
-        {"multipart", no_argument, NULL, OPT_MULTIPART},
-        {"count", required_argument, NULL, OPT_COUNT},
-        {"across", required_argument, NULL, OPT_ACROSS},
-        {"shrink", required_argument, NULL, OPT_SHRINK},
-        {"gap", required_argument, NULL, OPT_GAP},
-        {"falsecolor", no_argument, NULL, OPT_FALSECOLOR},
-        {"scale", required_argument, NULL, OPT_SCALE},
-        {"decades", required_argument, NULL, OPT_DECADES},
-        {"ndiv", required_argument, NULL, OPT_NDIV},
-        {"multiplier", required_argument, NULL, OPT_MULT},
-        {"label", required_argument, NULL, OPT_LABEL},
-        {"no-legend", no_argument, NULL, OPT_NOLEGEND},
-        {"png-exposure", required_argument, NULL, OPT_PNGEXPO},
-        {"part", required_argument, NULL, OPT_PART},
-        {"to", required_argument, NULL, OPT_TO},
-        CLI_GLOBAL_LONGOPTS,
-        {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "image", argc, argv);
-    int ret = EXIT_OK, c;
+    int ret = EXIT_OK;
     img_args a;
     memset(&a, 0, sizeof a);
     a.col = -1;
@@ -485,119 +462,11 @@ int cmd_image(int argc, char **argv)
                                                 "convert");
         goto out;
     }
-    argc--;
-    argv++;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        const char *bad = NULL;
-        double d;
-        uint64_t u;
-        switch (c) {
-        case OPT_COLS: a.cols = optarg; break;
-        case OPT_COL:
-            if (lumx_parse_u64(optarg, &u) < 0 || u > LUMX_MAX_DIM)
-                bad = "--col: expected a column number";
-            a.col = (int64_t)u;
-            break;
-        case OPT_TIME: a.time = optarg; break;
-        case OPT_SIZE: {
-            unsigned w, h;
-            int n = 0;
-            if (sscanf(optarg, "%ux%u%n", &w, &h, &n) != 2 || optarg[n] || !w || !h ||
-                w > LUMX_IMAGE_MAX_DIM || h > LUMX_IMAGE_MAX_DIM)
-                bad = "--size: expected WxH";
-            a.width = w;
-            a.height = h;
-            break;
-        }
-        case OPT_NUMBER:
-            if (!strcmp(optarg, "column"))
-                a.number = 0;
-            else if (!strcmp(optarg, "time"))
-                a.number = 1;
-            else
-                bad = "--number: expected column or time";
-            break;
-        case OPT_FLOAT: a.fo.w.exr_float = 1; break;
-        case OPT_COMPRESSION:
-            if (lumx_exr_compression_parse(optarg, &a.fo.w.compression) < 0)
-                bad = lumx_errmsg();
-            break;
-        case OPT_TILE_EXR:
-            if (parse_u32(optarg, 1, 65536, &a.fo.w.tile) < 0)
-                bad = "--tile-size: expected 1..65536";
-            break;
-        case OPT_LUMINANCE: a.fo.w.luminance = 1; break;
-        case OPT_FLAT: a.fo.w.flat = 1; break;
-        case OPT_EXPOSURE:
-            if (lumx_parse_double(optarg, &a.fo.w.exposure) < 0 || !(a.fo.w.exposure > 0))
-                bad = "--exposure: expected a positive number";
-            break;
-        case OPT_MULTIPART: a.fo.multipart = 1; break;
-        case OPT_COUNT:
-            if (lumx_parse_u64(optarg, &a.count) < 0 || !a.count)
-                bad = "--count: expected a positive count";
-            break;
-        case OPT_ACROSS:
-            if (parse_u32(optarg, 1, 100000, &a.across) < 0)
-                bad = "--across: expected a positive count";
-            break;
-        case OPT_SHRINK:
-            if (parse_u32(optarg, 1, 1u << 16, &a.shrink) < 0)
-                bad = "--shrink: expected a positive factor";
-            break;
-        case OPT_GAP:
-            if (parse_u32(optarg, 0, 1u << 16, &a.gap) < 0)
-                bad = "--gap: expected pixels";
-            break;
-        case OPT_FALSECOLOR: a.fo.png.falsecolor = 1; break;
-        case OPT_SCALE:
-            if (lumx_parse_double(optarg, &a.fo.png.scale) < 0 || !(a.fo.png.scale > 0))
-                bad = "--scale: expected a positive number";
-            break;
-        case OPT_DECADES:
-            if (lumx_parse_double(optarg, &d) < 0 || d < 1 || d > 20 || d != floor(d))
-                bad = "--decades: expected 1..20";
-            a.fo.png.decades = (int)d;
-            break;
-        case OPT_NDIV:
-            if (lumx_parse_double(optarg, &d) < 0 || d < 1 || d > 64 || d != floor(d))
-                bad = "--ndiv: expected 1..64";
-            a.fo.png.ndiv = (int)d;
-            break;
-        case OPT_MULT:
-            if (lumx_parse_double(optarg, &a.fo.png.multiplier) < 0 || !(a.fo.png.multiplier > 0))
-                bad = "--multiplier: expected a positive number";
-            break;
-        case OPT_LABEL: a.fo.png.label = optarg; break;
-        case OPT_NOLEGEND: a.fo.png.legend = -1; break;
-        case OPT_PNGEXPO:
-            if (lumx_parse_double(optarg, &a.fo.png.exposure) < 0 || !(a.fo.png.exposure > 0))
-                bad = "--png-exposure: expected a positive number";
-            break;
-        case OPT_PART:
-            if (lumx_parse_double(optarg, &d) < 0 || d < 0 || d > 100000 || d != floor(d))
-                bad = "--part: expected a part number";
-            a.part = (int)d;
-            break;
-        case OPT_TO: a.to = optarg; break;
-        case OPT_HELP: usage_image(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_image, "bad option"); goto out;
-        }
-        if (bad) {
-            ret = cli_usage_error(&st, usage_image, "%s", bad);
-            goto out;
-        }
-    }
-    int nargs = argc - optind;
-    char **args = argv + optind;
+    if ((ret = cli_parse(&st, image_opts, &a, usage_image, argc - 1, argv + 1)) != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    int nargs = st.nops;
+    char **args = st.ops;
     if (!strcmp(sub, "join")) {
         if (nargs < 2) {
             ret = cli_usage_error(&st, usage_image, "join: expected OUT and pictures");

@@ -7,74 +7,9 @@
 #include "cli.h"
 #include "lumx/lumx_trace.h"
 
-void usage_trace(FILE *f)
-{
-    fprintf(f,
-            "Usage: lumx trace MODE --window SPEC [options] -o OUT SCENE...\n\n"
-            "Trace a Radiance scene (polygon ring sphere cylinder cone and their inverses;\n"
-            "plastic metal trans glass glow light source alias; !genbox and !xform lines\n"
-            "are interpreted, nothing is executed) into matrices with a Monte Carlo error\n"
-            "estimate (printed, and stored in the header as meta.trace.*).\n\n"
-            "MODE (one of):\n"
-            "  --daylight         D: rows Klems bins of the window group, columns sky\n"
-            "                     patches MF:n with the ground first (genklemsamp|rcontrib)\n"
-            "  --sensors FILE     V: rows sensors (x y z dx dy dz per line), columns Klems\n"
-            "                     bins; irradiance per unit window radiance (rcontrib -I+)\n"
-            "  --view VIEW        V: rows pixels of a view (a .vf file or options such as\n"
-            "                     \"-vf room.vf -vh 60\"), scanlines top to bottom; radiance\n"
-            "                     per unit window radiance, averaged over each pixel\n"
-            "  --res WxH          image size for --view [512x512, reduced to the view's\n"
-            "                     aspect as vwrays -x -y does]\n\n"
-            "Windows:\n"
-            "  --window SPEC      PATTERNS[:name=N][:up=X|Y|Z|x,y,z][:basis=kf|kh|kq];\n"
-            "                     polygons whose modifier or name matches a comma-separated\n"
-            "                     shell pattern; the normal (area-weighted) must point into\n"
-            "                     the room; up and basis default to the polygons'\n"
-            "                     #@rfluxmtx u= h= directive, else +Z (+Y if |Nz| >= 0.7)\n"
-            "                     and Klems full.  Repeat for several groups (V: one run).\n"
-            "  -o OUT             output; with several groups it must contain %%s\n"
-            "                     (replaced by the group name), e.g. -o v_%%s.lmx\n"
-            "  --to FMT           lmx, ascii, float, double [from OUT's extension]\n\n"
-            "Sampling:\n"
-            "  --samples N        per row, rounded up to batches x 2^k [D 1024, V 16384,\n"
-            "                     pixels 256]\n"
-            "  --batches N        independent batches for the error estimate [16]\n"
-            "  --time SECONDS     repeat rounds of batches until the time is used\n"
-            "  --target-error E   repeat rounds until every row's relative standard error\n"
-            "                     of its sum is <= E (floored at 1%% of the brightest row)\n"
-            "  --seed N           [1]; same seed, same output for any --threads\n"
-            "  --resume           (MPI) reuse the rows an interrupted run kept beside -o,\n"
-            "                     trace only the missing ones (see lumx-mpi(7))\n"
-            "  --bounces N        diffuse bounces, as Radiance -ab [D 1, V 12]\n"
-            "  --no-nee           V: blind hemisphere sampling (as rcontrib), no window\n"
-            "                     sampling; for comparisons\n"
-            "  --split N          D: rays per diffuse hit at the first bounce [32]\n"
-            "  --mf N             D: Reinhart sky subdivision [1]\n"
-            "  --klems-sampling M D: uniform (theta uniform, genklemsamp) or cosine\n"
-            "                     (projected solid angle, rfluxmtx) [uniform]\n\n" CLI_GLOBAL_HELP);
-}
-
-enum {
-    OPT_DAYLIGHT = 1,
-    OPT_SENSORS,
-    OPT_WINDOW,
-    OPT_TO,
-    OPT_SAMPLES,
-    OPT_BATCHES,
-    OPT_TIME,
-    OPT_TARGET,
-    OPT_SEED,
-    OPT_BOUNCES,
-    OPT_NONEE,
-    OPT_SPLIT,
-    OPT_MF,
-    OPT_KSAMP,
-    OPT_VIEW,
-    OPT_RES,
-    OPT_RESUME
-};
-
 #define MAXWIN 256
+
+enum { MODE_DAYLIGHT = 1, MODE_SENSORS, MODE_VIEW };
 
 typedef struct win_arg {
     char *buf;
@@ -87,7 +22,7 @@ static int parse_window(char *s, lumx_window_spec *w)
     char *save = NULL;
     char *tok = strtok_r(s, ":", &save);
     if (!tok || !*tok)
-        return lumx_fail(LUMX_EARG, "--window: no pattern");
+        return lumx_fail(LUMX_EARG, "no pattern");
     w->patterns = tok;
     while ((tok = strtok_r(NULL, ":", &save))) {
         if (!strncmp(tok, "name=", 5) && tok[5]) {
@@ -101,7 +36,7 @@ static int parse_window(char *s, lumx_window_spec *w)
             else if (!strcmp(b, "kq") || !strcmp(b, "quarter"))
                 w->basis = LUMX_KLEMS_QUARTER;
             else
-                return lumx_fail(LUMX_EARG, "--window: basis=%s: expected kf, kh or kq", b);
+                return lumx_fail(LUMX_EARG, "basis=%s: expected kf, kh or kq", b);
         } else if (!strncmp(tok, "up=", 3)) {
             const char *u = tok + 3;
             double v[3] = {0, 0, 0};
@@ -128,12 +63,133 @@ static int parse_window(char *s, lumx_window_spec *w)
             memcpy(w->up, v, sizeof v);
             w->has_up = 1;
         } else {
-            return lumx_fail(LUMX_EARG, "--window: unknown field \"%s\" (name=, up=, basis=)", tok);
+            return lumx_fail(LUMX_EARG, "unknown field \"%s\" (name=, up=, basis=)", tok);
         }
     }
     return 0;
 bad:
-    return lumx_fail(LUMX_EARG, "--window: %s: expected up=X|Y|Z (optionally signed) or x,y,z", tok);
+    return lumx_fail(LUMX_EARG, "%s: expected up=X|Y|Z (optionally signed) or x,y,z", tok);
+}
+
+typedef struct trace_args {
+    lumx_trace_opts to;
+    int daylight, resume;
+    const char *sensors, *view, *outp, *fmt;
+    uint32_t res[2];
+    win_arg win[MAXWIN];
+    size_t nwin;
+} trace_args;
+
+static int parse_res(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    uint32_t *res = m;
+    uint64_t v[2];
+    if (cli_dims_parse(s, 2, 2, 16384, v) < 0)
+        return LUMX_EARG;
+    res[0] = (uint32_t)v[0];
+    res[1] = (uint32_t)v[1];
+    return 0;
+}
+
+/* One more window group (the option may repeat). */
+static int add_window(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    trace_args *a = m;
+    if (a->nwin == MAXWIN)
+        return lumx_fail(LUMX_EARG, "more than %d groups", MAXWIN);
+    char *buf = cli_strdup(s);
+    if (!buf)
+        return LUMX_ENOMEM;
+    int rc = parse_window(buf, &a->win[a->nwin].spec);
+    if (rc < 0) {
+        free(buf);
+        return rc;
+    }
+    a->win[a->nwin++].buf = buf;
+    return 0;
+}
+
+static const cli_opt trace_opts[] = {
+    CLI_COL(21),
+    {"daylight", 0, CLI_FLAG, CLI_AT(trace_args, daylight), NULL,
+     "D: rows Klems bins of the window group, columns sky\n"
+     "patches MF:n with the ground first (genklemsamp|rcontrib)"},
+    {"sensors", 0, CLI_STR, CLI_AT(trace_args, sensors), "FILE",
+     "V: rows sensors (x y z dx dy dz per line), columns Klems\n"
+     "bins; irradiance per unit window radiance (rcontrib -I+)"},
+    {"view", 0, CLI_STR, CLI_AT(trace_args, view), "VIEW",
+     "V: rows pixels of a view (a .vf file or options such as\n"
+     "\"-vf room.vf -vh 60\"), scanlines top to bottom; radiance\n"
+     "per unit window radiance, averaged over each pixel"},
+    {"res", 0, CLI_CALL, CLI_AT(trace_args, res), "WxH",
+     "image size for --view [512x512, reduced to the view's\naspect as vwrays -x -y does]",
+     .parse = parse_res, .expect = "WxH (1..16384)"},
+    CLI_LINE(""),
+    CLI_LINE("Windows:"),
+    {"window", 0, CLI_CALL, CLI_WHOLE(trace_args), "SPEC",
+     "PATTERNS[:name=N][:up=X|Y|Z|x,y,z][:basis=kf|kh|kq];\n"
+     "polygons whose modifier or name matches a comma-separated\n"
+     "shell pattern; the normal (area-weighted) must point into\n"
+     "the room; up and basis default to the polygons'\n"
+     "#@rfluxmtx u= h= directive, else +Z (+Y if |Nz| >= 0.7)\n"
+     "and Klems full.  Repeat for several groups (V: one run).",
+     .parse = add_window},
+    {"output", 'o', CLI_STR, CLI_AT(trace_args, outp), "OUT",
+     "output; with several groups it must contain %s\n"
+     "(replaced by the group name), e.g. -o v_%s.lmx",
+     .label = "-o OUT"},
+    {"to", 0, CLI_STR, CLI_AT(trace_args, fmt), "FMT",
+     "lmx, ascii, float, double [from OUT's extension]"},
+    CLI_LINE(""),
+    CLI_LINE("Sampling:"),
+    {"samples", 0, CLI_UINT, CLI_AT(trace_args, to.samples), "N",
+     "per row, rounded up to batches x 2^k [D 1024, V 16384,\npixels 256]", .lo = 1,
+     .hi = 17179869184.0, .expect = "1..2^34"},
+    {"batches", 0, CLI_UINT, CLI_AT(trace_args, to.batches), "N",
+     "independent batches for the error estimate [16]", .lo = 2, .hi = 4096,
+     .expect = "2..4096"},
+    {"time", 0, CLI_DOUBLE, CLI_AT(trace_args, to.time_limit), "SECONDS",
+     "repeat rounds of batches until the time is used", .lo = 0, .hi = 1e7, .flags = CLI_GT,
+     .expect = "seconds > 0"},
+    {"target-error", 0, CLI_DOUBLE, CLI_AT(trace_args, to.target_error), "E",
+     "repeat rounds until every row's relative standard error\n"
+     "of its sum is <= E (floored at 1% of the brightest row)",
+     .lo = 0, .hi = 1, .flags = CLI_GT | CLI_LT, .expect = "0 < E < 1"},
+    {"seed", 0, CLI_UINT, CLI_AT(trace_args, to.seed), "N",
+     "[1]; same seed, same output for any --threads", .expect = "an integer"},
+    {"resume", 0, CLI_FLAG, CLI_AT(trace_args, resume), NULL,
+     "(MPI) reuse the rows an interrupted run kept beside -o,\n"
+     "trace only the missing ones (see lumx-mpi(7))"},
+    {"bounces", 0, CLI_INT, CLI_AT(trace_args, to.bounces), "N",
+     "diffuse bounces, as Radiance -ab [D 1, V 12]", .lo = 0, .hi = 1000, .expect = "0..1000"},
+    {"no-nee", 0, CLI_SET, CLI_AT(trace_args, to.nee), NULL,
+     "V: blind hemisphere sampling (as rcontrib), no window\nsampling; for comparisons",
+     .ival = 0},
+    {"split", 0, CLI_INT, CLI_AT(trace_args, to.split), "N",
+     "D: rays per diffuse hit at the first bounce [32]", .lo = 1, .hi = 65536,
+     .expect = "1..65536"},
+    {"mf", 0, CLI_INT, CLI_AT(trace_args, to.mf), "N", "D: Reinhart sky subdivision [1]", .lo = 1,
+     .hi = 64, .expect = "1..64"},
+    {"klems-sampling", 0, CLI_ENUM, CLI_AT(trace_args, to.ksamp), "M",
+     "D: uniform (theta uniform, genklemsamp) or cosine\n"
+     "(projected solid angle, rfluxmtx) [uniform]",
+     .names = (const cli_name[]){{"uniform", LUMX_KSAMP_UNIFORM},
+                                 {"cosine", LUMX_KSAMP_COSINE},
+                                 {NULL, 0}}},
+    {0}};
+
+void usage_trace(FILE *f)
+{
+    fputs("Usage: lumx trace MODE --window SPEC [options] -o OUT SCENE...\n\n"
+          "Trace a Radiance scene (polygon ring sphere cylinder cone and their inverses;\n"
+          "plastic metal trans glass glow light source alias; !genbox and !xform lines\n"
+          "are interpreted, nothing is executed) into matrices with a Monte Carlo error\n"
+          "estimate (printed, and stored in the header as meta.trace.*).\n\n"
+          "MODE (one of):\n",
+          f);
+    cli_help(f, trace_opts);
 }
 
 typedef struct prog {
@@ -205,169 +261,33 @@ static int out_name(char *buf, size_t n, const char *pat, const char *name)
 
 int cmd_trace(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"daylight", no_argument, NULL, OPT_DAYLIGHT},
-                                          {"sensors", required_argument, NULL, OPT_SENSORS},
-                                          {"window", required_argument, NULL, OPT_WINDOW},
-                                          {"to", required_argument, NULL, OPT_TO},
-                                          {"samples", required_argument, NULL, OPT_SAMPLES},
-                                          {"batches", required_argument, NULL, OPT_BATCHES},
-                                          {"time", required_argument, NULL, OPT_TIME},
-                                          {"target-error", required_argument, NULL, OPT_TARGET},
-                                          {"seed", required_argument, NULL, OPT_SEED},
-                                          {"bounces", required_argument, NULL, OPT_BOUNCES},
-                                          {"no-nee", no_argument, NULL, OPT_NONEE},
-                                          {"split", required_argument, NULL, OPT_SPLIT},
-                                          {"mf", required_argument, NULL, OPT_MF},
-                                          {"klems-sampling", required_argument, NULL, OPT_KSAMP},
-                                          {"view", required_argument, NULL, OPT_VIEW},
-                                          {"res", required_argument, NULL, OPT_RES},
-                                          {"resume", no_argument, NULL, OPT_RESUME},
-                                          {"output", required_argument, NULL, 'o'},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "trace", argc, argv);
-    lumx_trace_opts to;
-    lumx_trace_opts_init(&to);
-    int resume = 0;
+    trace_args a = {.res = {512, 512}};
+    lumx_trace_opts_init(&a.to);
+    int ret = cli_parse(&st, trace_opts, &a, usage_trace, argc, argv);
     void *mh = NULL; /* distributed tracing (MPI ranks or --resume) */
-    lumx_trace_dist dist;
-    int mode = 0, c, ret = EXIT_OK;
-    const char *sensors = NULL, *outp = NULL, *fmt = NULL, *view = NULL;
-    uint32_t resw = 512, resh = 512;
-    win_arg win[MAXWIN];
-    size_t nwin = 0;
-    lumx_window_spec specs[MAXWIN];
     lumx_scene *sc = NULL;
     lumx_trace_result *res = NULL;
     double *pts = NULL;
-    uint64_t npts = 0, u;
-    double d;
-    int i;
+    if (ret != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    lumx_trace_opts to = a.to;
+    int resume = a.resume;
+    lumx_trace_dist dist;
+    const char *sensors = a.sensors, *outp = a.outp, *fmt = a.fmt, *view = a.view;
+    uint32_t resw = a.res[0], resh = a.res[1];
+    size_t nwin = a.nwin;
+    lumx_window_spec specs[MAXWIN];
+    uint64_t npts = 0;
     prog pg = {0, 0};
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "fqo:", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case OPT_DAYLIGHT:
-        case OPT_SENSORS:
-        case OPT_VIEW:
-            if (mode && mode != c) {
-                ret = cli_usage_error(&st, usage_trace, "give one of --daylight, --sensors, --view");
-                goto out;
-            }
-            mode = c;
-            if (c == OPT_SENSORS)
-                sensors = optarg;
-            if (c == OPT_VIEW)
-                view = optarg;
-            break;
-        case OPT_RESUME: resume = 1; break;
-        case OPT_RES: {
-            unsigned a, b;
-            int nn = 0;
-            if (sscanf(optarg, "%ux%u%n", &a, &b, &nn) != 2 || optarg[nn] || !a || !b ||
-                a > 16384 || b > 16384) {
-                ret = cli_usage_error(&st, usage_trace, "--res: expected WxH (1..16384)");
-                goto out;
-            }
-            resw = a;
-            resh = b;
-            break;
-        }
-        case OPT_WINDOW:
-            if (nwin == MAXWIN) {
-                ret = cli_usage_error(&st, NULL, "more than %d --window groups", MAXWIN);
-                goto out;
-            }
-            win[nwin].buf = strdup(optarg);
-            if (!win[nwin].buf || parse_window(win[nwin].buf, &win[nwin].spec) < 0) {
-                free(win[nwin].buf);
-                ret = cli_usage_error(&st, NULL, "%s", lumx_errmsg());
-                goto out;
-            }
-            nwin++;
-            break;
-        case 'o': outp = optarg; break;
-        case OPT_TO: fmt = optarg; break;
-        case OPT_SAMPLES:
-            if (lumx_parse_u64(optarg, &u) < 0 || !u || u > (UINT64_C(1) << 34)) {
-                ret = cli_usage_error(&st, usage_trace, "--samples: expected 1..2^34");
-                goto out;
-            }
-            to.samples = u;
-            break;
-        case OPT_BATCHES:
-            if (lumx_parse_u64(optarg, &u) < 0 || u < 2 || u > 4096) {
-                ret = cli_usage_error(&st, usage_trace, "--batches: expected 2..4096");
-                goto out;
-            }
-            to.batches = (unsigned)u;
-            break;
-        case OPT_TIME:
-            if (lumx_parse_double(optarg, &d) < 0 || !(d > 0) || d > 1e7) {
-                ret = cli_usage_error(&st, usage_trace, "--time: expected seconds > 0");
-                goto out;
-            }
-            to.time_limit = d;
-            break;
-        case OPT_TARGET:
-            if (lumx_parse_double(optarg, &d) < 0 || !(d > 0) || d >= 1) {
-                ret = cli_usage_error(&st, usage_trace, "--target-error: expected 0 < E < 1");
-                goto out;
-            }
-            to.target_error = d;
-            break;
-        case OPT_SEED:
-            if (lumx_parse_u64(optarg, &u) < 0) {
-                ret = cli_usage_error(&st, usage_trace, "--seed: expected an integer");
-                goto out;
-            }
-            to.seed = u;
-            break;
-        case OPT_BOUNCES:
-            if (lumx_parse_int(optarg, &i) < 0 || i < 0 || i > 1000) {
-                ret = cli_usage_error(&st, usage_trace, "--bounces: expected 0..1000");
-                goto out;
-            }
-            to.bounces = i;
-            break;
-        case OPT_NONEE: to.nee = 0; break;
-        case OPT_SPLIT:
-            if (lumx_parse_int(optarg, &i) < 0 || i < 1 || i > 65536) {
-                ret = cli_usage_error(&st, usage_trace, "--split: expected 1..65536");
-                goto out;
-            }
-            to.split = i;
-            break;
-        case OPT_MF:
-            if (lumx_parse_int(optarg, &i) < 0 || i < 1 || i > 64) {
-                ret = cli_usage_error(&st, usage_trace, "--mf: expected 1..64");
-                goto out;
-            }
-            to.mf = i;
-            break;
-        case OPT_KSAMP:
-            if (!strcmp(optarg, "uniform"))
-                to.ksamp = LUMX_KSAMP_UNIFORM;
-            else if (!strcmp(optarg, "cosine"))
-                to.ksamp = LUMX_KSAMP_COSINE;
-            else {
-                ret = cli_usage_error(&st, usage_trace, "--klems-sampling: uniform or cosine");
-                goto out;
-            }
-            break;
-        case OPT_HELP: usage_trace(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_trace, "bad option"); goto out;
-        }
+    if (a.daylight + !!sensors + !!view > 1) {
+        ret = cli_usage_error(&st, usage_trace, "give one of --daylight, --sensors, --view");
+        goto out;
     }
-    if (!mode || !nwin || !outp || optind >= argc) {
+    int mode = a.daylight ? MODE_DAYLIGHT : sensors ? MODE_SENSORS : view ? MODE_VIEW : 0;
+    if (!mode || !nwin || !outp || st.nops < 1) {
         ret = cli_usage_error(&st, usage_trace, "expected a mode (--daylight, --sensors, --view), --window, -o OUT and scene files");
         goto out;
     }
@@ -381,15 +301,15 @@ int cmd_trace(int argc, char **argv)
         goto out;
     }
     for (size_t k = 0; k < nwin; k++)
-        specs[k] = win[k].spec;
+        specs[k] = a.win[k].spec;
     int rc = lumx_scene_new(&sc);
-    for (int k = optind; k < argc && rc == 0; k++)
-        rc = lumx_scene_load(sc, argv[k], &st.opts);
-    if (rc == 0 && mode == OPT_SENSORS)
+    for (int k = 0; k < st.nops && rc == 0; k++)
+        rc = lumx_scene_load(sc, st.ops[k], &st.opts);
+    if (rc == 0 && mode == MODE_SENSORS)
         rc = lumx_points_read(sensors, &pts, &npts, &st.opts);
     view_ud vu;
     char vtext[1024] = "";
-    if (rc == 0 && mode == OPT_VIEW) {
+    if (rc == 0 && mode == MODE_VIEW) {
         lumx_view_init(&vu.v);
         if (view[0] == '-')
             rc = lumx_view_parse(&vu.v, view, 1, "--view");
@@ -418,8 +338,8 @@ int cmd_trace(int argc, char **argv)
         cli_strip_resume(&st);
         const char *ins[66];
         size_t nin = 0;
-        for (int k = optind; k < argc && nin < 64; k++)
-            ins[nin++] = argv[k];
+        for (int k = 0; k < st.nops && nin < 64; k++)
+            ins[nin++] = st.ops[k];
         if (sensors)
             ins[nin++] = sensors;
         if ((ret = cli_mpi_trace_begin(&st, outp, (char **)ins, nin, resume, &to, &dist, &mh)) !=
@@ -428,9 +348,9 @@ int cmd_trace(int argc, char **argv)
         if (mh)
             to.dist = &dist;
     }
-    if (mode == OPT_DAYLIGHT)
+    if (mode == MODE_DAYLIGHT)
         rc = lumx_trace_daylight(&res, sc, specs, nwin, &to, &st.opts);
-    else if (mode == OPT_SENSORS)
+    else if (mode == MODE_SENSORS)
         rc = lumx_trace_sensors(&res, sc, pts, npts, specs, nwin, &to, &st.opts);
     else
         rc = lumx_trace_pixels(&res, sc, resw, resh, vtext, view_ray, &vu, specs, nwin, &to,
@@ -473,12 +393,12 @@ int cmd_trace(int argc, char **argv)
         mh = NULL;
     }
     if (ret == 0 && !st.quiet && cli_mpi_rank0())
-        report(res, mode == OPT_SENSORS);
+        report(res, mode == MODE_SENSORS);
 out:
     if (mh)
         cli_mpi_trace_end(&st, mh, 0, 0);
-    for (size_t k = 0; k < nwin; k++)
-        free(win[k].buf);
+    for (size_t k = 0; k < a.nwin; k++)
+        free(a.win[k].buf);
     lumx_trace_free(res);
     lumx_scene_free(sc);
     free(pts);

@@ -5,32 +5,45 @@
 
 #include "cli.h"
 
+typedef struct view_args {
+    uint64_t xr, yr;
+    int dims;
+    const char *to;
+} view_args;
+
+static const cli_opt view_opts[] = {
+    CLI_COL(21),
+    {NULL, 'x', CLI_UINT, CLI_AT(view_args, xr), "W", "picture size [512 x 512]",
+     .label = "-x W, -y H", .lo = 1, .hi = LUMX_IMAGE_MAX_DIM},
+    {NULL, 'y', CLI_UINT, CLI_AT(view_args, yr), "H", .lo = 1, .hi = LUMX_IMAGE_MAX_DIM},
+    /* -pa and -f? are taken out of argv before getopt sees it */
+    {NULL, 0, CLI_DOC, .help = "pixel aspect (height/width) [1]", .label = "-pa A"},
+    {"to", 0, CLI_STR, CLI_AT(view_args, to), "FMT", "lmx, float, double or ascii"},
+    {NULL, 'd', CLI_FLAG, CLI_AT(view_args, dims)},
+    {0}};
+
 void usage_view(FILE *f)
 {
-    fprintf(f,
-            "Usage: lumx view rays [VIEW options] [-x W] [-y H] [-pa A] [-d] [-ff|-fd|-fa] OUT\n"
-            "       lumx view show [VIEW options] [-x W] [-y H] [-pa A]\n\n"
-            "Radiance views.  VIEW options are Radiance's: -vt{v|l|a|h|s|c} -vp x y z\n"
-            "-vd x y z -vu x y z -vh a -vv a -vs s -vl l -vo d -va d, and -vf FILE (a view\n"
-            "file or a picture with a VIEW= line); later options override earlier ones.\n"
-            "A plain argument ending in .vf, .hdr or .pic is read as with -vf.\n\n"
-            "rays: one ray per pixel in Radiance's order (top scanline first, left to\n"
-            "right), the X or Y size reduced to fit the pixel aspect -pa [1] (0 = keep\n"
-            "both), exactly as vwrays.  OUT is a matrix: rows = W*H pixels (a pixel axis\n"
-            "carrying the view), 2 columns (origin, direction) of 3 components; LMX for\n"
-            ".lmx or \"-\", else a Radiance float matrix (--to lmx|float|double|ascii).\n"
-            "-ff, -fd, -fa write vwrays' headerless float, double or ascii records instead\n"
-            "(what rtrace/rcontrib -ff read).  Pixels without a ray (outside a fisheye)\n"
-            "are all zeros; with -va the direction has the length of the ray.\n"
-            "-d prints only the picture size (\"-x W -y H\"), as vwrays -d.\n\n"
-            "show: print the view with every option, its aspect and the picture size.\n\n"
-            "Options:\n"
-            "  -x W, -y H         picture size [512 x 512]\n"
-            "  -pa A              pixel aspect (height/width) [1]\n"
-            "  --to FMT           lmx, float, double or ascii\n\n" CLI_GLOBAL_HELP);
+    fputs("Usage: lumx view rays [VIEW options] [-x W] [-y H] [-pa A] [-d] [-ff|-fd|-fa] OUT\n"
+          "       lumx view show [VIEW options] [-x W] [-y H] [-pa A]\n\n"
+          "Radiance views.  VIEW options are Radiance's: -vt{v|l|a|h|s|c} -vp x y z\n"
+          "-vd x y z -vu x y z -vh a -vv a -vs s -vl l -vo d -va d, and -vf FILE (a view\n"
+          "file or a picture with a VIEW= line); later options override earlier ones.\n"
+          "A plain argument ending in .vf, .hdr or .pic is read as with -vf.\n\n"
+          "rays: one ray per pixel in Radiance's order (top scanline first, left to\n"
+          "right), the X or Y size reduced to fit the pixel aspect -pa [1] (0 = keep\n"
+          "both), exactly as vwrays.  OUT is a matrix: rows = W*H pixels (a pixel axis\n"
+          "carrying the view), 2 columns (origin, direction) of 3 components; LMX for\n"
+          ".lmx or \"-\", else a Radiance float matrix (--to lmx|float|double|ascii).\n"
+          "-ff, -fd, -fa write vwrays' headerless float, double or ascii records instead\n"
+          "(what rtrace/rcontrib -ff read).  Pixels without a ray (outside a fisheye)\n"
+          "are all zeros; with -va the direction has the length of the ray.\n"
+          "-d prints only the picture size (\"-x W -y H\"), as vwrays -d.\n\n"
+          "show: print the view with every option, its aspect and the picture size.\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, view_opts);
 }
-
-enum { OPT_TO = 1 };
 
 static int ends_with(const char *s, const char *suf)
 {
@@ -40,12 +53,9 @@ static int ends_with(const char *s, const char *suf)
 
 int cmd_view(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"to", required_argument, NULL, OPT_TO},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
     cli_init(&st, "view", argc, argv);
-    int ret = EXIT_OK, c;
+    int ret = EXIT_OK;
     char **rest = NULL;
     if (argc < 2 || (strcmp(argv[1], "rays") && strcmp(argv[1], "show"))) {
         if (argc >= 2 && !strcmp(argv[1], "--help")) {
@@ -106,40 +116,19 @@ int cmd_view(int argc, char **argv)
         }
         rest[nrest++] = argv[i];
     }
-    const char *to = NULL;
-    uint64_t xr = 512, yr = 512;
-    int dims = 0;
-    optind = 1;
-    while ((c = getopt_long(nrest, rest, "x:y:dfq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        switch (c) {
-        case 'x':
-        case 'y':
-            if (lumx_parse_u64(optarg, c == 'x' ? &xr : &yr) < 0 || (c == 'x' ? xr : yr) < 1 ||
-                (c == 'x' ? xr : yr) > LUMX_IMAGE_MAX_DIM) {
-                ret = cli_usage_error(&st, usage_view, "-%c: expected 1..%u", c,
-                                      LUMX_IMAGE_MAX_DIM);
-                goto out;
-            }
-            break;
-        case 'd': dims = 1; break;
-        case OPT_TO: to = optarg; break;
-        case OPT_HELP: usage_view(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_view, "bad option"); goto out;
-        }
-    }
+    view_args a = {.xr = 512, .yr = 512};
+    if ((ret = cli_parse(&st, view_opts, &a, usage_view, nrest, rest)) != CLI_RUN)
+        goto out;
+    ret = EXIT_OK;
+    const char *to = a.to;
+    uint64_t xr = a.xr, yr = a.yr;
+    int dims = a.dims;
     const char *outp = NULL;
-    for (int i = optind; i < nrest; i++) {
-        if (rays && !outp && i == nrest - 1) {
-            outp = rest[i];
+    for (int i = 0; i < st.nops; i++) {
+        if (rays && !outp && i == st.nops - 1) {
+            outp = st.ops[i];
         } else {
-            ret = cli_usage_error(&st, usage_view, "unexpected argument \"%s\"", rest[i]);
+            ret = cli_usage_error(&st, usage_view, "unexpected argument \"%s\"", st.ops[i]);
             goto out;
         }
     }

@@ -16,6 +16,7 @@
 2 | unknown format | $LUMX convert --to png $FIX/ok-small.lmx x.lmx
 # getopt's own messages name the command as users type it
 2 | lumx info: unrecognized option '--no-such-option' | $LUMX info --no-such-option $FIX/ok-small.lmx
+2 | lumx image: option '--cols' requires an argument | $LUMX image split x.lmx --cols
 2 | expected IN and OUT | $LUMX convert $FIX/ok-small.lmx
 2 | --shape | $LUMX gen --shape 3 x.lmx
 2 | expected a tolerance | $LUMX cmp --rtol -1 a b
