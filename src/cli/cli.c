@@ -82,6 +82,13 @@ static char *history_line(const cli_state *st)
     return cli_text_take(&t, NULL);
 }
 
+int cli_start(cli_state *st, const char *cmd, const cli_opt *opts, void *args,
+              void (*usage)(FILE *), int argc, char **argv)
+{
+    cli_init(st, cmd, argc, argv);
+    return cli_parse(st, opts, args, usage, argc, argv);
+}
+
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
 {
     memset(st, 0, sizeof *st);
@@ -131,14 +138,20 @@ void cli_done(cli_state *st)
     st->args = NULL;
 }
 
-void cli_error(const cli_state *st, const char *fmt, ...)
+static void verror(const cli_state *st, const char *fmt, va_list ap) LUMX_PRINTF(2, 0);
+static void verror(const cli_state *st, const char *fmt, va_list ap)
 {
     fflush(stdout);
-    va_list ap;
-    va_start(ap, fmt);
     fprintf(stderr, "lumx %s: ", st->cmd);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
+}
+
+void cli_error(const cli_state *st, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    verror(st, fmt, ap);
     va_end(ap);
 }
 
@@ -151,12 +164,9 @@ int cli_fail(const cli_state *st, int rc)
 
 int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt, ...)
 {
-    fflush(stdout);
     va_list ap;
     va_start(ap, fmt);
-    fprintf(stderr, "lumx %s: ", st->cmd);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
+    verror(st, fmt, ap);
     va_end(ap);
     if (usage)
         usage(stderr);
@@ -167,12 +177,7 @@ static int common_tile(const cli_opt *e, void *m, const char *s)
 {
     (void)e;
     lumx_opts *o = m;
-    uint64_t v[2];
-    if (cli_dims_parse(s, 2, 2, UINT64_C(1) << 24, v) < 0)
-        return LUMX_EARG;
-    o->tile_rows = (uint32_t)v[0];
-    o->tile_cols = (uint32_t)v[1];
-    return 0;
+    return cli_dims2_parse(s, UINT64_C(1) << 24, &o->tile_rows, &o->tile_cols);
 }
 
 static int common_level(const cli_opt *e, void *m, const char *s)
@@ -192,12 +197,13 @@ const cli_opt cli_common_opts[] = {
     {"mem", 0, CLI_SIZE, CLI_AT(cli_state, opts.mem), "SIZE",
      "memory budget, e.g. 512M [1/8 of RAM, 256M..4G]", .lo = 1 << 20, .hi = HUGE_VAL,
      .expect = "a size of at least 1M (e.g. 512M, 2G)"},
-    {"tmpdir", 0, CLI_STR, CLI_AT(cli_state, opts.tmpdir), "DIR", "where to spill [$TMPDIR or /tmp]"},
+    {"tmpdir", 0, CLI_STR, CLI_AT(cli_state, opts.tmpdir), "DIR",
+     "where to spill [$TMPDIR or /tmp]"},
     {"level", 0, CLI_CALL, CLI_AT(cli_state, opts.level), "N",
      "zstd level of LMX output, 0 = raw tiles [1]", .parse = common_level,
      .expect = "a zstd level -7..22, or 0 for raw tiles"},
-    {"tile", 0, CLI_CALL, CLI_AT(cli_state, opts), "RxC", "tile grid of LMX output [about 1 MiB tiles]",
-     .parse = common_tile, .expect = "ROWSxCOLS (e.g. 64x1024)"},
+    {"tile", 0, CLI_CALL, CLI_AT(cli_state, opts), "RxC",
+     "tile grid of LMX output [about 1 MiB tiles]", .parse = common_tile, .expect = "ROWSxCOLS (e.g. 64x1024)"},
     {"dtype", 0, CLI_ENUM, CLI_AT(cli_state, opts.dtype), "T",
      "element type: float32 or float64 [as the input]", .expect = "float32 or float64",
      .names = (const cli_name[]){{"float32", LUMX_F32}, {"float", LUMX_F32}, {"f32", LUMX_F32},
@@ -349,18 +355,22 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
     return 0;
 }
 
-int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
+int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
 {
     lumx_header oh;
     int ret = cli_output_header(st, &src->hdr, &oh);
-    if (ret) {
-        lumx_source_free(src);
+    if (ret)
         return ret;
-    }
     lumx_stream *os;
     if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
         ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
     lumx_header_free(&oh);
+    return ret;
+}
+
+int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
+{
+    int ret = cli_write(st, src, outp, f);
     lumx_source_free(src);
     return ret;
 }

@@ -66,6 +66,7 @@ typedef struct cli_state {
     /* after cli_parse: the operands (the arguments that are not options) */
     char **ops;
     int nops;
+    int done;      /* --help was printed */
     char prog[64]; /* "lumx CMD", argv[0] for getopt's own messages */
     struct cli_parse_mem *pm;
 } cli_state;
@@ -163,15 +164,18 @@ typedef struct cli_opt {
  * cli_state. */
 extern const cli_opt cli_common_opts[];
 
-#define CLI_RUN (-1)
 /* Parse argv[1..argc) by the table opts (members in *args) and the common
- * options (members of *st).  CLI_RUN: go on, the operands are st->ops[0 ..
- * st->nops); else the exit status to return at once: 0 after --help,
- * EXIT_USAGE after the message (and usage on stderr for an unknown option or
- * a missing value, which getopt names), EXIT_DATA when memory ran out.  The
- * operands are valid until cli_done. */
+ * options (members of *st).  0: go on with the operands st->ops[0 ..
+ * st->nops) (valid until cli_done), unless st->done: --help was printed
+ * (usage on stdout) and the command is done.  Else the exit status to
+ * return at once: EXIT_USAGE after the message (and the usage on stderr for
+ * an unknown option or a missing value, which getopt names), EXIT_DATA when
+ * memory ran out. */
 int cli_parse(cli_state *st, const cli_opt *opts, void *args, void (*usage)(FILE *), int argc,
               char **argv);
+/* cli_init and cli_parse of the whole argv: how a command starts. */
+int cli_start(cli_state *st, const char *cmd, const cli_opt *opts, void *args,
+              void (*usage)(FILE *), int argc, char **argv);
 void cli_parse_free(cli_state *st);
 /* The option lines of --help: opts', a blank line, the common options'. */
 void cli_help(FILE *f, const cli_opt *opts);
@@ -179,6 +183,8 @@ void cli_help(FILE *f, const cli_opt *opts);
 /* "AxB" or "AxBxC" (decimal digits, x or X between): n values with nmin <= n
  * <= nmax, each 1..max, into v.  n, or -1. */
 int cli_dims_parse(const char *s, int nmin, int nmax, uint64_t max, uint64_t *v);
+/* "AxB", each 1..max (<= UINT32_MAX), into *a and *b: 0 or LUMX_EARG. */
+int cli_dims2_parse(const char *s, uint64_t max, uint32_t *a, uint32_t *b);
 
 /* -o FILE and --to FMT, as most commands take them: cli_out_opts says
  * "output [- = stdout]" and lists the formats, cli_out_ext_opts adds where
@@ -222,7 +228,9 @@ int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out);
 /* Output format from --to or the name (stdout: LMX); 0 or an exit code. */
 int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f);
 /* Write a source to outp in format f with this command in its history.
- * Takes ownership of src.  Returns an exit code. */
+ * Returns an exit code; cli_emit frees src, cli_write leaves it to the
+ * caller. */
+int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f);
 int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f);
 
 /* Row/column/time selection options, shared by slice, matmul and timestep

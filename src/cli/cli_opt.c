@@ -311,6 +311,7 @@ int cli_parse(cli_state *st, const cli_opt *opts, void *args, void (*usage)(FILE
         }
         if (fo->o->kind == CLI_HELP_OPT) {
             usage(stdout);
+            st->done = 1;
             return EXIT_OK;
         }
         char typed[64];
@@ -324,7 +325,7 @@ int cli_parse(cli_state *st, const cli_opt *opts, void *args, void (*usage)(FILE
     }
     st->ops = pm->vec + optind;
     st->nops = argc - optind;
-    return CLI_RUN;
+    return 0;
 }
 
 int cli_dims_parse(const char *s, int nmin, int nmax, uint64_t max, uint64_t *v)
@@ -351,6 +352,16 @@ int cli_dims_parse(const char *s, int nmin, int nmax, uint64_t max, uint64_t *v)
     }
 }
 
+int cli_dims2_parse(const char *s, uint64_t max, uint32_t *a, uint32_t *b)
+{
+    uint64_t v[2];
+    if (cli_dims_parse(s, 2, 2, max, v) < 0)
+        return LUMX_EARG;
+    *a = (uint32_t)v[0];
+    *b = (uint32_t)v[1];
+    return 0;
+}
+
 /* ---- --help ----------------------------------------------------------------- */
 
 static void help_line(FILE *f, const cli_opt *o, int col, int indent_long)
@@ -365,7 +376,8 @@ static void help_line(FILE *f, const cli_opt *o, int col, int indent_long)
         snprintf(label, sizeof label, "%*s--%s%s%s", indent_long ? 4 : 0, "", o->name,
                  o->arg ? " " : "", o->arg ? o->arg : "");
     else
-        snprintf(label, sizeof label, "-%c%s%s", o->letter, o->arg ? " " : "", o->arg ? o->arg : "");
+        snprintf(label, sizeof label, "-%c%s%s", o->letter, o->arg ? " " : "",
+                 o->arg ? o->arg : "");
     int len = 2 + (int)strlen(label);
     /* the text at the column; one space after a label that ends there, two
      * after one that runs past it */

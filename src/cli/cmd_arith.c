@@ -73,12 +73,11 @@ void usage_scale(FILE *f) { usage_common(f, "scale", "Multiply every value by a 
 static int run(int argc, char **argv, const char *name, lumx_arith op, void (*usage)(FILE *))
 {
     cli_state st;
-    cli_init(&st, name, argc, argv);
     arith_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, op == LUMX_SCALE ? scale_opts : arith_opts, &a, usage, argc, argv);
-    if (ret != CLI_RUN)
+    const cli_opt *opts = op == LUMX_SCALE ? scale_opts : arith_opts;
+    int ret = cli_start(&st, name, opts, &a, usage, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     size_t n = (size_t)st.nops;
     size_t need = op == LUMX_SCALE ? 1 : 2;
     if (n < need || (op >= LUMX_MUL && n != need) || n > 256) {
@@ -102,18 +101,12 @@ static int run(int argc, char **argv, const char *name, lumx_arith op, void (*us
         ret = cli_fail(&st, rc);
         goto out;
     }
-    /* keep a handle on the count of zero divides: emit frees the source */
-    lumx_header oh;
-    if ((ret = cli_output_header(&st, &r->hdr, &oh)) == 0) {
-        lumx_stream *os;
-        if ((ret = cli_open_output(&st, a.out.path, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(&st, os, lumx_write(r, os, &oh, f, &st.opts));
-        lumx_header_free(&oh);
-        uint64_t z = lumx_arith_zero_divides(r);
-        if (z && !st.quiet)
-            cli_error(&st, "warning: %llu division%s by zero gave 0", (unsigned long long)z,
-                      z == 1 ? "" : "s");
-    }
+    /* the count of zero divides is known once the source is drained */
+    ret = cli_write(&st, r, a.out.path, f);
+    uint64_t z = lumx_arith_zero_divides(r);
+    if (z && !st.quiet)
+        cli_error(&st, "warning: %llu division%s by zero gave 0", (unsigned long long)z,
+                  z == 1 ? "" : "s");
     lumx_source_free(r);
 out:
     cli_done(&st);

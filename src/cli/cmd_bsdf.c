@@ -42,7 +42,9 @@ static const cli_opt bsdf_opts[] = {
      .ival = LUMX_BSDF_SOLAR},
     {"reflection", 0, CLI_ENUM, CLI_AT(bsdf_args, mo.kind), "SIDE",
      "a reflection matrix instead: room (the room side,\nrmtxop -rf) or outside (rmtxop -rb)",
-     .names = (const cli_name[]){{"room", LUMX_BSDF_R_ROOM}, {"outside", LUMX_BSDF_R_OUT}, {NULL, 0}}},
+     .names = (const cli_name[]){{"room", LUMX_BSDF_R_ROOM},
+                                 {"outside", LUMX_BSDF_R_OUT},
+                                 {NULL, 0}}},
     {"normal", 0, CLI_CALL, CLI_AT(bsdf_args, mo.normal), "X,Y,Z",
      "window normal pointing into the room [0,1,0]", .parse = parse_vec, .expect = "X,Y,Z"},
     {"up", 0, CLI_CALL, CLI_AT(bsdf_args, mo.up), "X,Y,Z",
@@ -59,7 +61,8 @@ static const cli_opt bsdf_opts[] = {
      CLI_SEEN(bsdf_args, glazing)},
     {"index", 0, CLI_DOUBLE, CLI_AT(bsdf_args, index), "N", "its refractive index [1.52]",
      .lo = 1, .hi = 4, .expect = "a refractive index 1..4"},
-    {"basis", 0, CLI_ENUM, CLI_AT(bsdf_args, basis), "B", "its Klems basis: full, half, quarter [full]",
+    {"basis", 0, CLI_ENUM, CLI_AT(bsdf_args, basis), "B",
+     "its Klems basis: full, half, quarter [full]",
      .names = (const cli_name[]){{"full", LUMX_KLEMS_FULL},
                                  {"half", LUMX_KLEMS_HALF},
                                  {"quarter", LUMX_KLEMS_QUARTER},
@@ -113,13 +116,11 @@ static void list(const lumx_bsdf *b)
 int cmd_bsdf(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "bsdf", argc, argv);
     bsdf_args a = {.index = 1.52, .basis = LUMX_KLEMS_FULL};
     lumx_bsdf_mopts_init(&a.mo);
-    int ret = cli_parse(&st, bsdf_opts, &a, usage_bsdf, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "bsdf", bsdf_opts, &a, usage_bsdf, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     lumx_bsdf_mopts mo = a.mo;
     const char *to = a.to, *xml = a.xml;
     int layer = a.layer, dolist = a.list, glazing = a.glazing;
@@ -200,14 +201,7 @@ int cmd_bsdf(int argc, char **argv)
         cli_error(&st, "%s: warning: %llu values fell below the extracted diffuse part and were "
                   "set to it (as Radiance does)",
                   st.ops[0], (unsigned long long)mi.nneg);
-    lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
-        lumx_stream *os;
-        if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, f, &st.opts));
-        lumx_header_free(&oh);
-    }
-    lumx_source_free(src);
+    ret = cli_emit(&st, src, outp, f);
 out:
     cli_done(&st);
     return ret;

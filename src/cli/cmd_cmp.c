@@ -35,12 +35,10 @@ void usage_cmp(FILE *f)
 int cmd_cmp(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "cmp", argc, argv);
     lumx_cmp_opts co = {.rtol = 1e-6, .atol = 0, .rms = -1};
-    int ret = cli_parse(&st, cmp_opts, &co, usage_cmp, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "cmp", cmp_opts, &co, usage_cmp, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     if (st.nops != 2) {
         ret = cli_usage_error(&st, usage_cmp, "expected two matrices");
         goto out;

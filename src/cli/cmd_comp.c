@@ -78,12 +78,10 @@ static int run(int argc, char **argv, int lux)
     const char *name = lux ? "lux" : "comp";
     void (*usage)(FILE *) = lux ? usage_lux : usage_comp;
     cli_state st;
-    cli_init(&st, name, argc, argv);
     comp_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, lux ? lux_opts : comp_opts, &a, usage, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, name, lux ? lux_opts : comp_opts, &a, usage, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     const char *mtx = a.mtx, *tocomps = a.tocomps;
     int force_units = a.force_units;
     if (st.nops != 1 || (!lux && !mtx == !tocomps)) {
@@ -211,11 +209,7 @@ static int run(int argc, char **argv, int lux)
     }
     lumx_source *r;
     int rc = lumx_comp_new(&r, in, m, nout, comps, units);
-    if (rc < 0) {
-        ret = cli_fail(&st, rc);
-        goto out;
-    }
-    ret = cli_emit(&st, r, a.out.path, f);
+    ret = rc < 0 ? cli_fail(&st, rc) : cli_emit(&st, r, a.out.path, f);
 out:
     cli_done(&st);
     return ret;

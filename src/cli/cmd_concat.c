@@ -26,12 +26,10 @@ void usage_concat(FILE *f)
 int cmd_concat(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "concat", argc, argv);
     concat_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, concat_opts, &a, usage_concat, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "concat", concat_opts, &a, usage_concat, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     size_t n = (size_t)st.nops;
     if (n < 2 || n > 256) {
         ret = cli_usage_error(&st, usage_concat, "expected 2 to 256 inputs");
@@ -44,11 +42,7 @@ int cmd_concat(int argc, char **argv)
     if ((ret = cli_open_inputs(&st, st.ops, n, in)) != 0)
         goto out;
     int rc = lumx_concat_new(&r, in, n, a.cols, &st.opts);
-    if (rc < 0) {
-        ret = cli_fail(&st, rc);
-        goto out;
-    }
-    ret = cli_emit(&st, r, a.out.path, f);
+    ret = rc < 0 ? cli_fail(&st, rc) : cli_emit(&st, r, a.out.path, f);
 out:
     cli_done(&st);
     return ret;

@@ -40,12 +40,10 @@ void usage_convert(FILE *f)
 int cmd_convert(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "convert", argc, argv);
     convert_args a = {0};
-    int ret = cli_parse(&st, convert_opts, &a, usage_convert, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "convert", convert_opts, &a, usage_convert, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     const char *to = a.to;
     if (st.nops != 2) {
         ret = cli_usage_error(&st, usage_convert, "expected IN and OUT");

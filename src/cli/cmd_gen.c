@@ -68,12 +68,10 @@ void usage_gen(FILE *f)
 int cmd_gen(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "gen", argc, argv);
     gen_args a = {.ro = {.seed = 1, .lo = 0, .hi = 1}};
-    int ret = cli_parse(&st, gen_opts, &a, usage_gen, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "gen", gen_opts, &a, usage_gen, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     uint64_t R = a.shape[0], C = a.shape[1], K = a.shape[2];
     const char *to = a.to;
     if (!R || st.nops != 1) {
@@ -111,14 +109,7 @@ int cmd_gen(int argc, char **argv)
         lumx_header_free(&h);
         goto out;
     }
-    lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
-        lumx_stream *os;
-        if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, f, &st.opts));
-        lumx_header_free(&oh);
-    }
-    lumx_source_free(src);
+    ret = cli_emit(&st, src, outp, f);
     lumx_header_free(&h);
 out:
     cli_done(&st);

@@ -22,12 +22,7 @@ static int parse_size(const cli_opt *o, void *m, const char *s)
 {
     (void)o;
     img_args *a = m;
-    uint64_t v[2];
-    if (cli_dims_parse(s, 2, 2, LUMX_IMAGE_MAX_DIM, v) < 0)
-        return LUMX_EARG;
-    a->width = (uint32_t)v[0];
-    a->height = (uint32_t)v[1];
-    return 0;
+    return cli_dims2_parse(s, LUMX_IMAGE_MAX_DIM, &a->width, &a->height);
 }
 
 static int parse_compression(const cli_opt *o, void *m, const char *s)
@@ -42,7 +37,8 @@ static int parse_compression(const cli_opt *o, void *m, const char *s)
 
 static const cli_opt image_opts[] = {
     CLI_COL(21),
-    {"cols", 0, CLI_STR, CLI_AT(img_args, cols), "LIST", "columns, e.g. 0-23,100 [all; convert: 0]"},
+    {"cols", 0, CLI_STR, CLI_AT(img_args, cols), "LIST",
+     "columns, e.g. 0-23,100 [all; convert: 0]"},
     {"col", 0, CLI_UINT, CLI_AT(img_args, col), "N", "one column", .lo = 0, .hi = LUMX_MAX_DIM,
      .expect = "a column number"},
     {"time", 0, CLI_STR, CLI_AT(img_args, time), "T[..T2]",
@@ -55,8 +51,10 @@ static const cli_opt image_opts[] = {
      "number split files by column or by the index in the\nfull time series [time for a time axis]",
      .names = (const cli_name[]){{"column", 0}, {"time", 1}, {NULL, 0}}},
     CLI_LINE("Pictures:"),
-    {"to", 0, CLI_STR, CLI_AT(img_args, to), "hdr|exr|png", "the picture format [from the output name]"},
-    {"float", 0, CLI_FLAG, CLI_AT(img_args, fo.w.exr_float), NULL, "EXR 32-bit float channels [half]"},
+    {"to", 0, CLI_STR, CLI_AT(img_args, to), "hdr|exr|png",
+     "the picture format [from the output name]"},
+    {"float", 0, CLI_FLAG, CLI_AT(img_args, fo.w.exr_float), NULL,
+     "EXR 32-bit float channels [half]"},
     {"compression", 0, CLI_CALL, CLI_AT(img_args, fo.w.compression), "C",
      "EXR: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa,\ndwab [zip]",
      .parse = parse_compression},
@@ -274,23 +272,46 @@ static int write_picture(cli_state *st, const char *outp, const lumx_image *im,
     return cli_write_picture(st, outp, im, f, &a->fo.w, &a->fo.png);
 }
 
+enum { SEL_NONE = -1, SEL_ONE = 0, SEL_ALL = 1 };
+
+/* Open IN for random access with its selected columns (when nothing is
+ * selected: SEL_NONE no list, SEL_ALL all of them, SEL_ONE column 0; SEL_ONE
+ * also refuses more than one).  An exit code; on success *src and *sel are
+ * the caller's. */
+static int open_selected(cli_state *st, const img_args *a, const char *in, int dflt,
+                         lumx_source **src, lumx_range **sel, size_t *nsel)
+{
+    *sel = NULL;
+    *nsel = 0;
+    int ret = open_random(st, in, src);
+    if (ret)
+        return ret;
+    int rc = 0;
+    if (dflt != SEL_NONE || a->cols || a->time || a->col >= 0)
+        rc = selection(a, &(*src)->hdr, dflt == SEL_ALL, sel, nsel);
+    if (rc == 0 && dflt == SEL_ONE && (*nsel != 1 || (*sel)[0].count != 1))
+        rc = lumx_fail(LUMX_EARG, "convert takes one column (use split for several)");
+    if (rc < 0) {
+        free(*sel);
+        *sel = NULL;
+        lumx_source_free(*src);
+        *src = NULL;
+        return cli_usage_error(st, NULL, "%s", lumx_errmsg());
+    }
+    return 0;
+}
+
 static int do_split(cli_state *st, img_args *a, const char *in, const char *pattern)
 {
     if (!a->fo.multipart && lumx_pattern_check(pattern) < 0)
         return cli_usage_error(st, NULL, "%s", lumx_errmsg());
     lumx_source *src;
-    int ret = open_random(st, in, &src);
+    lumx_range *sel;
+    size_t nsel;
+    int ret = open_selected(st, a, in, SEL_NONE, &src, &sel, &nsel);
     if (ret)
         return ret;
-    lumx_range *sel = NULL;
-    size_t nsel = 0;
     int rc = 0;
-    if (a->cols || a->time || a->col >= 0)
-        rc = selection(a, &src->hdr, 1, &sel, &nsel);
-    if (rc < 0) {
-        lumx_source_free(src);
-        return cli_usage_error(st, NULL, "%s", lumx_errmsg());
-    }
     a->fo.pattern = pattern;
     a->fo.sel = sel;
     a->fo.nsel = nsel;
@@ -343,31 +364,18 @@ static int do_join(cli_state *st, img_args *a, const char *outp, char **ins, int
     }
     if (f == LUMX_FMT_AUTO)
         f = LUMX_FMT_LMX;
-    lumx_header oh;
-    int ret = cli_output_header(st, &src->hdr, &oh);
-    if (ret == 0) {
-        lumx_stream *os;
-        if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
-        lumx_header_free(&oh);
-    }
-    lumx_source_free(src);
-    return ret;
+    return cli_emit(st, src, outp, f);
 }
 
 static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp)
 {
     lumx_source *src;
-    int ret = open_random(st, in, &src);
+    lumx_range *sel;
+    size_t nsel;
+    int ret = open_selected(st, a, in, SEL_ALL, &src, &sel, &nsel);
     if (ret)
         return ret;
-    lumx_range *sel = NULL;
-    size_t nsel = 0;
-    int rc = selection(a, &src->hdr, 1, &sel, &nsel);
-    if (rc < 0) {
-        lumx_source_free(src);
-        return cli_usage_error(st, NULL, "%s", lumx_errmsg());
-    }
+    int rc;
     uint64_t total = 0;
     for (size_t i = 0; i < nsel; i++)
         total += sel[i].count;
@@ -416,19 +424,11 @@ static int do_convert(cli_state *st, img_args *a, const char *in, const char *ou
             return cli_fail(st, rc);
     } else {
         lumx_source *src;
-        int ret = open_random(st, in, &src);
+        lumx_range *sel;
+        size_t nsel;
+        int ret = open_selected(st, a, in, SEL_ONE, &src, &sel, &nsel);
         if (ret)
             return ret;
-        lumx_range *sel = NULL;
-        size_t nsel = 0;
-        rc = selection(a, &src->hdr, 0, &sel, &nsel);
-        if (rc == 0 && (nsel != 1 || sel[0].count != 1))
-            rc = lumx_fail(LUMX_EARG, "convert takes one column (use split for several)");
-        if (rc < 0) {
-            free(sel);
-            lumx_source_free(src);
-            return cli_usage_error(st, NULL, "%s", lumx_errmsg());
-        }
         rc = lumx_image_from_column(&im, src, sel[0].first, a->width, a->height, &st->opts);
         free(sel);
         lumx_source_free(src);
@@ -462,9 +462,8 @@ int cmd_image(int argc, char **argv)
                                                 "convert");
         goto out;
     }
-    if ((ret = cli_parse(&st, image_opts, &a, usage_image, argc - 1, argv + 1)) != CLI_RUN)
+    if ((ret = cli_parse(&st, image_opts, &a, usage_image, argc - 1, argv + 1)) != 0 || st.done)
         goto out;
-    ret = EXIT_OK;
     int nargs = st.nops;
     char **args = st.ops;
     if (!strcmp(sub, "join")) {

@@ -139,12 +139,10 @@ static int info_one(cli_state *st, const char *path, int stats)
 int cmd_info(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "info", argc, argv);
     info_args a = {0};
-    int ret = cli_parse(&st, info_opts, &a, usage_info, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "info", info_opts, &a, usage_info, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     if (st.nops < 1) {
         ret = cli_usage_error(&st, usage_info, "expected a file");
         goto out;

@@ -274,12 +274,10 @@ done:
 static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FILE *), int timestep)
 {
     cli_state st;
-    cli_init(&st, cmd, argc, argv);
     product_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, product_opts, &a, usage, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, cmd, product_opts, &a, usage, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     const char *outp = a.out.path;
     char **ops = st.ops;
     size_t n = (size_t)st.nops;

@@ -176,13 +176,11 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
 int cmd_metrics(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "metrics", argc, argv);
     metrics_args a = {.outp = "-"};
     lumx_metrics_opts_init(&a.mo);
-    int ret = cli_parse(&st, metrics_opts, &a, usage_metrics, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "metrics", metrics_opts, &a, usage_metrics, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     lumx_metrics_opts mo = a.mo;
     const char *outp = a.outp, *occf = a.occf, *directf = a.directf, *weightf = a.weightf,
                *hm = a.heatmap;

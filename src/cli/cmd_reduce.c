@@ -11,8 +11,8 @@ typedef struct reduce_args {
 
 static const cli_opt reduce_opts[] = {
     CLI_COL(21),
-    {"over", 0, CLI_ENUM, CLI_AT(reduce_args, axis), "rows|cols", "which axis disappears [required]",
-     .expect = "rows or cols",
+    {"over", 0, CLI_ENUM, CLI_AT(reduce_args, axis), "rows|cols",
+     "which axis disappears [required]", .expect = "rows or cols",
      .names = (const cli_name[]){{"rows", LUMX_OVER_ROWS},
                                  {"cols", LUMX_OVER_COLS},
                                  {"columns", LUMX_OVER_COLS},
@@ -42,12 +42,10 @@ void usage_min(FILE *f) { usage_red(f, "min"); }
 static int run(int argc, char **argv, const char *name, lumx_reduce_op op, void (*usage)(FILE *))
 {
     cli_state st;
-    cli_init(&st, name, argc, argv);
     reduce_args a = {.axis = -1, .out.path = "-"};
-    int ret = cli_parse(&st, reduce_opts, &a, usage, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, name, reduce_opts, &a, usage, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     if (st.nops != 1 || a.axis < 0) {
         ret = cli_usage_error(&st, usage, "expected --over rows|cols and one input");
         goto out;
@@ -59,11 +57,7 @@ static int run(int argc, char **argv, const char *name, lumx_reduce_op op, void 
     if ((ret = cli_open_input(&st, st.ops[0], &in)) != 0)
         goto out;
     int rc = lumx_reduce_new(&r, in, op, (lumx_reduce_axis)a.axis, &st.opts);
-    if (rc < 0) {
-        ret = cli_fail(&st, rc);
-        goto out;
-    }
-    ret = cli_emit(&st, r, a.out.path, f);
+    ret = rc < 0 ? cli_fail(&st, rc) : cli_emit(&st, r, a.out.path, f);
 out:
     cli_done(&st);
     return ret;

@@ -49,12 +49,10 @@ static int open_operand(cli_state *st, const char *name, const lumx_axis *frame,
 int cmd_shade(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "shade", argc, argv);
     shade_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, shade_opts, &a, usage_shade, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "shade", shade_opts, &a, usage_shade, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     char **ops = st.ops;
     size_t nb = (size_t)(st.nops - 2);
     if (st.nops < 3 || nb > 256) {

@@ -131,8 +131,8 @@ static const cli_opt sky_opts[] = {
     {"units", 0, CLI_ENUM, CLI_AT(sky_args, units), "1|2|3",
      "DIR,DIF as in a WEA file: 1 irradiance [default],\n2 direct horizontal, 3 illuminance (lux)",
      .names = (const cli_name[]){{"1", 1}, {"2", 2}, {"3", 3}, {NULL, 0}}, SKY},
-    {"lat", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.lat), "DEG", "site latitude, north [gensky's: 37.815]",
-     CLI_SEEN(sky_args, site)},
+    {"lat", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.lat), "DEG",
+     "site latitude, north [gensky's: 37.815]", CLI_SEEN(sky_args, site)},
     {"lon", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.lon), "DEG",
      "site longitude, EAST [gensky's: -122.041]", CLI_SEEN(sky_args, site)},
     {"tz", 0, CLI_DOUBLE, CLI_AT(sky_args, vo.tz), "H", "time zone, hours EAST of UTC [-8]",
@@ -254,15 +254,7 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
     }
     free(pts);
     free(data);
-    ret = rc < 0 ? cli_fail(st, rc) : 0;
-    lumx_header oh;
-    if (ret == 0 && (ret = cli_output_header(st, &src->hdr, &oh)) == 0) {
-        lumx_stream *os;
-        if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
-        lumx_header_free(&oh);
-    }
-    lumx_source_free(src);
+    ret = rc < 0 ? cli_fail(st, rc) : cli_emit(st, src, outp, f);
     lumx_header_free(&h);
     return ret;
 }
@@ -270,14 +262,12 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
 int cmd_sky(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "sky", argc, argv);
     sky_args a = {.units = 1};
     lumx_sky_opts_init(&a.so);
     lumx_skyvec_opts_init(&a.vo);
-    int ret = cli_parse(&st, sky_opts, &a, usage_sky, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "sky", sky_opts, &a, usage_sky, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     lumx_sky_opts so = a.so;
     lumx_skyvec_opts vo = a.vo;
     /* what the matrix and the vector share (their defaults are the same) */
@@ -425,14 +415,7 @@ int cmd_sky(int argc, char **argv)
         if (lumx_sky_matrix_info(src, &si) == 0)
             report(&st, w, &si);
     }
-    lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
-        lumx_stream *os;
-        if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, f, &st.opts));
-        lumx_header_free(&oh);
-    }
-    lumx_source_free(src);
+    ret = cli_emit(&st, src, outp, f);
     lumx_weather_free(w);
 out:
     cli_done(&st);

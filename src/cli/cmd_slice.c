@@ -242,7 +242,8 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
 
 int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src)
 {
-    if (!s->rows.v && !s->cols.v && !s->has_hours && !s->has_months && !s->has_dates && !s->daylight)
+    if (!s->rows.v && !s->cols.v && !s->has_hours && !s->has_months && !s->has_dates &&
+        !s->daylight)
         return 0;
     lumx_range *rows, *cols;
     size_t nr, nc;
@@ -265,12 +266,10 @@ int cli_sel_apply(cli_state *st, cli_sel *s, lumx_source **src)
 int cmd_slice(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "slice", argc, argv);
     slice_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, slice_opts, &a, usage_slice, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "slice", slice_opts, &a, usage_slice, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     if (st.nops != 1) {
         ret = cli_usage_error(&st, usage_slice, "expected one input");
         goto out;

@@ -84,12 +84,7 @@ static int parse_res(const cli_opt *o, void *m, const char *s)
 {
     (void)o;
     uint32_t *res = m;
-    uint64_t v[2];
-    if (cli_dims_parse(s, 2, 2, 16384, v) < 0)
-        return LUMX_EARG;
-    res[0] = (uint32_t)v[0];
-    res[1] = (uint32_t)v[1];
-    return 0;
+    return cli_dims2_parse(s, 16384, &res[0], &res[1]);
 }
 
 /* One more window group (the option may repeat). */
@@ -262,17 +257,15 @@ static int out_name(char *buf, size_t n, const char *pat, const char *name)
 int cmd_trace(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "trace", argc, argv);
     trace_args a = {.res = {512, 512}};
     lumx_trace_opts_init(&a.to);
-    int ret = cli_parse(&st, trace_opts, &a, usage_trace, argc, argv);
+    int ret = cli_start(&st, "trace", trace_opts, &a, usage_trace, argc, argv);
     void *mh = NULL; /* distributed tracing (MPI ranks or --resume) */
     lumx_scene *sc = NULL;
     lumx_trace_result *res = NULL;
     double *pts = NULL;
-    if (ret != CLI_RUN)
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     lumx_trace_opts to = a.to;
     int resume = a.resume;
     lumx_trace_dist dist;
@@ -379,14 +372,7 @@ int cmd_trace(int argc, char **argv)
             ret = cli_fail(&st, rc);
             break;
         }
-        lumx_header oh;
-        if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
-            lumx_stream *os;
-            if ((ret = cli_open_output(&st, name, ff != LUMX_FMT_RAD_ASCII, &os)) == 0)
-                ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, ff, &st.opts));
-            lumx_header_free(&oh);
-        }
-        lumx_source_free(src);
+        ret = cli_emit(&st, src, name, ff);
     }
     if (mh) {
         cli_mpi_trace_end(&st, mh, ret == 0, 0);

@@ -23,12 +23,10 @@ void usage_transpose(FILE *f)
 int cmd_transpose(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "transpose", argc, argv);
     transpose_args a = {.out.path = "-"};
-    int ret = cli_parse(&st, transpose_opts, &a, usage_transpose, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "transpose", transpose_opts, &a, usage_transpose, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     if (st.nops != 1) {
         ret = cli_usage_error(&st, usage_transpose, "expected one input");
         goto out;
@@ -47,11 +45,7 @@ int cmd_transpose(int argc, char **argv)
         goto out;
     }
     rc = lumx_transpose_new(&r, in, &st.opts);
-    if (rc < 0) {
-        ret = cli_fail(&st, rc);
-        goto out;
-    }
-    ret = cli_emit(&st, r, a.out.path, f);
+    ret = rc < 0 ? cli_fail(&st, rc) : cli_emit(&st, r, a.out.path, f);
 out:
     cli_done(&st);
     return ret;

@@ -117,9 +117,8 @@ int cmd_view(int argc, char **argv)
         rest[nrest++] = argv[i];
     }
     view_args a = {.xr = 512, .yr = 512};
-    if ((ret = cli_parse(&st, view_opts, &a, usage_view, nrest, rest)) != CLI_RUN)
+    if ((ret = cli_parse(&st, view_opts, &a, usage_view, nrest, rest)) != 0 || st.done)
         goto out;
-    ret = EXIT_OK;
     const char *to = a.to;
     uint64_t xr = a.xr, yr = a.yr;
     int dims = a.dims;
@@ -203,13 +202,7 @@ int cmd_view(int argc, char **argv)
         ret = cli_fail(&st, rc);
         goto out;
     }
-    lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
-        if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
-            ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, f, &st.opts));
-        lumx_header_free(&oh);
-    }
-    lumx_source_free(src);
+    ret = cli_emit(&st, src, outp, f);
 out:
     free(rest);
     cli_done(&st);

@@ -49,13 +49,11 @@ void usage_weather(FILE *f)
 int cmd_weather(int argc, char **argv)
 {
     cli_state st;
-    cli_init(&st, "weather", argc, argv);
     weather_args a = {.lat = 37.72, .lon = -122.22, .tz = -8, .taub = 0.40, .taud = 2.30,
                       .place = "clear_sky"};
-    int ret = cli_parse(&st, weather_opts, &a, usage_weather, argc, argv);
-    if (ret != CLI_RUN)
+    int ret = cli_start(&st, "weather", weather_opts, &a, usage_weather, argc, argv);
+    if (ret || st.done)
         goto out;
-    ret = EXIT_OK;
     double lat = a.lat, lon = a.lon, tz = a.tz, elev = a.elev, taub = a.taub, taud = a.taud;
     const char *place = a.place;
     if (!a.clear || st.nops != 1) {
