@@ -199,13 +199,11 @@ static void pic_destroy(lumx_source *s)
 
 static const lumx_source_ops pic_ops = {"picture", pic_next, NULL, pic_destroy};
 
-lumx_format lumx_pic_source_format(const lumx_source *s);
 lumx_format lumx_pic_source_format(const lumx_source *s)
 {
     return s->ops == &pic_ops ? ((const pic_reader *)s)->lfmt : LUMX_FMT_AUTO;
 }
 
-int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lumx_opts *o);
 int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lumx_opts *o)
 {
     *out = NULL;

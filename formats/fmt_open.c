@@ -11,9 +11,6 @@
 #include "lumx/lumx_bsdf.h"
 #include "lumx/lumx_formats.h"
 
-lumx_format lumx_rad_source_format(const lumx_source *s);
-lumx_format lumx_pic_source_format(const lumx_source *s);
-
 const char *lumx_format_name(lumx_format f)
 {
     switch (f) {

@@ -5,6 +5,7 @@
 #define FMT_RAD_H
 
 #include "../src/common/lumx_internal.h"
+#include "lumx/lumx_formats.h"
 #include "lumx/lumx_stream.h"
 
 #define RAD_MAX_LINE (1u << 20)    /* one header line */
@@ -78,5 +79,14 @@ int hdr_pic_read_row(hdr_pic *p, float *out, uint32_t stride);
 void hdr_pic_close(hdr_pic *p);
 int lumx_hdr_read_scanline(lumx_stream *s, uint8_t *line, uint64_t w, const char *name,
                            uint64_t row);
+
+/* The Radiance format a matrix reader (fmt_rad_matrix.c) or a picture read
+ * as a matrix (fmt_hdr_read.c) reads, LUMX_FMT_AUTO for any other source:
+ * lumx_source_format (fmt_open.c) asks both. */
+lumx_format lumx_rad_source_format(const lumx_source *s);
+lumx_format lumx_pic_source_format(const lumx_source *s);
+/* An RGBE or XYZE picture as a matrix, its header rh read (fmt_hdr_read.c,
+ * for lumx_rad_open). */
+int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lumx_opts *o);
 
 #endif

@@ -325,7 +325,6 @@ static void rad_destroy(lumx_source *s)
 static const lumx_source_ops rad_ops = {"radiance", rad_next, rad_read, rad_destroy};
 static const lumx_source_ops rad_seq_ops = {"radiance", rad_next, NULL, rad_destroy};
 
-lumx_format lumx_rad_source_format(const lumx_source *s);
 lumx_format lumx_rad_source_format(const lumx_source *s)
 {
     if (s->ops != &rad_ops && s->ops != &rad_seq_ops)
@@ -352,8 +351,6 @@ static int apply_lumx_lines(lumx_header *h, const lumx_meta *m, const char *name
         return lumx_fail_prefix(rc, "%s: lumx.* header lines", name);
     return 0;
 }
-
-int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lumx_opts *o);
 
 int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
 {
