@@ -14,9 +14,10 @@
 2 | --mem: expected | $LUMX convert --mem lots $FIX/ok-small.lmx x.lmx
 2 | --tile: expected | $LUMX convert --tile 5 $FIX/ok-small.lmx x.lmx
 2 | unknown format | $LUMX convert --to png $FIX/ok-small.lmx x.lmx
-# getopt's own messages name the command as users type it
+# getopt's own messages name the command as users type it; a bad value is
+# "lumx CMD: --opt: expected WHAT, got "ARG"" for every option
 2 | lumx info: unrecognized option '--no-such-option' | $LUMX info --no-such-option $FIX/ok-small.lmx
 2 | lumx image: option '--cols' requires an argument | $LUMX image split x.lmx --cols
+2 | lumx cmp: --rtol: expected a tolerance >= 0, got "-1" | $LUMX cmp --rtol -1 a b
 2 | expected IN and OUT | $LUMX convert $FIX/ok-small.lmx
 2 | --shape | $LUMX gen --shape 3 x.lmx
-2 | expected a tolerance | $LUMX cmp --rtol -1 a b
