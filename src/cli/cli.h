@@ -90,7 +90,7 @@ void cli_history_drop(cli_state *st, const char *arg);
  *   name    long name without "--" (NULL: none); letter: short option (0: none)
  *   CLI_AT  where the value goes: a member of the struct passed to cli_parse
  *           (of a struct included with CLI_USE); its size is checked against
- *           the kind
+ *           the kind.  CLI_WHOLE(type): the struct itself, for a callback
  *   arg     the value's name in --help ("FILE"); help: the text of its line,
  *           a '\n' continues at the help column; NULL: the option is
  *           documented on another entry's line (an alias)
@@ -103,7 +103,10 @@ void cli_history_drop(cli_state *st, const char *arg);
  * Other entries: CLI_LINE(text) a line of the help, CLI_COL(n) the help column
  * of the lines after it (CLI_COL_INDENT: long-only options under the long
  * names of "-l, --name"), CLI_USE(type, member, table) the options of another
- * table whose members are those of `member`. */
+ * table whose members are those of `member`, CLI_DOC a help line for an
+ * option the command parses itself (view's -pa).  An option's line is
+ * "  LABEL", its text at the column (one space after a label that ends
+ * there, two after one that runs past it). */
 typedef struct cli_ranges {
     lumx_range *v;
     size_t n;
