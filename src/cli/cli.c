@@ -1,14 +1,51 @@
 /* SPDX-License-Identifier: MIT */
-#include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 
-static void quote_arg(lumx_sbuf *b, const char *a)
+void *cli_calloc(size_t n, size_t size)
+{
+    void *p = calloc(n ? n : 1, size ? size : 1);
+    if (!p)
+        lumx_fail(LUMX_ENOMEM, "out of memory");
+    return p;
+}
+
+char *cli_strdup(const char *s)
+{
+    char *d = strdup(s);
+    if (!d)
+        lumx_fail(LUMX_ENOMEM, "out of memory");
+    return d;
+}
+
+int cli_text_open(cli_text *t)
+{
+    t->s = NULL;
+    t->len = 0;
+    t->f = open_memstream(&t->s, &t->len);
+    return t->f ? 0 : lumx_fail(LUMX_ENOMEM, "out of memory");
+}
+
+char *cli_text_take(cli_text *t, size_t *len)
+{
+    int bad = ferror(t->f);
+    if (fclose(t->f) != 0 || bad) {
+        free(t->s);
+        t->s = NULL;
+        lumx_fail(LUMX_ENOMEM, "out of memory");
+        return NULL;
+    }
+    if (len)
+        *len = t->len;
+    return t->s;
+}
+
+static void quote_arg(FILE *f, const char *a)
 {
     /* Quoted like Radiance's printargs lines (formats/radiance.md §1.7), so
      * the line reads back as a shell command. */
@@ -17,51 +54,39 @@ static void quote_arg(lumx_sbuf *b, const char *a)
         if (*p == ' ' || *p == '\t' || *p == '\n' || ((*p == '"' || *p == '\'') && p != a))
             need = 1;
     if (!need) {
-        lumx_sbuf_puts(b, a);
+        fputs(a, f);
         return;
     }
     char q = strchr(a, '"') ? '\'' : '"';
-    lumx_sbuf_putc(b, q);
-    lumx_sbuf_puts(b, a);
-    lumx_sbuf_putc(b, q);
+    fprintf(f, "%c%s%c", q, a, q);
 }
 
 /* The history line: "lumx CMD" and the arguments in their original order,
- * less those cli_global_opt marked as not affecting the output (--threads:
+ * less those marked CLI_NOHIST as not affecting the output (--threads:
  * the bytes of an output are the same for any thread count, README). */
 static char *history_line(const cli_state *st)
 {
-    lumx_sbuf b;
-    lumx_sbuf_init(&b);
-    lumx_sbuf_puts(&b, "lumx ");
-    lumx_sbuf_puts(&b, st->cmd);
+    cli_text t;
+    if (cli_text_open(&t) < 0)
+        return NULL;
+    fprintf(t.f, "lumx %s", st->cmd);
     for (int i = 0; i < st->nargs; i++) {
         int drop = 0;
         for (int k = 0; k < st->ndrop && !drop; k++)
             drop = st->args[i] == st->drop[k];
         if (drop)
             continue;
-        lumx_sbuf_putc(&b, ' ');
-        quote_arg(&b, st->args[i]);
+        fputc(' ', t.f);
+        quote_arg(t.f, st->args[i]);
     }
-    return lumx_sbuf_take(&b, NULL);
+    return cli_text_take(&t, NULL);
 }
 
-/* LUMX_FAIL_ALLOC_LOG=FILE: at exit, how many allocations the hook saw and
- * which one it failed, so that the sweep of tests/fault/fault_mem.sh knows
- * how far to go and that each of its runs really had an allocation fail. */
-static const char *fail_alloc_log;
-
-static void write_fail_alloc_log(void)
+int cli_start(cli_state *st, const char *cmd, const cli_opt *opts, void *args,
+              void (*usage)(FILE *), int argc, char **argv)
 {
-    uint64_t calls, failed;
-    lumx_alloc_hook_stats(&calls, &failed);
-    FILE *f = fopen(fail_alloc_log, "w");
-    if (!f)
-        return;
-    fprintf(f, "allocations %llu failed %llu\n", (unsigned long long)calls,
-            (unsigned long long)failed);
-    fclose(f);
+    cli_init(st, cmd, argc, argv);
+    return cli_parse(st, opts, args, usage, argc, argv);
 }
 
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
@@ -71,18 +96,11 @@ void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
     lumx_opts_init(&st->opts);
     /* getopt_long permutes argv: keep the original order for the history */
     st->nargs = argc > 1 ? argc - 1 : 0;
-    st->args = lumx_calloc(st->nargs ? (size_t)st->nargs : 1, sizeof *st->args);
+    st->args = cli_calloc((size_t)st->nargs, sizeof *st->args);
     if (st->args) {
         for (int i = 0; i < st->nargs; i++)
             st->args[i] = argv[i + 1];
         st->cmdline = history_line(st);
-    }
-    const char *fa = getenv("LUMX_FAIL_ALLOC");
-    if (fa && *fa) {
-        lumx_alloc_fail_after(strtoull(fa, NULL, 10));
-        fail_alloc_log = getenv("LUMX_FAIL_ALLOC_LOG");
-        if (fail_alloc_log && *fail_alloc_log)
-            atexit(write_fail_alloc_log);
     }
 }
 
@@ -91,7 +109,7 @@ void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
  * the option word before it ("--threads N").  Found by address among the
  * original arguments, so neither getopt's permutation nor a subcommand's
  * shifted argv matters. */
-static void drop_from_history(cli_state *st, const char *arg)
+void cli_history_drop(cli_state *st, const char *arg)
 {
     if (!st->args || !arg || st->ndrop + 2 > (int)(sizeof st->drop / sizeof *st->drop))
         return;
@@ -113,20 +131,27 @@ static void drop_from_history(cli_state *st, const char *arg)
 
 void cli_done(cli_state *st)
 {
+    cli_parse_free(st);
     free(st->cmdline);
     st->cmdline = NULL;
     free(st->args);
     st->args = NULL;
 }
 
-void cli_error(const cli_state *st, const char *fmt, ...)
+static void verror(const cli_state *st, const char *fmt, va_list ap) LUMX_PRINTF(2, 0);
+static void verror(const cli_state *st, const char *fmt, va_list ap)
 {
     fflush(stdout);
-    va_list ap;
-    va_start(ap, fmt);
     fprintf(stderr, "lumx %s: ", st->cmd);
     vfprintf(stderr, fmt, ap);
     fputc('\n', stderr);
+}
+
+void cli_error(const cli_state *st, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    verror(st, fmt, ap);
     va_end(ap);
 }
 
@@ -139,88 +164,75 @@ int cli_fail(const cli_state *st, int rc)
 
 int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt, ...)
 {
-    fflush(stdout);
     va_list ap;
     va_start(ap, fmt);
-    fprintf(stderr, "lumx %s: ", st->cmd);
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
+    verror(st, fmt, ap);
     va_end(ap);
     if (usage)
         usage(stderr);
     return EXIT_USAGE;
 }
 
-static int parse_tile(const char *s, uint32_t *r, uint32_t *c)
+static int common_tile(const cli_opt *e, void *m, const char *s)
 {
-    unsigned long a, b;
-    char *e;
-    errno = 0;
-    a = strtoul(s, &e, 10);
-    if (e == s || (*e != 'x' && *e != 'X'))
-        return -1;
-    const char *t = e + 1;
-    b = strtoul(t, &e, 10);
-    if (e == t || *e || errno || !a || !b || a > (1ul << 24) || b > (1ul << 24))
-        return -1;
-    *r = (uint32_t)a;
-    *c = (uint32_t)b;
+    (void)e;
+    lumx_opts *o = m;
+    return cli_dims2_parse(s, UINT64_C(1) << 24, &o->tile_rows, &o->tile_cols);
+}
+
+static int common_level(const cli_opt *e, void *m, const char *s)
+{
+    (void)e;
+    int i;
+    if (lumx_parse_int(s, &i) < 0 || i < -7 || i > 22)
+        return LUMX_EARG;
+    *(int *)m = i ? i : LUMX_LEVEL_RAW;
     return 0;
 }
 
-int cli_global_opt(cli_state *st, int c, const char *arg)
-{
-    uint64_t u;
-    int i;
-    switch (c) {
-    case OPT_THREADS:
-        if (lumx_parse_u64(arg, &u) < 0 || u < 1 || u > 256) {
-            cli_error(st, "--threads: expected 1..256, got \"%s\"", arg);
-            return -1;
-        }
-        st->opts.threads = (unsigned)u;
-        drop_from_history(st, arg);
-        return 1;
-    case OPT_MEM:
-        if (lumx_parse_size(arg, &st->opts.mem) < 0 || st->opts.mem < (1u << 20)) {
-            cli_error(st, "--mem: expected a size of at least 1M (e.g. 512M, 2G), got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_TMPDIR: st->opts.tmpdir = arg; return 1;
-    case OPT_LEVEL:
-        if (lumx_parse_int(arg, &i) < 0 || i < -7 || i > 22) {
-            cli_error(st, "--level: expected a zstd level -7..22, or 0 for raw tiles, got \"%s\"",
-                      arg);
-            return -1;
-        }
-        st->opts.level = i ? i : LUMX_LEVEL_RAW;
-        return 1;
-    case OPT_TILE:
-        if (parse_tile(arg, &st->opts.tile_rows, &st->opts.tile_cols) < 0) {
-            cli_error(st, "--tile: expected ROWSxCOLS (e.g. 64x1024), got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_DTYPE:
-        if (!strcmp(arg, "float32") || !strcmp(arg, "float") || !strcmp(arg, "f32"))
-            st->opts.dtype = LUMX_F32;
-        else if (!strcmp(arg, "float64") || !strcmp(arg, "double") || !strcmp(arg, "f64"))
-            st->opts.dtype = LUMX_F64;
-        else {
-            cli_error(st, "--dtype: expected float32 or float64, got \"%s\"", arg);
-            return -1;
-        }
-        return 1;
-    case OPT_NO_HISTORY: st->no_history = 1; return 1;
-    case OPT_ALLOW_NONFINITE: st->opts.allow_nonfinite = 1; return 1;
-    case OPT_FSYNC: st->opts.stream_flags |= LUMX_STREAM_FSYNC; return 1;
-    case OPT_PROGRESS: st->progress = 1; return 1;
-    case 'f': st->force = 1; return 1;
-    case 'q': st->quiet = 1; return 1;
-    default: return 0;
-    }
-}
+const cli_opt cli_common_opts[] = {
+    CLI_LINE("Common options:"),
+    {"threads", 0, CLI_UINT, CLI_AT(cli_state, opts.threads), "N", "worker threads [all cores]",
+     .lo = 1, .hi = 256, .expect = "1..256", .flags = CLI_NOHIST},
+    {"mem", 0, CLI_SIZE, CLI_AT(cli_state, opts.mem), "SIZE",
+     "memory budget, e.g. 512M [1/8 of RAM, 256M..4G]", .lo = 1 << 20, .hi = HUGE_VAL,
+     .expect = "a size of at least 1M (e.g. 512M, 2G)"},
+    {"tmpdir", 0, CLI_STR, CLI_AT(cli_state, opts.tmpdir), "DIR",
+     "where to spill [$TMPDIR or /tmp]"},
+    {"level", 0, CLI_CALL, CLI_AT(cli_state, opts.level), "N",
+     "zstd level of LMX output, 0 = raw tiles [1]", .parse = common_level,
+     .expect = "a zstd level -7..22, or 0 for raw tiles"},
+    {"tile", 0, CLI_CALL, CLI_AT(cli_state, opts), "RxC",
+     "tile grid of LMX output [about 1 MiB tiles]", .parse = common_tile, .expect = "ROWSxCOLS (e.g. 64x1024)"},
+    {"dtype", 0, CLI_ENUM, CLI_AT(cli_state, opts.dtype), "T",
+     "element type: float32 or float64 [as the input]", .expect = "float32 or float64",
+     .names = (const cli_name[]){{"float32", LUMX_F32}, {"float", LUMX_F32}, {"f32", LUMX_F32},
+                                 {"float64", LUMX_F64}, {"double", LUMX_F64}, {"f64", LUMX_F64},
+                                 {NULL, 0}}},
+    {"allow-nonfinite", 0, CLI_FLAG, CLI_AT(cli_state, opts.allow_nonfinite), NULL,
+     "pass NaN/Inf through instead of failing"},
+    {"no-history", 0, CLI_FLAG, CLI_AT(cli_state, no_history), NULL,
+     "do not append this command line to the output header"},
+    {"fsync", 0, CLI_OR, CLI_AT(cli_state, opts.stream_flags), NULL,
+     "fsync outputs before renaming them into place", .ival = LUMX_STREAM_FSYNC},
+    {"force", 'f', CLI_FLAG, CLI_AT(cli_state, force), NULL, "write binary data to a terminal"},
+    {"progress", 0, CLI_FLAG, CLI_AT(cli_state, progress), NULL,
+     "progress on stderr (commands that report it: trace)"},
+    {"quiet", 'q', CLI_FLAG, CLI_AT(cli_state, quiet), NULL, "no report on stderr"},
+    {"help", 0, CLI_HELP_OPT, .help = "this text"},
+    {0}};
+
+const cli_opt cli_out_opts[] = {
+    {"output", 'o', CLI_STR, CLI_AT(cli_out, path), "FILE", "output [- = stdout]",
+     .label = "-o FILE"},
+    {"to", 0, CLI_STR, CLI_AT(cli_out, to), "FMT", "lmx, ascii, float, double"},
+    {0}};
+
+const cli_opt cli_out_ext_opts[] = {
+    {"output", 'o', CLI_STR, CLI_AT(cli_out, path), "FILE",
+     "output [- = stdout]; format from the extension or --to", .label = "-o FILE"},
+    {"to", 0, CLI_STR, CLI_AT(cli_out, to), "FMT", "lmx, ascii, float, double [lmx for stdout]"},
+    {0}};
 
 int cli_open_output(cli_state *st, const char *path, int binary, lumx_stream **out)
 {
@@ -256,6 +268,26 @@ int cli_open_input(cli_state *st, const char *path, lumx_source **out)
     return 0;
 }
 
+int cli_open_inputs(cli_state *st, char **paths, size_t n, lumx_source **out)
+{
+    for (size_t i = 0; i < n; i++) {
+        int ret = cli_open_input(st, paths[i], &out[i]);
+        if (ret) {
+            while (i--)
+                lumx_source_free(out[i]);
+            return ret;
+        }
+    }
+    return 0;
+}
+
+lumx_opts cli_input_opts(const cli_state *st)
+{
+    lumx_opts io = st->opts;
+    io.tile_rows = io.tile_cols = 0;
+    return io;
+}
+
 int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
 {
     int rc = lumx_header_copy(out, h);
@@ -272,17 +304,44 @@ int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out)
     return 0;
 }
 
-int cli_set_header_key(lumx_header *h, const char *key, const char *val)
+static int set_header_key(lumx_header *h, const char *key, const char *val)
 {
-    lumx_sbuf b;
-    lumx_sbuf_init(&b);
-    lumx_sbuf_printf(&b, "%s=%s\n", key, val);
-    size_t len;
-    char *t = lumx_sbuf_take(&b, &len);
+    size_t len = strlen(key) + strlen(val) + 2;
+    char *t = cli_calloc(len + 1, 1);
     if (!t)
         return LUMX_ENOMEM;
+    snprintf(t, len + 1, "%s=%s\n", key, val);
     int rc = lumx_header_meta_parse(h, t, len);
     free(t);
+    return rc;
+}
+
+int cli_keys_opt(const cli_opt *o, void *member, const char *val)
+{
+    cli_keys *k = member;
+    const char *eq = strchr(val, '=');
+    if (o->ival && (!eq || eq == val))
+        return lumx_fail(LUMX_EARG, "expected KEY=VALUE, got \"%s\"", val);
+    if (k->n == sizeof k->key / sizeof *k->key)
+        return lumx_fail(LUMX_EARG, "more than %zu header options", k->n);
+    k->key[k->n] = o->ival ? NULL : o->name;
+    k->val[k->n++] = val;
+    return 0;
+}
+
+int cli_keys_apply(const cli_keys *k, lumx_header *h)
+{
+    int rc = 0;
+    for (size_t i = 0; i < k->n && rc == 0; i++) {
+        if (k->key[i]) {
+            rc = set_header_key(h, k->key[i], k->val[i]);
+        } else {
+            const char *v = k->val[i], *eq = strchr(v, '=');
+            char key[128];
+            snprintf(key, sizeof key, "meta.%.*s", (int)(eq - v), v);
+            rc = lumx_meta_add(&h->meta, key, eq + 1);
+        }
+    }
     return rc;
 }
 
@@ -296,62 +355,22 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
     return 0;
 }
 
-int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
+int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
 {
     lumx_header oh;
     int ret = cli_output_header(st, &src->hdr, &oh);
-    if (ret) {
-        lumx_source_free(src);
+    if (ret)
         return ret;
-    }
     lumx_stream *os;
     if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
         ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
     lumx_header_free(&oh);
-    lumx_source_free(src);
     return ret;
 }
 
-int cli_parse_ranges(const char *s, lumx_range **out, size_t *n)
+int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
 {
-    /* "a-b,c,d-e": ascending, inclusive */
-    *out = NULL;
-    *n = 0;
-    size_t cap = 0;
-    while (*s) {
-        char *e;
-        unsigned long long a = strtoull(s, &e, 10), b;
-        if (e == s)
-            goto bad;
-        s = e;
-        if (*s == '-') {
-            b = strtoull(s + 1, &e, 10);
-            if (e == s + 1 || b < a)
-                goto bad;
-            s = e;
-        } else {
-            b = a;
-        }
-        if (*n && a < (*out)[*n - 1].first + (*out)[*n - 1].count)
-            goto bad;
-        if (*n == cap) {
-            cap = cap ? cap * 2 : 8;
-            lumx_range *r = lumx_realloc(*out, cap * sizeof *r);
-            if (!r)
-                goto bad;
-            *out = r;
-        }
-        (*out)[(*n)++] = (lumx_range){a, b - a + 1};
-        if (*s == ',')
-            s++;
-        else if (*s)
-            goto bad;
-    }
-    if (*n)
-        return 0;
-bad:
-    free(*out);
-    *out = NULL;
-    *n = 0;
-    return -1;
+    int ret = cli_write(st, src, outp, f);
+    lumx_source_free(src);
+    return ret;
 }

@@ -4,62 +4,111 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
 #include "cli.h"
 #include "lumx/lumx_image.h"
 
-void usage_metrics(FILE *f)
+typedef struct metrics_args {
+    lumx_metrics_opts mo;
+    const char *outp, *occf, *directf, *weightf, *heatmap;
+    int csv;
+    double hmax;
+} metrics_args;
+
+static int parse_occupied(const cli_opt *o, void *m, const char *s)
 {
-    fprintf(f,
-            "Usage: lumx metrics [options] ILLUMINANCE\n\n"
-            "Annual daylight metrics of an illuminance matrix (sensors x time steps,\n"
-            "in lux; an RGB irradiance matrix, what timestep makes with a sensor V, is\n"
-            "turned into lux with 179 lm/W and Radiance's exact weights).  Over the\n"
-            "occupied steps (hour of day of each step in [H0, H1), local standard time;\n"
-            "the columns need a time axis, or 8760 of them for an hourly year):\n"
-            "  DA     fraction of steps with E >= threshold (daylight autonomy)\n"
-            "  cDA    the same, with partial credit E/threshold below it\n"
-            "  UDI    fractions below LO (fell short), LO..SPLIT (UDI-s), SPLIT..HI\n"
-            "         (UDI-a), above HI (exceeded)  [Nabil & Mardaljevic, 100-3000 lux]\n"
-            "  sDA    fraction of sensors (area-weighted) with DA >= 50 %% [IES LM-83]\n"
-            "  ASE    fraction of sensors with more than 250 h of direct sun >= 1000 lux\n"
-            "         [LM-83]; needs --direct, the direct-sun-only illuminance\n\n"
-            "Options:\n"
-            "  --occupied H0-H1     occupied hours of the day [8-18]\n"
-            "  --occupancy FILE     also a 0/1 per time step (a 1 x N or N x 1 matrix)\n"
-            "  --threshold LUX      DA and cDA threshold [300]\n"
-            "  --udi LO,HI[,SPLIT]  UDI band and split [100,3000,300]\n"
-            "  --sda FRACTION       sDA: DA needed at a sensor [0.5]\n"
-            "  --ase LUX,HOURS      ASE [1000,250]\n"
-            "  --direct FILE        direct-sun-only illuminance, for ASE\n"
-            "  --weights FILE       area per sensor (N x 1 matrix) for sDA and ASE\n"
-            "  --strict             thresholds with > instead of >=\n"
-            "  --absent zero|skip   occupied steps of the time axis that the input does\n"
-            "                       not hold (a daylight-only sky, lumx sky -u or slice\n"
-            "                       --daylight): count them as 0 lux, or leave them out\n"
-            "                       (a deliberate slice, e.g. --months) [zero]\n"
-            "  --csv                a comma-separated table\n"
-            "  -o FILE              the table [- = stdout]\n"
-            "  --heatmap FILE.png   the grid's mean illuminance, day of year x hour of day,\n"
-            "                       in false colour with a legend in lux\n"
-            "  --heatmap-max LUX    top of the legend [automatic]\n\n" CLI_GLOBAL_HELP);
+    (void)o;
+    lumx_metrics_opts *mo = m;
+    return cli_hours_parse(s, &mo->occ_h0, &mo->occ_h1);
 }
 
-enum {
-    OPT_OCCUPIED = 1,
-    OPT_OCCFILE,
-    OPT_THRESH,
-    OPT_UDI,
-    OPT_SDA,
-    OPT_ASE,
-    OPT_DIRECT,
-    OPT_WEIGHTS,
-    OPT_STRICT,
-    OPT_ABSENT,
-    OPT_CSV,
-    OPT_HEATMAP,
-    OPT_HMAX
-};
+/* LO,HI[,SPLIT]: without SPLIT, the default one if it lies in the band, else
+ * the geometric mean. */
+static int parse_udi(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    lumx_metrics_opts *mo = m;
+    double lo, hi, split = mo->udi_split;
+    int n = 0, k = sscanf(s, "%lf,%lf%n,%lf%n", &lo, &hi, &n, &split, &n);
+    if (k < 2 || s[n] || !(lo > 0) || !(hi > lo) || (k == 3 && !(split > lo && split < hi)))
+        return LUMX_EARG;
+    if (k == 2 && !(split > lo && split < hi))
+        split = sqrt(lo * hi);
+    mo->udi_lo = lo;
+    mo->udi_hi = hi;
+    mo->udi_split = split;
+    return 0;
+}
+
+static int parse_ase(const cli_opt *o, void *m, const char *s)
+{
+    (void)o;
+    lumx_metrics_opts *mo = m;
+    double lux, hours;
+    int n = 0;
+    if (sscanf(s, "%lf,%lf%n", &lux, &hours, &n) != 2 || s[n] || !(lux > 0) || hours < 0)
+        return LUMX_EARG;
+    mo->ase_lux = lux;
+    mo->ase_hours = hours;
+    return 0;
+}
+
+static const cli_opt metrics_opts[] = {
+    CLI_COL(23),
+    {"occupied", 0, CLI_CALL, CLI_AT(metrics_args, mo), "H0-H1", "occupied hours of the day [8-18]",
+     .parse = parse_occupied, .expect = "H0-H1 within 0-24"},
+    {"occupancy", 0, CLI_STR, CLI_AT(metrics_args, occf), "FILE",
+     "also a 0/1 per time step (a 1 x N or N x 1 matrix)"},
+    {"threshold", 0, CLI_DOUBLE, CLI_AT(metrics_args, mo.da), "LUX", "DA and cDA threshold [300]",
+     .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT, .expect = "a positive illuminance"},
+    {"udi", 0, CLI_CALL, CLI_AT(metrics_args, mo), "LO,HI[,SPLIT]",
+     "UDI band and split [100,3000,300]", .parse = parse_udi,
+     .expect = "LO,HI[,SPLIT] with LO < SPLIT < HI"},
+    {"sda", 0, CLI_DOUBLE, CLI_AT(metrics_args, mo.sda_frac), "FRACTION",
+     "sDA: DA needed at a sensor [0.5]", .lo = 0, .hi = 1, .expect = "a fraction 0..1"},
+    {"ase", 0, CLI_CALL, CLI_AT(metrics_args, mo), "LUX,HOURS", "ASE [1000,250]",
+     .parse = parse_ase, .expect = "LUX,HOURS"},
+    {"direct", 0, CLI_STR, CLI_AT(metrics_args, directf), "FILE",
+     "direct-sun-only illuminance, for ASE"},
+    {"weights", 0, CLI_STR, CLI_AT(metrics_args, weightf), "FILE",
+     "area per sensor (N x 1 matrix) for sDA and ASE"},
+    {"strict", 0, CLI_FLAG, CLI_AT(metrics_args, mo.strict), NULL,
+     "thresholds with > instead of >="},
+    {"absent", 0, CLI_ENUM, CLI_AT(metrics_args, mo.skip_absent), "zero|skip",
+     "occupied steps of the time axis that the input does\n"
+     "not hold (a daylight-only sky, lumx sky -u or slice\n"
+     "--daylight): count them as 0 lux, or leave them out\n"
+     "(a deliberate slice, e.g. --months) [zero]",
+     .names = (const cli_name[]){{"zero", 0}, {"skip", 1}, {NULL, 0}}},
+    {"csv", 0, CLI_FLAG, CLI_AT(metrics_args, csv), NULL, "a comma-separated table"},
+    {"output", 'o', CLI_STR, CLI_AT(metrics_args, outp), "FILE", "the table [- = stdout]",
+     .label = "-o FILE"},
+    {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE.png",
+     "the grid's mean illuminance, day of year x hour of day,\n"
+     "in false colour with a legend in lux"},
+    {"heatmap-max", 0, CLI_DOUBLE, CLI_AT(metrics_args, hmax), "LUX",
+     "top of the legend [automatic]", .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT,
+     .expect = "a positive illuminance"},
+    {0}};
+
+void usage_metrics(FILE *f)
+{
+    fputs("Usage: lumx metrics [options] ILLUMINANCE\n\n"
+          "Annual daylight metrics of an illuminance matrix (sensors x time steps,\n"
+          "in lux; an RGB irradiance matrix, what timestep makes with a sensor V, is\n"
+          "turned into lux with 179 lm/W and Radiance's exact weights).  Over the\n"
+          "occupied steps (hour of day of each step in [H0, H1), local standard time;\n"
+          "the columns need a time axis, or 8760 of them for an hourly year):\n"
+          "  DA     fraction of steps with E >= threshold (daylight autonomy)\n"
+          "  cDA    the same, with partial credit E/threshold below it\n"
+          "  UDI    fractions below LO (fell short), LO..SPLIT (UDI-s), SPLIT..HI\n"
+          "         (UDI-a), above HI (exceeded)  [Nabil & Mardaljevic, 100-3000 lux]\n"
+          "  sDA    fraction of sensors (area-weighted) with DA >= 50 % [IES LM-83]\n"
+          "  ASE    fraction of sensors with more than 250 h of direct sun >= 1000 lux\n"
+          "         [LM-83]; needs --direct, the direct-sun-only illuminance\n\n"
+          "Options:\n",
+          f);
+    cli_help(f, metrics_opts);
+}
 
 /* Read a small vector (1 x N or N x 1) as doubles. */
 static int read_vector(cli_state *st, const char *path, uint64_t want, double **out)
@@ -85,9 +134,9 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
 {
     /* days across, steps of the day down (midnight at the top) */
     double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
-    uint32_t per_day = (uint32_t)LUMX_MAX(1, lround(1440.0 / step));
+    uint32_t per_day = (uint32_t)CLI_MAX(1, lround(1440.0 / step));
     uint32_t days = 366;
-    double *cell = lumx_calloc((size_t)days * per_day, sizeof *cell);
+    double *cell = cli_calloc((size_t)days * per_day, sizeof *cell);
     if (!cell)
         return cli_fail(st, LUMX_ENOMEM);
     uint32_t maxday = 0;
@@ -103,7 +152,7 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
             maxday = d + 1;
     }
     /* a readable picture: 2 pixels a day, about 200 pixels for the day */
-    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)LUMX_MAX(1, 200 / per_day);
+    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)CLI_MAX(1, 200 / per_day);
     lumx_image *im;
     int rc = lumx_image_new(&im, W * sx, per_day * sy, 1, &st->opts);
     if (rc < 0) {
@@ -126,109 +175,25 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
 
 int cmd_metrics(int argc, char **argv)
 {
-    static const struct option lopts[] = {{"occupied", required_argument, NULL, OPT_OCCUPIED},
-                                          {"occupancy", required_argument, NULL, OPT_OCCFILE},
-                                          {"threshold", required_argument, NULL, OPT_THRESH},
-                                          {"udi", required_argument, NULL, OPT_UDI},
-                                          {"sda", required_argument, NULL, OPT_SDA},
-                                          {"ase", required_argument, NULL, OPT_ASE},
-                                          {"direct", required_argument, NULL, OPT_DIRECT},
-                                          {"weights", required_argument, NULL, OPT_WEIGHTS},
-                                          {"strict", no_argument, NULL, OPT_STRICT},
-                                          {"absent", required_argument, NULL, OPT_ABSENT},
-                                          {"csv", no_argument, NULL, OPT_CSV},
-                                          {"heatmap", required_argument, NULL, OPT_HEATMAP},
-                                          {"heatmap-max", required_argument, NULL, OPT_HMAX},
-                                          {"output", required_argument, NULL, 'o'},
-                                          CLI_GLOBAL_LONGOPTS,
-                                          {NULL, 0, NULL, 0}};
     cli_state st;
-    cli_init(&st, "metrics", argc, argv);
-    lumx_metrics_opts mo;
-    lumx_metrics_opts_init(&mo);
-    const char *outp = "-", *occf = NULL, *directf = NULL, *weightf = NULL, *hm = NULL;
-    int c, ret = EXIT_OK, csv = 0, n;
-    double hmax = 0;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "o:fq", lopts, NULL)) != -1) {
-        int g = cli_global_opt(&st, c, optarg);
-        if (g < 0) {
-            ret = EXIT_USAGE;
-            goto out;
-        }
-        if (g)
-            continue;
-        n = 0;
-        switch (c) {
-        case OPT_OCCUPIED:
-            if (sscanf(optarg, "%lf-%lf%n", &mo.occ_h0, &mo.occ_h1, &n) != 2 || optarg[n] ||
-                mo.occ_h0 < 0 || mo.occ_h1 > 24 || !(mo.occ_h1 > mo.occ_h0)) {
-                ret = cli_usage_error(&st, usage_metrics, "--occupied: H0-H1 within 0-24");
-                goto out;
-            }
-            break;
-        case OPT_OCCFILE: occf = optarg; break;
-        case OPT_THRESH:
-            if (lumx_parse_double(optarg, &mo.da) < 0 || !(mo.da > 0)) {
-                ret = cli_usage_error(&st, usage_metrics, "--threshold: a positive illuminance");
-                goto out;
-            }
-            break;
-        case OPT_UDI: {
-            int k = sscanf(optarg, "%lf,%lf%n,%lf%n", &mo.udi_lo, &mo.udi_hi, &n, &mo.udi_split, &n);
-            if (k < 2 || optarg[n] || !(mo.udi_lo > 0) || !(mo.udi_hi > mo.udi_lo) ||
-                (k == 3 && !(mo.udi_split > mo.udi_lo && mo.udi_split < mo.udi_hi))) {
-                ret = cli_usage_error(&st, usage_metrics, "--udi: LO,HI[,SPLIT] with LO < SPLIT < HI");
-                goto out;
-            }
-            if (k == 2 && !(mo.udi_split > mo.udi_lo && mo.udi_split < mo.udi_hi))
-                mo.udi_split = sqrt(mo.udi_lo * mo.udi_hi);
-            break;
-        }
-        case OPT_SDA:
-            if (lumx_parse_double(optarg, &mo.sda_frac) < 0 || mo.sda_frac < 0 || mo.sda_frac > 1) {
-                ret = cli_usage_error(&st, usage_metrics, "--sda: a fraction 0..1");
-                goto out;
-            }
-            break;
-        case OPT_ASE:
-            if (sscanf(optarg, "%lf,%lf%n", &mo.ase_lux, &mo.ase_hours, &n) != 2 || optarg[n] ||
-                !(mo.ase_lux > 0) || mo.ase_hours < 0) {
-                ret = cli_usage_error(&st, usage_metrics, "--ase: LUX,HOURS");
-                goto out;
-            }
-            break;
-        case OPT_DIRECT: directf = optarg; break;
-        case OPT_WEIGHTS: weightf = optarg; break;
-        case OPT_STRICT: mo.strict = 1; break;
-        case OPT_ABSENT:
-            if (strcmp(optarg, "zero") && strcmp(optarg, "skip")) {
-                ret = cli_usage_error(&st, usage_metrics, "--absent: zero or skip");
-                goto out;
-            }
-            mo.skip_absent = optarg[0] == 's';
-            break;
-        case OPT_CSV: csv = 1; break;
-        case OPT_HEATMAP: hm = optarg; break;
-        case OPT_HMAX:
-            if (lumx_parse_double(optarg, &hmax) < 0 || !(hmax > 0)) {
-                ret = cli_usage_error(&st, usage_metrics, "--heatmap-max: a positive illuminance");
-                goto out;
-            }
-            break;
-        case 'o': outp = optarg; break;
-        case OPT_HELP: usage_metrics(stdout); goto out;
-        default: ret = cli_usage_error(&st, usage_metrics, "bad option"); goto out;
-        }
-    }
-    if (argc - optind != 1) {
+    metrics_args a = {.outp = "-"};
+    lumx_metrics_opts_init(&a.mo);
+    int ret = cli_start(&st, "metrics", metrics_opts, &a, usage_metrics, argc, argv);
+    if (ret || st.done)
+        goto out;
+    lumx_metrics_opts mo = a.mo;
+    const char *outp = a.outp, *occf = a.occf, *directf = a.directf, *weightf = a.weightf,
+               *hm = a.heatmap;
+    int csv = a.csv;
+    double hmax = a.hmax;
+    if (st.nops != 1) {
         ret = cli_usage_error(&st, usage_metrics, "expected one illuminance matrix");
         goto out;
     }
     lumx_source *ill = NULL, *dir = NULL;
     double *occv = NULL, *wv = NULL;
     uint8_t *occ = NULL;
-    if ((ret = cli_open_input(&st, argv[optind], &ill)) != 0)
+    if ((ret = cli_open_input(&st, st.ops[0], &ill)) != 0)
         goto out;
     uint64_t N = ill->hdr.ncols;
     if (directf && (ret = cli_open_input(&st, directf, &dir)) != 0)
@@ -236,7 +201,7 @@ int cmd_metrics(int argc, char **argv)
     if (occf) {
         if ((ret = read_vector(&st, occf, N, &occv)) != 0)
             goto done;
-        occ = lumx_malloc(N ? N : 1);
+        occ = cli_calloc(N, 1);
         if (!occ) {
             ret = cli_fail(&st, LUMX_ENOMEM);
             goto done;
@@ -282,8 +247,13 @@ int cmd_metrics(int argc, char **argv)
         goto done;
     }
     /* the table goes through an output stream: atomic like every output */
-    lumx_sbuf t;
-    lumx_sbuf_init(&t);
+    cli_text t;
+    if (cli_text_open(&t) < 0) {
+        ret = cli_fail(&st, LUMX_ENOMEM);
+        lumx_axis_free(&ax);
+        lumx_metrics_free(&m);
+        goto done;
+    }
     const double *pts = hcopy.rows.kind == LUMX_AXIS_SENSOR ? hcopy.rows.points : NULL;
     const char *sep = csv ? "," : " ";
     if (!csv)
@@ -293,7 +263,7 @@ int cmd_metrics(int argc, char **argv)
             snprintf(absent, sizeof absent,
                      " (%llu of them absent from the input: 0 lux, see --absent)",
                      (unsigned long long)m.absent);
-        lumx_sbuf_printf(&t, "# lumx metrics: %llu sensors, %llu of %llu steps occupied%s (%g-%g h), "
+        fprintf(t.f, "# lumx metrics: %llu sensors, %llu of %llu steps occupied%s (%g-%g h), "
                              "%g h a step; DA%g, UDI %g-%g-%g lux%s\n",
                          (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
                          (unsigned long long)(hcopy.cols.kind == LUMX_AXIS_TIME && hcopy.cols.sel &&
@@ -304,34 +274,34 @@ int cmd_metrics(int argc, char **argv)
                          m.step_hours, mo.da, mo.udi_lo, mo.udi_split, mo.udi_hi,
                          mo.strict ? ", strict" : "");
     }
-    lumx_sbuf_printf(&t, "%ssensor%s%sDA%scDA%sUDI_below%sUDI_s%sUDI_a%sUDI_above%smean_lux%s\n",
+    fprintf(t.f, "%ssensor%s%sDA%scDA%sUDI_below%sUDI_s%sUDI_a%sUDI_above%smean_lux%s\n",
                      csv ? "" : "# ", sep, pts ? (csv ? "x,y,z," : "x y z ") : "", sep, sep, sep,
                      sep, sep, sep, dir ? (csv ? ",ASE_hours" : " ASE_hours") : "");
     for (uint64_t q = 0; q < m.nsensors; q++) {
         const lumx_metrics_row *r = &m.row[q];
-        lumx_sbuf_printf(&t, "%llu%s", (unsigned long long)q, sep);
+        fprintf(t.f, "%llu%s", (unsigned long long)q, sep);
         if (pts && q < hcopy.rows.npoints)
-            lumx_sbuf_printf(&t, "%g%s%g%s%g%s", pts[6 * q], sep, pts[6 * q + 1], sep,
+            fprintf(t.f, "%g%s%g%s%g%s", pts[6 * q], sep, pts[6 * q + 1], sep,
                              pts[6 * q + 2], sep);
-        lumx_sbuf_printf(&t, "%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.6g", r->da, sep, r->cda, sep,
+        fprintf(t.f, "%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.4f%s%.6g", r->da, sep, r->cda, sep,
                          r->udi_below, sep, r->udi_s, sep, r->udi_a, sep, r->udi_above, sep,
                          r->mean);
         if (dir)
-            lumx_sbuf_printf(&t, "%s%g", sep, r->ase_steps * m.step_hours);
-        lumx_sbuf_putc(&t, '\n');
+            fprintf(t.f, "%s%g", sep, r->ase_steps * m.step_hours);
+        fputc('\n', t.f);
     }
     if (!csv) {
-        lumx_sbuf_printf(&t, "# grid: sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo.da,
+        fprintf(t.f, "# grid: sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo.da,
                          100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
         if (dir)
-            lumx_sbuf_printf(&t, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
+            fprintf(t.f, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
                              100 * m.ase);
         else
-            lumx_sbuf_puts(&t, "; ASE not computed (needs --direct)");
-        lumx_sbuf_putc(&t, '\n');
+            fputs("; ASE not computed (needs --direct)", t.f);
+        fputc('\n', t.f);
     }
     size_t tlen;
-    char *text = lumx_sbuf_take(&t, &tlen);
+    char *text = cli_text_take(&t, &tlen);
     lumx_stream *os = NULL;
     if (!text)
         ret = cli_fail(&st, LUMX_ENOMEM);

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 #include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,6 +22,37 @@ void lumx_alloc_hook_stats(uint64_t *calls, uint64_t *failed)
 {
     *calls = atomic_load(&hook_calls);
     *failed = atomic_load(&hook_failed);
+}
+
+/* LUMX_FAIL_ALLOC_LOG=FILE: at exit, how many allocations the hook saw and
+ * which one it failed, so that the sweep of tests/fault/fault_mem.sh knows
+ * how far to go and that each of its runs really had an allocation fail. */
+static const char *fail_alloc_log;
+
+static void write_fail_alloc_log(void)
+{
+    uint64_t calls, failed;
+    lumx_alloc_hook_stats(&calls, &failed);
+    FILE *f = fopen(fail_alloc_log, "w");
+    if (!f)
+        return;
+    fprintf(f, "allocations %llu failed %llu\n", (unsigned long long)calls,
+            (unsigned long long)failed);
+    fclose(f);
+}
+
+/* LUMX_FAIL_ALLOC=N in the environment arms the hook for the whole process
+ * (tests/fault/fault_mem.sh runs the front end so): read here, once, before
+ * main, so that no caller needs this internal hook to reach it. */
+__attribute__((constructor)) static void fail_alloc_from_env(void)
+{
+    const char *fa = getenv("LUMX_FAIL_ALLOC");
+    if (fa && *fa) {
+        lumx_alloc_fail_after(strtoull(fa, NULL, 10));
+        fail_alloc_log = getenv("LUMX_FAIL_ALLOC_LOG");
+        if (fail_alloc_log && *fail_alloc_log)
+            atexit(write_fail_alloc_log);
+    }
 }
 
 static int injected_failure(void)

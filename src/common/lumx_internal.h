@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "lumx/lumx_err.h"
+#include "lumx/lumx_parse.h"
 #include "lumx/lumx_source.h"
 #include "lumx/lumx_stream.h"
 #include "lumx/lumx_types.h"
@@ -36,8 +37,9 @@ int lumx_mul_ok(uint64_t a, uint64_t b, uint64_t *r);
  * budget: LUMX_ELIMIT naming `name` and `what`. */
 int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, const char *what);
 
-/* Test hook: fail the n-th allocation from now (0 = never).  Used by the
- * fault-injection tests through LUMX_FAIL_ALLOC in the environment. */
+/* Test hook: fail the n-th allocation from now (0 = never).  Armed at
+ * start-up from LUMX_FAIL_ALLOC=N in the environment (common_mem.c) for the
+ * fault-injection tests. */
 void lumx_alloc_fail_after(uint64_t n);
 /* Since lumx_alloc_fail_after: allocations seen while it was armed, and
  * which of them was failed (0 = none: the countdown was never reached). */
@@ -106,13 +108,7 @@ int lumx_sbuf_putc(lumx_sbuf *b, char c);
 /* take the string (NUL-terminated, caller frees); leaves b empty */
 char *lumx_sbuf_take(lumx_sbuf *b, size_t *len);
 
-/* ---- parsing --------------------------------------------------------------- */
-/* Whole-string parses: leading/trailing blanks allowed, nothing else. */
-int lumx_parse_u64(const char *s, uint64_t *out);
-int lumx_parse_double(const char *s, double *out);
-int lumx_parse_int(const char *s, int *out);
-/* "1.5G", "512M", "64k" or bytes */
-int lumx_parse_size(const char *s, size_t *out);
+/* ---- parsing (and lumx/lumx_parse.h) ---------------------------------------- */
 /* Fast text-to-double for ASCII matrices: parses a number at *p (skipping
  * leading white space), advances *p.  Returns 1 on a number, 0 on end of the
  * buffer, -1 on a malformed token.  Correctly rounded for up to 19 significant
