@@ -197,8 +197,10 @@ srcdir_of() { sed -n 's/^abs_top_srcdir = //p' "$1/Makefile"; }
 S=$(srcdir_of "$B")
 [ "$(cd "$S" && pwd)" = "$top" ] ||
     { echo "run.sh: $B builds $S, not this tree ($top)" >&2; exit 2; }
-suite_of() { # the tests of a build (TESTS)
-    printf 'print-tests:\n\t@echo $(TESTS)\n' | make -s -C "$1" -f Makefile -f - print-tests
+suite_of() { # the tests of a build (TESTS), on one line: under `make -C` a
+    # sub-make prints "Entering directory" before them unless told not to
+    printf 'print-tests:\n\t@echo $(TESTS)\n' |
+        make -s --no-print-directory -C "$1" -f Makefile -f - print-tests | tr -s ' \n' '  '
 }
 # a build configured --with-mpi has the MPI tests in its suite
 is_mpi_build() { [ -f "$1/Makefile" ] && suite_of "$1" | grep -q 'tests/mpi/'; }
