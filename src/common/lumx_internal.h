@@ -118,7 +118,6 @@ int lumx_parse_size(const char *s, size_t *out);
  * buffer, -1 on a malformed token.  Correctly rounded for up to 19 significant
  * digits (falls back to strtod beyond). */
 int lumx_scan_double(const char **p, const char *end, double *out);
-/* Shortest round-trip formatting helpers live in common_str.c. */
 
 /* ---- thread pool ----------------------------------------------------------- */
 /* A fixed pool of workers running jobs from a FIFO.  With 0 workers jobs run

@@ -3,8 +3,7 @@
  * GEMM on one tile through BLAS, single-threaded: lumx parallelises over
  * tiles itself, so that the bytes of a result do not depend on the number
  * of threads (each tile is computed by the same call whatever runs it).
- * Plus the layout kernels around it: component (de)interleaving and
- * zero-row / zero-column detection.  No I/O, no allocation.
+ * No I/O, no allocation.
  */
 #include <cblas.h>
 #include <pthread.h>

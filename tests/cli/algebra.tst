@@ -1,5 +1,5 @@
 # The matrix algebra filters: each against a hand computation on tiny inputs.
-# m(): a 1-component 2x2 ascii matrix from four numbers; m3(): 3-component 1x2.
+# The inputs are Radiance ascii matrices written inline with printf.
 0 | same | printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2 3 4\n' > a.txt && printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n10 20 30 40\n' > b.txt && printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n11 22 33 44\n' > e.txt && $LUMX add a.txt b.txt -o s.lmx && $LUMX cmp --exact s.lmx e.txt
 0 | same | printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2 3 4\n' > a.txt && printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n-9 -18 -27 -36\n' > e.txt && printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n10 20 30 40\n' > b.txt && $LUMX sub a.txt b.txt | $LUMX cmp --exact - e.txt
 0 | same | printf '#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2 3 4\n' > a.txt && $LUMX add a.txt a.txt a.txt | $LUMX scale -s 0.5 - | $LUMX sub - a.txt | $LUMX sub - a.txt | $LUMX scale -s -2 - | $LUMX cmp --exact - a.txt

@@ -1,8 +1,15 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * Operators over sources.  Unless stated otherwise an operator borrows its
- * input sources (they must outlive the call or the operator source) and
- * leaves them consumed.
+ * Operators over sources: comparison, statistics, chain products,
+ * element-wise arithmetic, component transforms, reductions, slices,
+ * concatenation, transposition, scheduled shades, annual metrics and
+ * deterministic random matrices.
+ *
+ * Ownership: a constructor that returns a source (lumx_*_new) takes
+ * ownership of its input sources, even when it fails: they are freed with
+ * the result (or before it returns an error).  A function that computes a
+ * value from sources (lumx_cmp, lumx_stats_compute, lumx_nonzero_cols,
+ * lumx_metrics_compute) borrows them and leaves them read.
  */
 #ifndef LUMX_OPS_H
 #define LUMX_OPS_H
