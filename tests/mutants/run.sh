@@ -308,8 +308,10 @@ failures() {
     local d=$1 trs res b
     for trs in "$d"/tests/*/*.trs; do
         [ -f "$trs" ] || continue
-        res=$(sed -n 's/^:test-result: //p' "$trs" | head -1)
-        case $res in FAIL | ERROR) ;; *) continue ;; esac
+        # a TAP test (a .tst file, a cmocka binary) has a result per line
+        # or test case; the whole test failed when its global result says so
+        res=$(sed -n 's/^:global-test-result: //p' "$trs" | head -1)
+        case $res in FAIL | ERROR | XPASS) ;; *) continue ;; esac
         b=${trs%.trs}
         local why where
         if grep -q '^\[ RUN      \] ' "$b.log" 2> /dev/null; then
