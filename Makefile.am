@@ -222,6 +222,10 @@ unit_tests += tests/unit/test_matmul
 tests_unit_test_matmul_SOURCES = tests/unit/test_matmul.c tests/unit/testutil.h
 tests_unit_test_matmul_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_matmul_LDADD = $(UNIT_LDADD)
+unit_tests += tests/unit/test_kern
+tests_unit_test_kern_SOURCES = tests/unit/test_kern.c tests/unit/testutil.h
+tests_unit_test_kern_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_kern_LDADD = $(UNIT_LDADD)
 
 # ---- sky, weather files, BSDF (src/sky, src/bsdf) -----------------------------------
 liblumx_core_la_SOURCES += \

@@ -19,13 +19,12 @@
  * streamed block (sensors that see no window) drop out of the GEMMs; all-zero
  * row blocks of an accumulated operand are skipped.
  *
- * Numerics:
+ * Numerics (the kernel of src/kern/kern.h, shared with lumx_shade):
  *  - auto (default): float32 GEMM for a call whose two factors are both
  *    non-negative — no cancellation, so each result has a relative error of
- *    at most k·2^-24 for inner size k (k <= 145 for the final V product,
- *    <= ACC_K for one accumulation call) — and float64 for a call with a
- *    negative factor; sums across calls are accumulated in float64 and
- *    rounded once.
+ *    at most k·2^-24 for inner size k, k cut into pieces of at most 256 whose
+ *    sums are added in float64 — and float64 for a call with a negative
+ *    factor; sums across calls are accumulated in float64 and rounded once.
  *  - float: float32 GEMM everywhere (error grows with k and with cancellation).
  *  - exact: float64 throughout, one rounding to the output type.
  * Parallelism: output row blocks (and accumulation column chunks) of fixed
@@ -44,9 +43,12 @@
 
 #define MAXOPS 64
 #define BLOCK_ROWS 256u /* rows of the streamed operand per output block */
-#define ACC_K 256u      /* rows of an accumulated operand gathered per GEMM call */
+#define ACC_K LUMX_KERN_PIECE_K /* rows of an accumulated operand gathered per GEMM call */
 #define ACC_COLS 512u   /* columns per accumulation task */
 #define OUT_COLS 512u   /* columns of R per GEMM of a streamed block */
+/* scratch of one slot: a float32 and a float64 result of one call (the
+ * float32 calls of a block need no more) */
+#define SLOT_SCRATCH ((size_t)BLOCK_ROWS * OUT_COLS * (4 + 8))
 
 /* An in-memory matrix, planar: component k occupies rows*cols elements. */
 typedef struct mat {
@@ -70,9 +72,8 @@ typedef struct mslot {
     int in_nonneg;
     uint8_t *out; /* interleaved output block: nrows x N x ncomp */
     int out_zero;
-    void *tmp;    /* GEMM results of a column chunk, ncomp x BLOCK_ROWS x OUT_COLS, tmp_t */
-    float *tmp32; /* scratch for split float32 calls */
-    double *tmp64; /* scratch for float64 staging */
+    void *tmp;     /* GEMM results of a column chunk, ncomp x BLOCK_ROWS x OUT_COLS, tmp_t */
+    void *scratch; /* of the GEMM calls, SLOT_SCRATCH bytes */
     uint64_t *nzrow;
     double macs;
     uint64_t calls64, rows_skipped;
@@ -251,107 +252,28 @@ static int any_negative(const void *p, lumx_dtype t, size_t n)
     return 0;
 }
 
-/* C (m x n) = A (m x k) · B (k x n), or C += A·B into a float64
- * accumulator (acc).  A and B have their own types; a non-accumulated C has
- * type ot.  float32 is used when both factors are float32 and the mode
- * allows it (float; or auto with both factors non-negative); in auto mode a
- * float32 call is cut into pieces of at most ACC_K along k whose sums are
- * added in float64, so that the float32 error bound is ACC_K·2^-24 whatever
- * k.  Otherwise float64 (factors widened for the call).  tmp32 and tmp64 are
- * scratch of m x n elements. */
+/* One call of the mixed-precision product (kern.h: float32 where both
+ * factors are non-negative, in pieces summed in float64; float64 otherwise),
+ * counted.  `scratch` holds `cap` bytes; a call that needs more (a float64
+ * call widening its factors) gets its own. */
 typedef struct gemm_ctx {
     lumx_precision prec;
     double *macs;
     uint64_t *calls64;
 } gemm_ctx;
 
-static int gemm(const gemm_ctx *g, size_t mr, size_t n, size_t k, const void *a, lumx_dtype at,
-                size_t lda, int a_nn, const void *b, lumx_dtype bt, size_t ldb, int b_nn, void *c,
-                lumx_dtype ot, size_t ldc, int acc, float *tmp32, double *tmp64)
+static int gemm(const gemm_ctx *g, const lumx_kern_gemm *op, void *scratch, size_t cap)
 {
-    *g->macs += (double)mr * n * k;
-    if (!mr || !n)
-        return 0;
-    int f32 = at == LUMX_F32 && bt == LUMX_F32 &&
-              (g->prec == LUMX_PREC_FLOAT || (g->prec == LUMX_PREC_AUTO && a_nn && b_nn));
-    if (f32) {
-        const float *af = a, *bf = b;
-        if (g->prec == LUMX_PREC_AUTO && k > ACC_K) {
-            double *d = acc ? c : tmp64;
-            size_t ldd = acc ? ldc : n;
-            if (!acc)
-                for (size_t i = 0; i < mr; i++)
-                    for (size_t j = 0; j < n; j++)
-                        d[i * ldd + j] = 0;
-            for (size_t k0 = 0; k0 < k; k0 += ACC_K) {
-                size_t kc = LUMX_MIN(ACC_K, k - k0);
-                lumx_kern_sgemm(mr, n, kc, af + k0, lda, bf + k0 * ldb, ldb, 0.0f, tmp32, n);
-                for (size_t i = 0; i < mr; i++)
-                    for (size_t j = 0; j < n; j++)
-                        d[i * ldd + j] += tmp32[i * n + j];
-            }
-            if (!acc)
-                for (size_t i = 0; i < mr; i++)
-                    for (size_t j = 0; j < n; j++) {
-                        if (ot == LUMX_F32)
-                            ((float *)c)[i * ldc + j] = (float)d[i * ldd + j];
-                        else
-                            ((double *)c)[i * ldc + j] = d[i * ldd + j];
-                    }
-            return 0;
-        }
-        if (!acc && ot == LUMX_F32) {
-            lumx_kern_sgemm(mr, n, k, af, lda, bf, ldb, 0.0f, c, ldc);
-            return 0;
-        }
-        lumx_kern_sgemm(mr, n, k, af, lda, bf, ldb, 0.0f, tmp32, n);
-        for (size_t i = 0; i < mr; i++)
-            for (size_t j = 0; j < n; j++) {
-                if (acc)
-                    ((double *)c)[i * ldc + j] += tmp32[i * n + j];
-                else
-                    ((double *)c)[i * ldc + j] = tmp32[i * n + j];
-            }
-        return 0;
-    }
-    (*g->calls64)++;
-    const double *a64 = a, *b64 = b;
-    double *wa = NULL, *wb = NULL;
-    size_t la = lda, lb = ldb;
-    if (at == LUMX_F32) {
-        wa = lumx_malloc_array(mr * (k ? k : 1), 8);
-        if (!wa)
+    *g->macs += (double)op->m * op->n * op->k;
+    size_t need = lumx_kern_gemm_scratch(op);
+    void *own = NULL;
+    if (need > cap) {
+        if (!(own = lumx_malloc(need)))
             return LUMX_ENOMEM;
-        for (size_t i = 0; i < mr; i++)
-            for (size_t j = 0; j < k; j++)
-                wa[i * k + j] = ((const float *)a)[i * lda + j];
-        a64 = wa;
-        la = k;
+        scratch = own;
     }
-    if (bt == LUMX_F32) {
-        wb = lumx_malloc_array((k ? k : 1) * n, 8);
-        if (!wb) {
-            free(wa);
-            return LUMX_ENOMEM;
-        }
-        for (size_t i = 0; i < k; i++)
-            for (size_t j = 0; j < n; j++)
-                wb[i * n + j] = ((const float *)b)[i * ldb + j];
-        b64 = wb;
-        lb = n;
-    }
-    if (acc) {
-        lumx_kern_dgemm(mr, n, k, a64, la, b64, lb, 1.0, c, ldc);
-    } else if (ot == LUMX_F64) {
-        lumx_kern_dgemm(mr, n, k, a64, la, b64, lb, 0.0, c, ldc);
-    } else {
-        lumx_kern_dgemm(mr, n, k, a64, la, b64, lb, 0.0, tmp64, n);
-        for (size_t i = 0; i < mr; i++)
-            for (size_t j = 0; j < n; j++)
-                ((float *)c)[i * ldc + j] = (float)tmp64[i * n + j];
-    }
-    free(wa);
-    free(wb);
+    *g->calls64 += (uint64_t)lumx_kern_gemm_run(op, scratch);
+    free(own);
     return 0;
 }
 
@@ -475,14 +397,18 @@ static int acc_chunk(void *arg, size_t q)
     double macs = 0;
     uint64_t c64 = 0;
     gemm_ctx g = {m->mo.precision, &macs, &c64};
+    size_t cap = (size_t)t->L->rows * ACC_COLS * 4;
     float *tmp = t->tmp32 + q * t->L->rows * ACC_COLS;
     for (uint32_t k = 0; k < t->nc; k++) {
         const uint8_t *lk = (const uint8_t *)plane(t->L, k) + t->row0 * le;
         uint32_t kb = t->bcomp == 1 ? 0 : k;
         const uint8_t *bk = t->blk + (size_t)(kb * t->pstride + c0) * e;
         double *ak = (double *)plane(t->acc, k) + t->pc0 + c0;
-        LUMX_TRY(gemm(&g, t->L->rows, cn, t->have, lk, t->L->t, t->L->cols, t->L->nonneg, bk,
-                      m->ct, t->ld, t->blk_nn, ak, LUMX_F64, t->N, 1, tmp, NULL));
+        lumx_kern_gemm op = {.prec = m->mo.precision, .m = t->L->rows, .n = cn, .k = t->have,
+                             .a = lk, .at = t->L->t, .lda = t->L->cols, .a_nonneg = t->L->nonneg,
+                             .b = bk, .bt = m->ct, .ldb = t->ld, .b_nonneg = t->blk_nn,
+                             .c = ak, .ct = LUMX_F64, .ldc = t->N, .acc = 1};
+        LUMX_TRY(gemm(&g, &op, tmp, cap));
     }
     /* multiply-adds are counted by the caller; calls in float64 here */
     __atomic_fetch_add(&t->calls64, c64, __ATOMIC_RELAXED);
@@ -672,21 +598,23 @@ static int multiply(matmul *m, const mat *L, const mat *R, mat *x)
         return lumx_fail(LUMX_EDIM, "%s: %u components against %u", nm(m), L->ncomp, R->ncomp);
     int nonneg = L->nonneg && R->nonneg;
     LUMX_TRY(mat_alloc(m, x, L->rows, R->cols, nc, product_type(m, nonneg), "a product in memory"));
-    double *tmp64 = lumx_malloc_array((size_t)(L->rows * R->cols + 1), 8);
-    float *tmp32 = lumx_malloc_array((size_t)(L->rows * R->cols + 1), 4);
-    if (!tmp64 || !tmp32) {
-        free(tmp64);
-        free(tmp32);
-        return LUMX_ENOMEM;
-    }
     gemm_ctx g = {m->mo.precision, &m->info.macs_done, &m->info.calls_f64};
+    lumx_kern_gemm op = {.prec = m->mo.precision, .m = L->rows, .n = R->cols, .k = L->cols,
+                         .at = L->t, .lda = L->cols, .a_nonneg = L->nonneg, .bt = R->t,
+                         .ldb = R->cols, .b_nonneg = R->nonneg, .ct = x->t, .ldc = R->cols};
+    /* every component's call has the same shape and types */
+    size_t cap = lumx_kern_gemm_scratch(&op);
+    void *scratch = lumx_malloc(cap ? cap : 1);
+    if (!scratch)
+        return LUMX_ENOMEM;
     int rc = 0;
-    for (uint32_t k = 0; k < nc && rc == 0; k++)
-        rc = gemm(&g, L->rows, R->cols, L->cols, plane(L, k), L->t, L->cols, L->nonneg,
-                  plane(R, k), R->t, R->cols, R->nonneg, plane(x, k), x->t, R->cols, 0, tmp32,
-                  tmp64);
-    free(tmp64);
-    free(tmp32);
+    for (uint32_t k = 0; k < nc && rc == 0; k++) {
+        op.a = plane(L, k);
+        op.b = plane(R, k);
+        op.c = plane(x, k);
+        rc = gemm(&g, &op, scratch, cap);
+    }
+    free(scratch);
     size_t n = (size_t)(x->rows * x->cols * nc);
     if (rc == 0 && lumx_find_nonfinite(x->d, x->t, n) < n)
         rc = lumx_fail(LUMX_ERANGE, "%s: an intermediate product overflows (use --exact)", nm(m));
@@ -775,8 +703,11 @@ static int block_job(void *arg)
             const uint8_t *a = (const uint8_t *)sl->in + (size_t)(ka * pstride) * e;
             const uint8_t *b = (const uint8_t *)plane(R, k) + (size_t)c0 * ts(R->t);
             uint8_t *t = (uint8_t *)sl->tmp + (size_t)k * BLOCK_ROWS * OUT_COLS * ts_t;
-            LUMX_TRY(gemm(&g, nzr, cn, K, a, m->ct, K, sl->in_nonneg, b, R->t, nnz, R->nonneg, t,
-                          tt, cn, 0, sl->tmp32, sl->tmp64));
+            lumx_kern_gemm op = {.prec = m->mo.precision, .m = nzr, .n = cn, .k = K, .a = a,
+                                 .at = m->ct, .lda = K, .a_nonneg = sl->in_nonneg, .b = b,
+                                 .bt = R->t, .ldb = nnz, .b_nonneg = R->nonneg, .c = t, .ct = tt,
+                                 .ldc = cn};
+            LUMX_TRY(gemm(&g, &op, sl->scratch, SLOT_SCRATCH));
         }
         for (uint64_t q = 0; q < nzr; q++) {
             uint64_t r = sl->nzrow[q];
@@ -1037,10 +968,9 @@ static int start_stream(matmul *m)
         sl->out = lumx_malloc_array((size_t)BLOCK_ROWS * h->ncols * h->ncomp + 1,
                                     lumx_dtype_size(h->dtype));
         sl->tmp = lumx_malloc_array((size_t)BLOCK_ROWS * OUT_COLS * h->ncomp, ts(m->tmp_t));
-        sl->tmp32 = lumx_malloc_array((size_t)BLOCK_ROWS * OUT_COLS, 4);
-        sl->tmp64 = lumx_malloc_array((size_t)BLOCK_ROWS * OUT_COLS, 8);
+        sl->scratch = lumx_malloc(SLOT_SCRATCH);
         sl->nzrow = lumx_malloc_array(BLOCK_ROWS, sizeof *sl->nzrow);
-        if (!sl->in || !sl->out || !sl->tmp || !sl->tmp32 || !sl->tmp64 || !sl->nzrow)
+        if (!sl->in || !sl->out || !sl->tmp || !sl->scratch || !sl->nzrow)
             return LUMX_ENOMEM;
     }
     return 0;
@@ -1066,8 +996,7 @@ static void mm_destroy(lumx_source *s)
         free(m->slots[q].in);
         free(m->slots[q].out);
         free(m->slots[q].tmp);
-        free(m->slots[q].tmp32);
-        free(m->slots[q].tmp64);
+        free(m->slots[q].scratch);
         free(m->slots[q].nzrow);
     }
     free(m->slots);

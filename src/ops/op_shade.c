@@ -11,10 +11,10 @@
  * tile's non-zero columns in that state are gathered and L_bk times them is
  * added into those columns of the band's target.  So the work is that of one
  * right product per step, never one per state, and night columns cost
- * nothing.  Numerics as lumx_matmul's auto mode: float32 GEMM for calls whose
- * factors are non-negative, cut into pieces of at most 256 terms, summed in
- * float64 (float64 calls otherwise, or throughout with --exact); one rounding
- * at the end.  Threads take fixed groups of target rows, so the bytes do not
+ * nothing.  Numerics those of lumx_matmul, through the same kernel
+ * (kern.h: float32 GEMM for calls whose factors are non-negative, in pieces
+ * summed in float64; float64 calls otherwise, or throughout in exact mode);
+ * one rounding at the end.  Threads take fixed groups of target rows, so the bytes do not
  * depend on --threads.  Memory: the L_bk, A and the M_b in float64 (145 x
  * 8760 x 3 x 8 = 30 MB a band), and one tile of S per thread.
  */
@@ -27,7 +27,6 @@
 #include "lumx/lumx_ops.h"
 
 #define TASK_ROWS 32u /* target rows per task */
-#define PIECE_K 256u  /* float32 terms per call, as lumx_matmul's auto mode */
 
 /* A matrix held in memory (interleaved components, as sources yield). */
 typedef struct held {
@@ -119,8 +118,7 @@ typedef struct shade {
         void *g;         /* gathered columns: scomp planes of nr x ncols, compute type */
         uint32_t *idx;   /* columns of the tile in the state */
         double *acc;     /* TASK_ROWS x ncols */
-        float *t32;      /* TASK_ROWS x ncols */
-        double *wa, *wb; /* widened factors for float64 calls */
+        void *scratch;   /* of the GEMM calls: scratch_bytes() */
         uint64_t calls64;
     } *tb;
     size_t ntasks;
@@ -130,35 +128,15 @@ typedef struct shade {
 static size_t ts(lumx_dtype t) { return lumx_dtype_size(t); }
 
 /* acc (m x n, row stride n) = A (m x k, lda) . B (k x n, ldb), A and B of
- * type ct; float32 calls in pieces when allowed, float64 otherwise. */
+ * type ct, under the mixed-precision policy of lumx_matmul (kern.h). */
 static void gemm_into(const shade *sh, struct task_buf *tb, size_t m, size_t n, size_t k,
-                      const void *a, size_t lda, const void *b, size_t ldb, int nonneg)
+                      const void *a, size_t lda, int a_nonneg, const void *b, size_t ldb,
+                      int b_nonneg)
 {
-    double *acc = tb->acc;
-    memset(acc, 0, m * n * sizeof *acc);
-    if (sh->ct == LUMX_F64) {
-        lumx_kern_dgemm(m, n, k, a, lda, b, ldb, 0.0, acc, n);
-        return;
-    }
-    const float *af = a, *bf = b;
-    if (sh->prec == LUMX_PREC_FLOAT || nonneg) {
-        size_t piece = sh->prec == LUMX_PREC_FLOAT ? k : PIECE_K;
-        for (size_t k0 = 0; k0 < k; k0 += piece) {
-            size_t kc = LUMX_MIN(piece, k - k0);
-            lumx_kern_sgemm(m, n, kc, af + k0, lda, bf + k0 * ldb, ldb, 0.0f, tb->t32, n);
-            for (size_t q = 0; q < m * n; q++)
-                acc[q] += tb->t32[q];
-        }
-        return;
-    }
-    tb->calls64++;
-    for (size_t i = 0; i < m; i++)
-        for (size_t j = 0; j < k; j++)
-            tb->wa[i * k + j] = af[i * lda + j];
-    for (size_t i = 0; i < k; i++)
-        for (size_t j = 0; j < n; j++)
-            tb->wb[i * n + j] = bf[i * ldb + j];
-    lumx_kern_dgemm(m, n, k, tb->wa, k, tb->wb, n, 0.0, acc, n);
+    lumx_kern_gemm op = {.prec = sh->prec, .m = m, .n = n, .k = k, .a = a, .at = sh->ct,
+                         .lda = lda, .a_nonneg = a_nonneg, .b = b, .bt = sh->ct, .ldb = ldb,
+                         .b_nonneg = b_nonneg, .c = tb->acc, .ct = LUMX_F64, .ldc = n};
+    tb->calls64 += (uint64_t)lumx_kern_gemm_run(&op, tb->scratch);
 }
 
 /* Task q: target rows [q*TASK_ROWS, ...) of every band, over the current tile. */
@@ -209,7 +187,7 @@ static int tile_task(void *arg, size_t q)
                 const uint8_t *a = (const uint8_t *)L->d +
                                    ((size_t)lk * L->rows * L->cols + i0 * L->cols + c->row0) * e;
                 const uint8_t *g = (const uint8_t *)tb->g + (size_t)sk * nr * n * e;
-                gemm_into(sh, tb, m, n, nr, a, (size_t)L->cols, g, n, gnn && L->nonneg);
+                gemm_into(sh, tb, m, n, nr, a, (size_t)L->cols, L->nonneg, g, n, gnn);
                 double *t = T + ((size_t)comp * TR + i0) * N + c->col0;
                 for (size_t i = 0; i < m; i++)
                     for (size_t j = 0; j < n; j++)
@@ -361,6 +339,21 @@ static void band_free(band *b)
     lumx_header_free(&b->mh);
 }
 
+/* Scratch of the largest call of a task (TASK_ROWS x a tile), whether its
+ * factors are signed or not. */
+static size_t scratch_bytes(const shade *sh, uint64_t tr, uint64_t tc)
+{
+    size_t most = 0;
+    for (int nn = 0; nn < 2; nn++) {
+        lumx_kern_gemm op = {.prec = sh->prec, .m = TASK_ROWS, .n = (size_t)tc, .k = (size_t)tr,
+                             .at = sh->ct, .a_nonneg = nn, .bt = sh->ct, .b_nonneg = nn,
+                             .ct = LUMX_F64};
+        size_t b = lumx_kern_gemm_scratch(&op);
+        most = b > most ? b : most;
+    }
+    return most;
+}
+
 /* Stream the sky once, adding every tile into the targets. */
 static int run(shade *sh, lumx_source *sky, const lumx_opts *o)
 {
@@ -370,8 +363,8 @@ static int run(shade *sh, lumx_source *sky, const lumx_opts *o)
     size_t e = ts(sh->ct);
     sh->scomp = h->ncomp;
     sh->ntasks = (size_t)((sh->maxrows + TASK_ROWS - 1) / TASK_ROWS);
-    uint64_t per = tr * tc * h->ncomp * e + tc * (4 + 8 + 4) * TASK_ROWS + TASK_ROWS * tr * 8 +
-                   tr * tc * 8;
+    size_t scratch = scratch_bytes(sh, tr, tc);
+    uint64_t per = tr * tc * h->ncomp * e + tc * (4 + 8) * TASK_ROWS + scratch;
     LUMX_TRY(lumx_budget_check(per * sh->ntasks, o, sky->name, "a scheduled shade's tiles"));
     sh->tb = lumx_calloc(sh->ntasks, sizeof *sh->tb);
     uint8_t *colnz = lumx_malloc_array((size_t)tc + 1, 1);
@@ -381,12 +374,8 @@ static int run(shade *sh, lumx_source *sky, const lumx_opts *o)
         b->g = lumx_malloc_array((size_t)(tr * tc * h->ncomp) + 1, e);
         b->idx = lumx_malloc_array((size_t)tc + 1, sizeof *b->idx);
         b->acc = lumx_malloc_array((size_t)(TASK_ROWS * tc) + 1, 8);
-        b->t32 = lumx_malloc_array((size_t)(TASK_ROWS * tc) + 1, 4);
-        if (sh->ct == LUMX_F32) {
-            b->wa = lumx_malloc_array((size_t)(TASK_ROWS * tr) + 1, 8);
-            b->wb = lumx_malloc_array((size_t)(tr * tc) + 1, 8);
-        }
-        if (!b->g || !b->idx || !b->acc || !b->t32 || (sh->ct == LUMX_F32 && (!b->wa || !b->wb)))
+        b->scratch = lumx_malloc(scratch + 1);
+        if (!b->g || !b->idx || !b->acc || !b->scratch)
             rc = LUMX_ENOMEM;
     }
     lumx_pool *pool = NULL;
@@ -446,9 +435,7 @@ static int run(shade *sh, lumx_source *sky, const lumx_opts *o)
         free(b->g);
         free(b->idx);
         free(b->acc);
-        free(b->t32);
-        free(b->wa);
-        free(b->wb);
+        free(b->scratch);
     }
     free(sh->tb);
     sh->tb = NULL;
