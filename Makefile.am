@@ -26,7 +26,7 @@ liblumx_core_la_SOURCES = \
 	src/common/common_time.c \
 	src/common/common_header.c \
 	src/common/common_source.c \
-	src/kern/kern_values.c \
+	src/common/common_values.c \
 	src/basis/basis_sky.c \
 	src/basis/basis_klems.c \
 	formats/fmt_lmx.h \

@@ -1,9 +1,11 @@
 /* SPDX-License-Identifier: MIT */
-/* Element-type conversion, byte swapping and value scans.  Pure kernels. */
+/* Element values: type conversion, byte swapping and scans (non-finite,
+ * all zero), for the readers and writers of formats/ as for the operators:
+ * below both, in common/. */
 #include <float.h>
 #include <math.h>
 
-#include "../common/lumx_internal.h"
+#include "lumx_internal.h"
 
 void lumx_bswap_words(void *p, size_t n, size_t size)
 {
