@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "../src/common/source_internal.h"
 #include "fmt_rad.h"
 #include "lumx/lumx_formats.h"
 #include "lumx/lumx_image.h"

@@ -15,6 +15,7 @@
 #include <pthread.h>
 #include <stdlib.h>
 
+#include "../src/common/source_internal.h"
 #include "fmt_lmx.h"
 #include "lumx/lumx_formats.h"
 

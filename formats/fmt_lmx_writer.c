@@ -10,6 +10,7 @@
  */
 #include <stdlib.h>
 
+#include "../src/common/source_internal.h"
 #include "fmt_lmx.h"
 #include "lumx/lumx_formats.h"
 

@@ -6,6 +6,7 @@
 #include <strings.h>
 #include <unistd.h>
 
+#include "../src/common/source_internal.h"
 #include "fmt_lmx.h"
 #include "fmt_rad.h"
 #include "lumx/lumx_formats.h"

@@ -299,7 +299,7 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
 int cli_emit(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
 {
     lumx_header oh;
-    int ret = cli_output_header(st, &src->hdr, &oh);
+    int ret = cli_output_header(st, lumx_source_header(src), &oh);
     if (ret) {
         lumx_source_free(src);
         return ret;

@@ -119,7 +119,7 @@ static int run(int argc, char **argv, const char *name, lumx_arith op, void (*us
     }
     /* keep a handle on the count of zero divides: emit frees the source */
     lumx_header oh;
-    if ((ret = cli_output_header(&st, &r->hdr, &oh)) == 0) {
+    if ((ret = cli_output_header(&st, lumx_source_header(r), &oh)) == 0) {
         lumx_stream *os;
         if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
             ret = cli_finish_output(&st, os, lumx_write(r, os, &oh, f, &st.opts));

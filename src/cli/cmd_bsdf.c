@@ -247,7 +247,7 @@ int cmd_bsdf(int argc, char **argv)
                   "set to it (as Radiance does)",
                   argv[optind], (unsigned long long)mi.nneg);
     lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
+    if ((ret = cli_output_header(&st, lumx_source_header(src), &oh)) == 0) {
         lumx_stream *os;
         if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
             ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, f, &st.opts));

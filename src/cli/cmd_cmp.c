@@ -80,7 +80,7 @@ int cmd_cmp(int argc, char **argv)
     if (rc < 0) {
         ret = cli_fail(&st, rc);
     } else if (r.dims_differ) {
-        const lumx_header *ha = &a->hdr, *hb = &b->hdr;
+        const lumx_header *ha = lumx_source_header(a), *hb = lumx_source_header(b);
         if (!st.quiet)
             printf("%s %s: shapes differ: %llu x %llu x %u vs %llu x %llu x %u\n", pa, pb,
                    (unsigned long long)ha->nrows, (unsigned long long)ha->ncols, ha->ncomp,

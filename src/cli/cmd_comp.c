@@ -118,11 +118,11 @@ static int run(int argc, char **argv, int lux)
     lumx_source *in;
     if ((ret = cli_open_input(&st, argv[optind], &in)) != 0)
         goto out;
-    uint32_t nin = in->hdr.ncomp, nout = 0;
+    uint32_t nin = lumx_source_header(in)->ncomp, nout = 0;
     double m[4096];
     lumx_comps comps = LUMX_COMPS_UNKNOWN;
-    lumx_units units = in->hdr.units;
-    lumx_comps cin = in->hdr.comps;
+    lumx_units units = lumx_source_header(in)->units;
+    lumx_comps cin = lumx_source_header(in)->comps;
     if (lux && (units == LUMX_UNITS_ILLUMINANCE || units == LUMX_UNITS_LUMINANCE)) {
         lumx_source_free(in);
         ret = cli_fail(&st, lumx_fail(LUMX_EARG, "%s: already photometric (units %s): lux "
@@ -151,7 +151,7 @@ static int run(int argc, char **argv, int lux)
         comps = LUMX_COMPS_Y;
         units = force_units == 1 ? LUMX_UNITS_LUMINANCE
                 : force_units == 2 ? LUMX_UNITS_ILLUMINANCE
-                : in->hdr.units == LUMX_UNITS_RADIANCE ? LUMX_UNITS_LUMINANCE
+                : lumx_source_header(in)->units == LUMX_UNITS_RADIANCE ? LUMX_UNITS_LUMINANCE
                                                        : LUMX_UNITS_ILLUMINANCE;
     } else if (tocomps) {
         if (nin != 3) {

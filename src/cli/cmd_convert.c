@@ -93,18 +93,19 @@ int cmd_convert(int argc, char **argv)
     }
     int rc = 0;
     /* tile grid and element type requests the reader did not honour */
-    if (st.opts.dtype && src->hdr.dtype != st.opts.dtype)
+    if (st.opts.dtype && lumx_source_header(src)->dtype != st.opts.dtype)
         rc = lumx_cast_new(&src, src, st.opts.dtype);
     if (rc == 0 && f == LUMX_FMT_LMX && st.opts.tile_rows &&
-        (src->hdr.tile_rows != st.opts.tile_rows ||
-         src->hdr.tile_cols != LUMX_MIN(st.opts.tile_cols, src->hdr.ncols)))
+        (lumx_source_header(src)->tile_rows != st.opts.tile_rows ||
+         lumx_source_header(src)->tile_cols !=
+             LUMX_MIN(st.opts.tile_cols, lumx_source_header(src)->ncols)))
         rc = lumx_retile_new(&src, src, st.opts.tile_rows, st.opts.tile_cols, &st.opts);
     if (rc < 0) {
         ret = cli_fail(&st, rc);
         goto out;
     }
     lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) != 0) {
+    if ((ret = cli_output_header(&st, lumx_source_header(src), &oh)) != 0) {
         lumx_source_free(src);
         goto out;
     }
@@ -132,10 +133,7 @@ int cmd_convert(int argc, char **argv)
         goto out;
     }
     /* the source carries the axes the writer checks against */
-    lumx_axis_free(&src->hdr.rows);
-    lumx_axis_free(&src->hdr.cols);
-    if (lumx_axis_copy(&src->hdr.rows, &oh.rows) < 0 || lumx_axis_copy(&src->hdr.cols, &oh.cols) < 0)
-        rc = LUMX_ENOMEM;
+    rc = lumx_source_set_axes(src, &oh.rows, &oh.cols);
     lumx_stream *os = NULL;
     if (rc == 0 && (ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) != 0) {
         lumx_header_free(&oh);

@@ -253,7 +253,7 @@ static int open_random(cli_state *st, const char *path, lumx_source **out)
     if (ret)
         return ret;
     uint32_t tc = 64;
-    uint64_t per_row = (uint64_t)tc * (*out)->hdr.ncomp * 4;
+    uint64_t per_row = (uint64_t)tc * lumx_source_header(*out)->ncomp * 4;
     uint32_t tr = (uint32_t)LUMX_MAX(1, LUMX_MIN((1u << 20) / per_row, 1u << 16));
     int rc = lumx_spill_tiled(out, *out, tr, tc, &st->opts);
     if (rc < 0)
@@ -316,7 +316,7 @@ static int do_split(cli_state *st, img_args *a, const char *in, const char *patt
     size_t nsel = 0;
     int rc = 0;
     if (a->cols || a->time || a->col >= 0)
-        rc = selection(a, &src->hdr, 1, &sel, &nsel);
+        rc = selection(a, lumx_source_header(src), 1, &sel, &nsel);
     if (rc < 0) {
         lumx_source_free(src);
         return cli_usage_error(st, NULL, "%s", lumx_errmsg());
@@ -326,9 +326,8 @@ static int do_split(cli_state *st, img_args *a, const char *in, const char *patt
     a->fo.nsel = nsel;
     a->fo.width = a->width;
     a->fo.height = a->height;
-    a->fo.number_full = a->number != 0 && src->hdr.cols.kind == LUMX_AXIS_TIME;
-    if (!st->no_history && st->cmdline)
-        rc = lumx_header_add_history(&src->hdr, st->cmdline);
+    a->fo.number_full = a->number != 0 && lumx_source_header(src)->cols.kind == LUMX_AXIS_TIME;
+    a->fo.history = st->no_history ? NULL : st->cmdline;
     uint64_t n = 0;
     if (rc == 0)
         rc = lumx_frames_write(src, &a->fo, &st->opts, &n);
@@ -374,7 +373,7 @@ static int do_join(cli_state *st, img_args *a, const char *outp, char **ins, int
     if (f == LUMX_FMT_AUTO)
         f = LUMX_FMT_LMX;
     lumx_header oh;
-    int ret = cli_output_header(st, &src->hdr, &oh);
+    int ret = cli_output_header(st, lumx_source_header(src), &oh);
     if (ret == 0) {
         lumx_stream *os;
         if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
@@ -393,7 +392,7 @@ static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp
         return ret;
     lumx_range *sel = NULL;
     size_t nsel = 0;
-    int rc = selection(a, &src->hdr, 1, &sel, &nsel);
+    int rc = selection(a, lumx_source_header(src), 1, &sel, &nsel);
     if (rc < 0) {
         lumx_source_free(src);
         return cli_usage_error(st, NULL, "%s", lumx_errmsg());
@@ -451,7 +450,7 @@ static int do_convert(cli_state *st, img_args *a, const char *in, const char *ou
             return ret;
         lumx_range *sel = NULL;
         size_t nsel = 0;
-        rc = selection(a, &src->hdr, 0, &sel, &nsel);
+        rc = selection(a, lumx_source_header(src), 0, &sel, &nsel);
         if (rc == 0 && (nsel != 1 || sel[0].count != 1))
             rc = lumx_fail(LUMX_EARG, "convert takes one column (use split for several)");
         if (rc < 0) {

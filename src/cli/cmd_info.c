@@ -36,7 +36,7 @@ static int info_one(cli_state *st, const char *path, int stats)
     int ret = cli_open_input(st, path, &s);
     if (ret)
         return ret;
-    const lumx_header *h = &s->hdr;
+    const lumx_header *h = lumx_source_header(s);
     lumx_format f = lumx_source_format(s);
     char d[512];
     int rc = 0;

@@ -163,8 +163,8 @@ static int open_operands(cli_state *st, char **names, size_t n, int solar, lumx_
     for (size_t i = 0; i < n && rc == 0; i++) {
         if (!is_xml(names[i]))
             continue;
-        const lumx_axis *fr = i > 0 && ops[i - 1] ? &ops[i - 1]->hdr.cols
-                              : i + 1 < n && ops[i + 1] ? &ops[i + 1]->hdr.rows
+        const lumx_axis *fr = i > 0 && ops[i - 1] ? &lumx_source_header(ops[i - 1])->cols
+                              : i + 1 < n && ops[i + 1] ? &lumx_source_header(ops[i + 1])->rows
                                                         : NULL;
         rc = open_xml(st, names[i], fr, solar, &ops[i]);
     }
@@ -186,16 +186,20 @@ static int make_product(cli_state *st, char **names, size_t n, const lumx_matmul
     int ret = open_operands(st, names, n, solar_band, ops);
     if (ret)
         return ret;
-    int sensor_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_SENSOR;
-    int pixel_rows = ops[0]->hdr.rows.kind == LUMX_AXIS_PIXEL;
-    lumx_units sky = ops[n - 1]->hdr.units;
+    int sensor_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_SENSOR;
+    int pixel_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_PIXEL;
+    lumx_units sky = lumx_source_header(ops[n - 1])->units;
     int rc = lumx_matmul_new(out, ops, n, mo, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
-    if (timestep && sky == LUMX_UNITS_RADIANCE)
-        (*out)->hdr.units = sensor_rows ? LUMX_UNITS_IRRADIANCE
-                            : pixel_rows ? LUMX_UNITS_RADIANCE
-                                         : (*out)->hdr.units;
+    if (timestep && sky == LUMX_UNITS_RADIANCE && (sensor_rows || pixel_rows))
+        rc = lumx_source_set_units(*out, sensor_rows ? LUMX_UNITS_IRRADIANCE
+                                                     : LUMX_UNITS_RADIANCE);
+    if (rc < 0) {
+        lumx_source_free(*out);
+        *out = NULL;
+        return cli_fail(st, rc);
+    }
     return 0;
 }
 
@@ -241,8 +245,8 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
         return ret;
     }
     /* the kept columns, one by one */
-    uint64_t total = 0, N = p->hdr.ncols;
-    uint64_t R = rows ? 0 : p->hdr.nrows;
+    uint64_t total = 0, N = lumx_source_header(p)->ncols;
+    uint64_t R = rows ? 0 : lumx_source_header(p)->nrows;
     for (size_t i = 0; rows && i < nr; i++)
         R += rows[i].count;
     uint64_t *keep = NULL;
@@ -262,7 +266,7 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
         for (uint64_t k = 0; k < cnt; k++)
             keep[q++] = a + k;
     }
-    lumx_axis_kind p_rows_kind = p->hdr.rows.kind;
+    lumx_axis_kind p_rows_kind = lumx_source_header(p)->rows.kind;
     lumx_source_free(p);
     p = NULL;
     uint64_t per_col = (R ? R : 1) * 3 * 8;
@@ -312,7 +316,7 @@ static int per_step(cli_state *st, char **names, size_t n, const lumx_matmul_opt
             lumx_source_free(s);
             break;
         }
-        const lumx_header *sh = &s->hdr;
+        const lumx_header *sh = lumx_source_header(s);
         for (uint64_t k = 0; k < gn && !ret; k++) {
             uint64_t step = keep[g0 + k];
             char name[4096];
@@ -454,7 +458,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         goto out;
     lumx_header oh;
     cli_strip_resume(&st);
-    if ((ret = cli_output_header(&st, &prod->hdr, &oh)) != 0) {
+    if ((ret = cli_output_header(&st, lumx_source_header(prod), &oh)) != 0) {
         lumx_source_free(prod);
         goto out;
     }

@@ -68,7 +68,7 @@ static int read_vector(cli_state *st, const char *path, uint64_t want, double **
     int ret = cli_open_input(st, path, &s);
     if (ret)
         return ret;
-    const lumx_header *h = &s->hdr;
+    const lumx_header *h = lumx_source_header(s);
     int rc = 0;
     if (h->ncomp != 1 || (h->nrows != 1 && h->ncols != 1) ||
         (h->nrows == LUMX_UNKNOWN ? 0 : h->nrows) * h->ncols != want)
@@ -230,7 +230,7 @@ int cmd_metrics(int argc, char **argv)
     uint8_t *occ = NULL;
     if ((ret = cli_open_input(&st, argv[optind], &ill)) != 0)
         goto out;
-    uint64_t N = ill->hdr.ncols;
+    uint64_t N = lumx_source_header(ill)->ncols;
     if (directf && (ret = cli_open_input(&st, directf, &dir)) != 0)
         goto done;
     if (occf) {
@@ -246,14 +246,14 @@ int cmd_metrics(int argc, char **argv)
         mo.occ = occ;
     }
     if (weightf) {
-        if (ill->hdr.nrows == LUMX_UNKNOWN) {
+        if (lumx_source_header(ill)->nrows == LUMX_UNKNOWN) {
             ret = cli_usage_error(&st, NULL, "--weights needs the sensor count known");
             goto done;
         }
-        if ((ret = read_vector(&st, weightf, ill->hdr.nrows, &wv)) != 0)
+        if ((ret = read_vector(&st, weightf, lumx_source_header(ill)->nrows, &wv)) != 0)
             goto done;
         double wsum = 0;
-        for (uint64_t k = 0; k < ill->hdr.nrows; k++) {
+        for (uint64_t k = 0; k < lumx_source_header(ill)->nrows; k++) {
             if (!(wv[k] >= 0) || !isfinite(wv[k])) {
                 ret = cli_fail(&st, lumx_fail(LUMX_ERANGE, "%s: weight %llu is %g: areas are "
                                                            "finite and >= 0",
@@ -269,11 +269,11 @@ int cmd_metrics(int argc, char **argv)
         mo.weights = wv;
     }
     lumx_axis ax;
-    if (lumx_axis_copy(&ax, &ill->hdr.cols) < 0) {
+    if (lumx_axis_copy(&ax, &lumx_source_header(ill)->cols) < 0) {
         ret = cli_fail(&st, LUMX_ENOMEM);
         goto done;
     }
-    const lumx_header hcopy = ill->hdr;
+    const lumx_header hcopy = *lumx_source_header(ill);
     lumx_metrics m;
     int rc = lumx_metrics_compute(ill, dir, &mo, &st.opts, &m);
     if (rc < 0) {

@@ -81,16 +81,16 @@ int cmd_shade(int argc, char **argv)
     }
     if ((ret = cli_open_input(&st, argv[optind + 1], &sky)) != 0)
         goto done;
-    uint64_t N = sky->hdr.ncols;
+    uint64_t N = lumx_source_header(sky)->ncols;
     if ((ret = cli_open_input(&st, argv[optind], &sched_src)) != 0)
         goto done;
     int rc = 0;
-    if (sched_src->hdr.nrows != nb || sched_src->hdr.ncols != N || sched_src->hdr.ncomp != 1)
+    if (lumx_source_header(sched_src)->nrows != nb || lumx_source_header(sched_src)->ncols != N || lumx_source_header(sched_src)->ncomp != 1)
         rc = lumx_fail(LUMX_EDIM, "%s: the schedule must be %zu x %llu x 1 (bands x time steps "
                                   "of %s), it is %llu x %llu x %u",
                        argv[optind], nb, (unsigned long long)N, argv[optind + 1],
-                       (unsigned long long)sched_src->hdr.nrows,
-                       (unsigned long long)sched_src->hdr.ncols, sched_src->hdr.ncomp);
+                       (unsigned long long)lumx_source_header(sched_src)->nrows,
+                       (unsigned long long)lumx_source_header(sched_src)->ncols, lumx_source_header(sched_src)->ncomp);
     if (rc == 0)
         rc = lumx_source_slurp(sched_src, LUMX_F64, &st.opts, (void **)&sv);
     if (rc == 0 && !(sched = lumx_malloc(nb * N + 1)))
@@ -128,7 +128,7 @@ int cmd_shade(int argc, char **argv)
         if (ret == 0)
             ret = cli_open_operand(&st, names[1], NULL, &bands[b].d);
         for (size_t k = 2; ret == 0 && k < n; k++) {
-            ret = cli_open_operand(&st, names[k], &bands[b].v->hdr.cols, &bands[b].t[k - 2]);
+            ret = cli_open_operand(&st, names[k], &lumx_source_header(bands[b].v)->cols, &bands[b].t[k - 2]);
             if (ret == 0)
                 bands[b].nstates++;
         }
@@ -137,13 +137,13 @@ int cmd_shade(int argc, char **argv)
     if (ret)
         goto done;
     /* as timestep: a sensor V gives irradiance, an image V radiance */
-    int sensor_rows = bands[0].v->hdr.rows.kind == LUMX_AXIS_SENSOR;
-    int pixel_rows = bands[0].v->hdr.rows.kind == LUMX_AXIS_PIXEL;
-    int sky_radiance = sky->hdr.units == LUMX_UNITS_RADIANCE;
-    lumx_source *r;
+    int sensor_rows = lumx_source_header(bands[0].v)->rows.kind == LUMX_AXIS_SENSOR;
+    int pixel_rows = lumx_source_header(bands[0].v)->rows.kind == LUMX_AXIS_PIXEL;
+    int sky_radiance = lumx_source_header(sky)->units == LUMX_UNITS_RADIANCE;
+    lumx_source *r = NULL;
     rc = lumx_shade_new(&r, bands, nb, sched, sky, &mo, &st.opts);
     if (rc == 0 && sky_radiance && (sensor_rows || pixel_rows))
-        r->hdr.units = sensor_rows ? LUMX_UNITS_IRRADIANCE : LUMX_UNITS_RADIANCE;
+        rc = lumx_source_set_units(r, sensor_rows ? LUMX_UNITS_IRRADIANCE : LUMX_UNITS_RADIANCE);
     sky = NULL;
     for (size_t b = 0; b < nb; b++) {
         free(bands[b].t);
@@ -152,6 +152,7 @@ int cmd_shade(int argc, char **argv)
         bands[b].nstates = 0;
     }
     if (rc < 0) {
+        lumx_source_free(r);
         ret = cli_fail(&st, rc);
         goto done;
     }

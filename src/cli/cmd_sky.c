@@ -181,7 +181,7 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
     free(data);
     ret = rc < 0 ? cli_fail(st, rc) : 0;
     lumx_header oh;
-    if (ret == 0 && (ret = cli_output_header(st, &src->hdr, &oh)) == 0) {
+    if (ret == 0 && (ret = cli_output_header(st, lumx_source_header(src), &oh)) == 0) {
         lumx_stream *os;
         if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
             ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
@@ -483,7 +483,7 @@ int cmd_sky(int argc, char **argv)
             report(&st, w, &si);
     }
     lumx_header oh;
-    if ((ret = cli_output_header(&st, &src->hdr, &oh)) == 0) {
+    if ((ret = cli_output_header(&st, lumx_source_header(src), &oh)) == 0) {
         lumx_stream *os;
         if ((ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
             ret = cli_finish_output(&st, os, lumx_write(src, os, &oh, f, &st.opts));

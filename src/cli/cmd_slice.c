@@ -191,10 +191,10 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
     int timef = s->has_hours || s->has_months || s->has_dates;
     int rc = 0;
     /* time filters apply to the columns, or to the rows if only they are time */
-    int on_rows = in->hdr.cols.kind != LUMX_AXIS_TIME && in->hdr.rows.kind == LUMX_AXIS_TIME;
+    int on_rows = lumx_source_header(in)->cols.kind != LUMX_AXIS_TIME && lumx_source_header(in)->rows.kind == LUMX_AXIS_TIME;
     if (timef) {
-        const lumx_axis *ax = on_rows ? &in->hdr.rows : &in->hdr.cols;
-        uint64_t n = on_rows ? in->hdr.nrows : in->hdr.ncols;
+        const lumx_axis *ax = on_rows ? &lumx_source_header(in)->rows : &lumx_source_header(in)->cols;
+        uint64_t n = on_rows ? lumx_source_header(in)->nrows : lumx_source_header(in)->ncols;
         lumx_range *t;
         size_t nt;
         rc = lumx_time_select(ax, n, pred, (void *)s, &t, &nt);
@@ -203,20 +203,18 @@ int cli_sel_resolve(cli_state *st, const cli_sel *s, lumx_source **src, lumx_ran
     }
     if (rc == 0 && s->daylight) {
         /* the non-zero columns: known from a product's sky; a stream is
-         * first spilled so that it can be read twice */
-        if (strcmp(in->ops->kind, "matmul"))
-            rc = lumx_spill(&in, in, &st->opts);
+         * spilled so that it can be read twice */
         lumx_range *d = NULL;
         size_t nd = 0;
-        if (rc == 0)
-            rc = lumx_nonzero_cols(in, &st->opts, &d, &nd);
+        rc = lumx_nonzero_cols(&in, &st->opts, &d, &nd);
         if (rc == 0 && nd == 0)
-            rc = lumx_fail(LUMX_EDIM, "%s: no daylight: every column is zero", in->name);
+            rc = lumx_fail(LUMX_EDIM, "%s: no daylight: every column is zero",
+                           lumx_source_name(in));
         if (rc == 0)
             rc = and_into(&cols, &nc, d, nd);
     }
     if (rc == 0 && ((rows && nr == 0) || (cols && nc == 0)))
-        rc = lumx_fail(LUMX_EARG, "%s: the selection keeps nothing", in->name);
+        rc = lumx_fail(LUMX_EARG, "%s: the selection keeps nothing", lumx_source_name(in));
     *src = in;
     if (rc < 0) {
         free(rows);

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "lumx_internal.h"
+#include "source_internal.h"
 
 void lumx_opts_init(lumx_opts *o)
 {
@@ -61,6 +62,7 @@ int lumx_source_next(lumx_source *s, const lumx_chunk **out)
 {
     if (s->err)
         return lumx_fail(s->err, "%s: source already failed", s->name);
+    s->started = 1;
     int rc = s->ops->next(s, out);
     if (rc < 0)
         s->err = rc;
@@ -81,6 +83,7 @@ int lumx_source_read(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr, uint
                          (unsigned long long)c0, (unsigned long long)nc,
                          (unsigned long long)s->hdr.nrows, (unsigned long long)s->hdr.ncols);
     int z = 0;
+    s->started = 1;
     int rc = s->ops->read(s, r0, c0, nr, nc, dst, &z);
     if (zero)
         *zero = z;
@@ -96,6 +99,111 @@ void lumx_source_free(lumx_source *s)
 {
     if (s)
         s->ops->destroy(s);
+}
+
+int lumx_source_set_units(lumx_source *s, lumx_units units)
+{
+    if (s->started)
+        return lumx_fail(LUMX_EARG, "%s: the units of a source that has yielded data", s->name);
+    if ((unsigned)units > LUMX_UNITS_COEFF)
+        return lumx_fail(LUMX_EARG, "%s: units %d", s->name, (int)units);
+    s->hdr.units = units;
+    return 0;
+}
+
+int lumx_source_set_axes(lumx_source *s, const lumx_axis *rows, const lumx_axis *cols)
+{
+    if (s->started)
+        return lumx_fail(LUMX_EARG, "%s: the axes of a source that has yielded data", s->name);
+    lumx_axis r, c;
+    lumx_axis_init(&r);
+    lumx_axis_init(&c);
+    int rc = lumx_axis_copy(&r, rows ? rows : &s->hdr.rows);
+    if (rc == 0)
+        rc = lumx_axis_copy(&c, cols ? cols : &s->hdr.cols);
+    if (rc == 0) /* a stream of unknown length: checked by the writer at its end */
+        rc = lumx_axis_check(&r, s->hdr.nrows, "rows");
+    if (rc == 0)
+        rc = lumx_axis_check(&c, s->hdr.ncols, "columns");
+    if (rc < 0) {
+        lumx_axis_free(&r);
+        lumx_axis_free(&c);
+        return rc == LUMX_ENOMEM ? rc : lumx_fail_prefix(rc, "%s", s->name);
+    }
+    lumx_axis_free(&s->hdr.rows);
+    lumx_axis_free(&s->hdr.cols);
+    s->hdr.rows = r;
+    s->hdr.cols = c;
+    return 0;
+}
+
+/* ---- sources of the caller's callbacks ------------------------------------------------ */
+
+typedef struct cb_source {
+    lumx_source base;
+    lumx_source_callbacks cb;
+    void *ud;
+    uint64_t rows; /* rows yielded, for a stream of unknown length */
+} cb_source;
+
+static int cb_next(lumx_source *s, const lumx_chunk **out)
+{
+    cb_source *c = (cb_source *)s;
+    int rc = c->cb.next(c->ud, out);
+    if (rc == 1 && (*out)->col0 == 0 && (*out)->row0 + (*out)->nrows > c->rows)
+        c->rows = (*out)->row0 + (*out)->nrows;
+    if (rc == 0 && s->hdr.nrows == LUMX_UNKNOWN)
+        s->hdr.nrows = c->rows;
+    return rc;
+}
+
+static int cb_read(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc,
+                   void *dst, int *zero)
+{
+    cb_source *c = (cb_source *)s;
+    return c->cb.read(c->ud, r0, c0, nr, nc, dst, zero);
+}
+
+static void cb_destroy(lumx_source *s)
+{
+    cb_source *c = (cb_source *)s;
+    if (c->cb.destroy)
+        c->cb.destroy(c->ud);
+    lumx_source_base_free(s);
+    free(c);
+}
+
+static const lumx_source_ops cb_ops = {"callbacks", cb_next, cb_read, cb_destroy};
+static const lumx_source_ops cb_ops_seq = {"callbacks", cb_next, NULL, cb_destroy};
+
+int lumx_source_new(lumx_source **out, const lumx_header *h, const char *name,
+                    const lumx_source_callbacks *cb, void *ud)
+{
+    *out = NULL;
+    if (!cb || !cb->next) {
+        if (cb && cb->destroy)
+            cb->destroy(ud);
+        return lumx_fail(LUMX_EARG, "%s: a source needs a next callback", name ? name : "source");
+    }
+    cb_source *c = lumx_calloc(1, sizeof *c);
+    if (!c) {
+        if (cb->destroy)
+            cb->destroy(ud);
+        return LUMX_ENOMEM;
+    }
+    c->cb = *cb;
+    c->ud = ud;
+    int rc = lumx_source_base_init(&c->base, cb->read ? &cb_ops : &cb_ops_seq, name);
+    if (rc == 0)
+        rc = lumx_header_copy(&c->base.hdr, h);
+    if (rc == 0 && (rc = lumx_header_check(&c->base.hdr)) < 0)
+        lumx_fail_prefix(rc, "%s", c->base.name);
+    if (rc < 0) {
+        cb_destroy(&c->base);
+        return rc;
+    }
+    *out = &c->base;
+    return 0;
 }
 
 /* Copy a rectangle between row-major, component-interleaved buffers. */

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_image.h"
 
 typedef struct rays_src {

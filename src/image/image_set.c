@@ -22,6 +22,7 @@
 
 #include "../../formats/fmt_rad.h"
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_formats.h"
 #include "lumx/lumx_image.h"
 
@@ -419,8 +420,8 @@ static void column_to_image(lumx_image *im, const void *blk, lumx_dtype dt, uint
         }
 }
 
-static int image_like(lumx_image **out, const lumx_source *src, uint32_t w, uint32_t h,
-                      const lumx_opts *o)
+static int image_like(lumx_image **out, const lumx_source *src, const char *history, uint32_t w,
+                      uint32_t h, const lumx_opts *o)
 {
     const lumx_header *hd = &src->hdr;
     LUMX_TRY(lumx_image_new(out, w, h, hd->ncomp, o));
@@ -433,6 +434,8 @@ static int image_like(lumx_image **out, const lumx_source *src, uint32_t w, uint
     for (size_t i = 0; i < hd->meta.n; i++)
         if (!strcmp(hd->meta.v[i].key, LUMX_KEY_HISTORY))
             LUMX_TRY(lumx_meta_add(&im->meta, LUMX_KEY_HISTORY, hd->meta.v[i].val));
+    if (history)
+        LUMX_TRY(lumx_meta_add(&im->meta, LUMX_KEY_HISTORY, history));
     return 0;
 }
 
@@ -448,7 +451,7 @@ int lumx_image_from_column(lumx_image **out, lumx_source *src, uint64_t col, uin
     if (!lumx_source_can_read(src))
         return lumx_fail(LUMX_ENOTSUP, "%s: no random access (spill it first)", src->name);
     lumx_image *im;
-    LUMX_TRY(image_like(&im, src, w, h, o));
+    LUMX_TRY(image_like(&im, src, NULL, w, h, o));
     size_t n = (size_t)w * h * src->hdr.ncomp;
     void *buf = lumx_malloc_array(n, lumx_dtype_size(src->hdr.dtype));
     int zero, rc = buf ? 0 : LUMX_ENOMEM;
@@ -545,7 +548,7 @@ int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo, const lumx_o
     uint64_t done = 0;
     lumx_image *im = NULL;
     if (rc == 0 && !fo->multipart)
-        rc = image_like(&im, src, w, h, o);
+        rc = image_like(&im, src, fo->history, w, h, o);
     for (size_t i = 0; i < nsel && rc == 0; i++)
         for (uint64_t c0 = sel[i].first; c0 < sel[i].first + sel[i].count && rc == 0; c0 += cb) {
             uint64_t nc = LUMX_MIN(cb, sel[i].first + sel[i].count - c0);
@@ -554,7 +557,7 @@ int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo, const lumx_o
             for (uint64_t j = 0; j < nc && rc == 0; j++) {
                 uint64_t col = c0 + j, num = frame_number(src, fo, col);
                 if (fo->multipart) {
-                    rc = image_like(&parts[done], src, w, h, o);
+                    rc = image_like(&parts[done], src, fo->history, w, h, o);
                     if (rc < 0)
                         break;
                     column_to_image(parts[done], blk, hd->dtype, nc, j);
@@ -639,7 +642,7 @@ int lumx_sheet_make(lumx_image **out, lumx_source *src, const uint64_t *cols, si
         return lumx_fail(LUMX_ELIMIT, "%s: contact sheet of %llu x %llu pixels", src->name,
                          (unsigned long long)W, (unsigned long long)H);
     lumx_image *sheet;
-    LUMX_TRY(image_like(&sheet, src, (uint32_t)W, (uint32_t)H, o));
+    LUMX_TRY(image_like(&sheet, src, NULL, (uint32_t)W, (uint32_t)H, o));
     int rc = lumx_image_set_view(sheet, NULL); /* a mosaic is not the view */
     const uint32_t k = src->hdr.ncomp;
     for (size_t i = 0; i < n && rc == 0; i++) {

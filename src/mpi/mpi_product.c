@@ -30,6 +30,7 @@
 #include <time.h>
 
 #include "../../formats/fmt_lmx.h"
+#include "../common/source_internal.h"
 #include "../ops/ops_internal.h"
 #include "mpi_internal.h"
 

@@ -8,6 +8,7 @@
 #include <math.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_ops.h"
 
 typedef struct cursor {

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_ops.h"
 
 /* Radiance's primaries, no white balance (formats/radiance.md §10) */

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_ops.h"
 
 typedef struct reduce {

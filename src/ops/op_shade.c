@@ -23,6 +23,7 @@
 #include <stdlib.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "../kern/kern.h"
 #include "lumx/lumx_ops.h"
 

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_ops.h"
 #include "ops_internal.h"
 
@@ -377,13 +378,16 @@ static int add_index(lumx_range **r, size_t *n, size_t *cap, uint64_t i)
     return 0;
 }
 
-int lumx_nonzero_cols(lumx_source *in, const lumx_opts *o, lumx_range **out, size_t *n)
+int lumx_nonzero_cols(lumx_source **inp, const lumx_opts *o, lumx_range **out, size_t *n)
 {
     *out = NULL;
     *n = 0;
-    int rc = lumx__matmul_nonzero_cols(in, out, n);
+    int rc = lumx__matmul_nonzero_cols(*inp, out, n);
     if (rc != 0)
         return rc < 0 ? rc : 0;
+    /* read twice: once here, once by the caller */
+    LUMX_TRY(lumx_spill(inp, *inp, o));
+    lumx_source *in = *inp;
     const lumx_header *h = &in->hdr;
     LUMX_TRY(lumx_budget_check(h->ncols, o, in->name, "the column map"));
     uint8_t *nz = lumx_calloc(h->ncols ? h->ncols : 1, 1);

@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "../common/lumx_internal.h"
+#include "../common/source_internal.h"
 #include "lumx/lumx_ops.h"
 
 int lumx_stats_compute(lumx_source *s, const lumx_opts *o, lumx_stats *out)

@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "../common/source_internal.h"
 #include "sky_internal.h"
 
 #define SUN_HALF_DEG (0.533 / 2.)

@@ -24,7 +24,7 @@ static void check_matrix(const lumx_bsdf *b, lumx_bsdf_kind kind, lumx_bsdf_band
     o.mem = 64u << 20;
     float *m;
     if (lumx_source_slurp(s, LUMX_F32, &o, (void **)&m) == 0) {
-        size_t n = (size_t)(s->hdr.nrows * s->hdr.ncols * 3);
+        size_t n = (size_t)(lumx_source_header(s)->nrows * lumx_source_header(s)->ncols * 3);
         for (size_t i = 0; i < n; i++)
             if (!(m[i] >= 0) || !isfinite(m[i]))
                 abort(); /* a BSDF the reader accepted made a bad matrix */

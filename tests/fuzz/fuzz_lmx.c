@@ -35,7 +35,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         lumx_source *src;
         if (lumx_open_stream(&src, s, &o) < 0)
             continue;
-        const lumx_header *h = &src->hdr;
+        const lumx_header *h = lumx_source_header(src);
         if (lumx_source_can_read(src) && h->nrows != LUMX_UNKNOWN && h->nrows && h->ncols &&
             h->nrows * h->ncols * h->ncomp < (1u << 20)) {
             void *buf = malloc(h->nrows * h->ncols * h->ncomp * 8);

@@ -60,7 +60,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         lumx_source *src;
         if (lumx_lmx_open(&src, s, &o) < 0)
             continue;
-        const lumx_header *h = &src->hdr;
+        const lumx_header *h = lumx_source_header(src);
         /* random access: the whole matrix when small, else a corner */
         if (lumx_source_can_read(src) && h->nrows != LUMX_UNKNOWN && h->nrows) {
             uint64_t nr = h->nrows < 64 ? h->nrows : 64, nc = h->ncols < 64 ? h->ncols : 64;

@@ -91,11 +91,11 @@ static float *matrix_of(const lumx_bsdf *b, const lumx_bsdf_mopts *mo, lumx_bsdf
     assert_ok(lumx_bsdf_matrix_new(&s, b, mo, mi));
     void *data;
     assert_ok(lumx_source_slurp(s, LUMX_F32, NULL, &data));
-    *nr = s->hdr.nrows;
-    *nc = s->hdr.ncols;
-    assert_int_equal(s->hdr.units, LUMX_UNITS_COEFF);
-    assert_int_equal(s->hdr.rows.kind, LUMX_AXIS_KLEMS);
-    assert_true(s->hdr.rows.has_frame);
+    *nr = lumx_source_header(s)->nrows;
+    *nc = lumx_source_header(s)->ncols;
+    assert_int_equal(lumx_source_header(s)->units, LUMX_UNITS_COEFF);
+    assert_int_equal(lumx_source_header(s)->rows.kind, LUMX_AXIS_KLEMS);
+    assert_true(lumx_source_header(s)->rows.has_frame);
     lumx_source_free(s);
     return data;
 }
@@ -217,9 +217,9 @@ static void test_bases_bands_layers(void **state)
     lumx_source *s;
     mo.band = LUMX_BSDF_VISIBLE;
     assert_ok(lumx_bsdf_matrix_new(&s, bs, &mo, &mi));
-    assert_int_equal(s->hdr.rows.klems, LUMX_KLEMS_NONE);
-    assert_int_equal(s->hdr.rows.nbins, 9);
-    assert_int_equal(s->hdr.cols.klems, LUMX_KLEMS_QUARTER);
+    assert_int_equal(lumx_source_header(s)->rows.klems, LUMX_KLEMS_NONE);
+    assert_int_equal(lumx_source_header(s)->rows.nbins, 9);
+    assert_int_equal(lumx_source_header(s)->cols.klems, LUMX_KLEMS_QUARTER);
     lumx_source_free(s);
     lumx_bsdf_free(bs);
     /* the first layer has no data */

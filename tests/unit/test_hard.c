@@ -225,7 +225,7 @@ static void test_ascii_number_at_window_edge(void **state)
         lumx_opts_init(&o);
         void *v;
         assert_ok(lumx_source_slurp(src, LUMX_F64, &o, &v));
-        assert_int_equal(src->hdr.nrows, 2);
+        assert_int_equal(lumx_source_header(src)->nrows, 2);
         assert_true(((double *)v)[0] == 1 && ((double *)v)[1] == 12345678);
         free(v);
         lumx_source_free(src);

@@ -273,8 +273,8 @@ static void test_rgbe_matrix_decode(void **state)
     write_file(p, buf, sizeof buf);
     lumx_source *s;
     assert_ok(lumx_open(&s, p, 0, NULL));
-    assert_int_equal(s->hdr.nrows, 1);
-    assert_int_equal(s->hdr.ncols, 3);
+    assert_int_equal(lumx_source_header(s)->nrows, 1);
+    assert_int_equal(lumx_source_header(s)->ncols, 3);
     float *d;
     lumx_opts o;
     lumx_opts_init(&o);
@@ -503,10 +503,10 @@ static void test_sets(void **state)
     lumx_source *src;
     assert_ok(lumx_images_source_new(&src, (const char *const *)paths, n, &o));
     lumx_paths_free(paths, n);
-    assert_int_equal(src->hdr.nrows, W * H);
-    assert_int_equal(src->hdr.ncols, N);
-    assert_int_equal(src->hdr.rows.kind, LUMX_AXIS_PIXEL);
-    assert_non_null(strstr(src->hdr.rows.view, "-vh 50"));
+    assert_int_equal(lumx_source_header(src)->nrows, W * H);
+    assert_int_equal(lumx_source_header(src)->ncols, N);
+    assert_int_equal(lumx_source_header(src)->rows.kind, LUMX_AXIS_PIXEL);
+    assert_non_null(strstr(lumx_source_header(src)->rows.view, "-vh 50"));
     float *m;
     assert_ok(lumx_source_slurp(src, LUMX_F32, &o, (void **)&m));
     for (uint32_t p = 0; p < W * H; p++)
@@ -650,8 +650,8 @@ static void test_rays_source(void **state)
     assert_ok(lumx_view_setup(&v));
     lumx_source *s;
     assert_ok(lumx_rays_source_new(&s, &v, 9, 7, LUMX_F64));
-    assert_int_equal(s->hdr.nrows, 63);
-    assert_int_equal(s->hdr.ncols, 2);
+    assert_int_equal(lumx_source_header(s)->nrows, 63);
+    assert_int_equal(lumx_source_header(s)->ncols, 2);
     double *d;
     assert_ok(lumx_source_slurp(s, LUMX_F64, NULL, (void **)&d));
     for (uint64_t p = 0; p < 63; p++) {

@@ -26,7 +26,7 @@ static void write_lmx(const char *path, const lumx_header *h, const lumx_random_
     lumx_opts_init(&o);
     o.threads = threads;
     assert_ok(lumx_stream_open_write(&s, path, 0));
-    assert_ok(lumx_lmx_write(src, s, &src->hdr, &o));
+    assert_ok(lumx_lmx_write(src, s, lumx_source_header(src), &o));
     assert_ok(lumx_stream_commit(s));
     lumx_stream_close(s);
     lumx_source_free(src);
@@ -42,7 +42,7 @@ static void check_against(lumx_source *s, const lumx_header *h, const lumx_rando
     void *a, *b;
     assert_ok(lumx_source_slurp(s, h->dtype, &o, &a));
     assert_ok(lumx_source_slurp(ref, h->dtype, &o, &b));
-    assert_int_equal(s->hdr.nrows, h->nrows);
+    assert_int_equal(lumx_source_header(s)->nrows, h->nrows);
     assert_memory_equal(a, b, h->nrows * h->ncols * h->ncomp * lumx_dtype_size(h->dtype));
     free(a);
     free(b);
@@ -71,7 +71,7 @@ static void test_roundtrip_shapes(void **state)
             lumx_opts_init(&o);
             lumx_source *s;
             assert_ok(lumx_open(&s, p, 0, &o));
-            assert_int_equal(s->hdr.tile_rows, h.tile_rows);
+            assert_int_equal(lumx_source_header(s)->tile_rows, h.tile_rows);
             check_against(s, &h, &ro);
             lumx_source_free(s);
             /* the same through a pipe (sequential reader) */
@@ -171,7 +171,7 @@ static int read_all(const void *buf, size_t n, int seekable)
         ;
     if (rc == 0 && seekable) {
         /* and every tile by random access */
-        const lumx_header *h = &src->hdr;
+        const lumx_header *h = lumx_source_header(src);
         float *tmp = malloc(h->nrows * h->ncols * h->ncomp * 8 + 8);
         int z;
         rc = lumx_source_read(src, 0, 0, h->nrows, h->ncols, tmp, &z);
@@ -196,7 +196,7 @@ static int read_random(const void *buf, size_t n)
     lumx_source *src;
     if ((rc = lumx_lmx_open(&src, s, &o)) < 0)
         return rc;
-    const lumx_header *h = &src->hdr;
+    const lumx_header *h = lumx_source_header(src);
     float *tmp = malloc(h->nrows * h->ncols * h->ncomp * 8 + 8);
     int z;
     rc = lumx_source_read(src, 0, 0, h->nrows, h->ncols, tmp, &z);
@@ -338,11 +338,11 @@ static void test_unknown_rows(void **state)
     o.tile_cols = 2;
     lumx_source *s;
     assert_ok(lumx_open(&s, cmd, LUMX_STREAM_ALLOW_CMD, &o));
-    assert_true(s->hdr.nrows == LUMX_UNKNOWN);
+    assert_true(lumx_source_header(s)->nrows == LUMX_UNKNOWN);
     const char *lp = tmp_path("norows.lmx");
     lumx_stream *os;
     assert_ok(lumx_stream_open_write(&os, lp, 0));
-    assert_ok(lumx_lmx_write(s, os, &s->hdr, &o));
+    assert_ok(lumx_lmx_write(s, os, lumx_source_header(s), &o));
     assert_ok(lumx_stream_commit(os));
     lumx_stream_close(os);
     lumx_source_free(s);
@@ -350,10 +350,10 @@ static void test_unknown_rows(void **state)
         snprintf(cmd, sizeof cmd, pipe ? "!cat %s" : "%s", lp);
         assert_ok(lumx_open(&s, cmd, LUMX_STREAM_ALLOW_CMD, &o));
         if (!pipe)
-            assert_int_equal(s->hdr.nrows, 23);
+            assert_int_equal(lumx_source_header(s)->nrows, 23);
         float *back;
         assert_ok(lumx_source_slurp(s, LUMX_F32, &o, (void **)&back));
-        assert_int_equal(s->hdr.nrows, 23);
+        assert_int_equal(lumx_source_header(s)->nrows, 23);
         assert_memory_equal(back, v, sizeof v);
         free(back);
         lumx_source_free(s);

@@ -99,7 +99,7 @@ static double check(const spec *sp, size_t n, lumx_precision p, unsigned threads
     double *ref = reference(sp, n, &nc);
     lumx_source *m = product(sp, n, p, threads, tr);
     double *got = slurp64(m);
-    assert_int_equal(m->hdr.ncomp, nc);
+    assert_int_equal(lumx_source_header(m)->ncomp, nc);
     uint64_t R = sp[0].r, C = sp[n - 1].c;
     double worst = 0;
     for (uint64_t i = 0; i < R * C * nc; i++) {
@@ -591,13 +591,13 @@ static void test_slice_after_planning(void **state)
     lumx_source *m = product(sp, 2, LUMX_PREC_AUTO, 1, 0);
     lumx_range *nz;
     size_t nnz;
-    assert_ok(lumx_nonzero_cols(m, NULL, &nz, &nnz));
+    assert_ok(lumx_nonzero_cols(&m, NULL, &nz, &nnz));
     assert_int_equal(nnz, 4); /* 6..17 of each day */
     free(nz);
     const lumx_range r[3] = {{2, 20}, {28, 16}, {75, 21}};
     lumx_source *sl;
     assert_ok(lumx_slice_new(&sl, m, NULL, 0, r, 3, NULL));
-    assert_int_equal(sl->hdr.ncols, 57);
+    assert_int_equal(lumx_source_header(sl)->ncols, 57);
     double *got = slurp64(sl);
     uint64_t j = 0;
     for (size_t q = 0; q < 3; q++)

@@ -25,34 +25,122 @@ static lumx_source *gen(uint64_t r, uint64_t c, uint32_t k, lumx_dtype t, uint32
     return s;
 }
 
-/* the source seen through a pipe: the same tiles, no random access */
-typedef struct seq {
-    lumx_source base;
-    lumx_source *in;
-} seq;
+/* the source seen through a pipe: the same tiles, no random access (a
+ * source of the caller's callbacks, lumx_source_new) */
+static int seq_next(void *ud, const lumx_chunk **out) { return lumx_source_next(ud, out); }
 
-static int seq_next(lumx_source *s, const lumx_chunk **out)
-{
-    return lumx_source_next(((seq *)s)->in, out);
-}
-
-static void seq_destroy(lumx_source *s)
-{
-    lumx_source_free(((seq *)s)->in);
-    lumx_source_base_free(s);
-    free(s);
-}
-
-static const lumx_source_ops seq_ops = {"seq", seq_next, NULL, seq_destroy};
+static void seq_destroy(void *ud) { lumx_source_free(ud); }
 
 static lumx_source *as_stream(lumx_source *in)
 {
-    seq *q = calloc(1, sizeof *q);
-    assert_ok(lumx_source_base_init(&q->base, &seq_ops, "pipe"));
-    lumx_header_free(&q->base.hdr);
-    assert_ok(lumx_header_copy(&q->base.hdr, &in->hdr));
-    q->in = in;
-    return &q->base;
+    static const lumx_source_callbacks cb = {seq_next, NULL, seq_destroy};
+    lumx_source *q;
+    assert_ok(lumx_source_new(&q, lumx_source_header(in), "pipe", &cb, in));
+    return q;
+}
+
+/* A source of callbacks: 5 rows of 1 column yielded as tiles of 2 rows,
+ * the row count unknown at first; random access counted. */
+typedef struct cbs {
+    lumx_chunk c;
+    float v[2];
+    uint64_t next_row;
+    int reads, destroyed;
+} cbs;
+
+static int cbs_next(void *ud, const lumx_chunk **out)
+{
+    cbs *q = ud;
+    if (q->next_row >= 5)
+        return 0;
+    uint32_t n = q->next_row + 2 > 5 ? 1 : 2;
+    q->v[0] = (float)q->next_row;
+    q->v[1] = (float)q->next_row + 1;
+    q->c = (lumx_chunk){.row0 = q->next_row, .nrows = n, .ncols = 1, .ncomp = 1,
+                        .dtype = LUMX_F32, .finite = 1, .data = q->v};
+    q->next_row += n;
+    *out = &q->c;
+    return 1;
+}
+
+static int cbs_read(void *ud, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc, void *dst,
+                    int *zero)
+{
+    cbs *q = ud;
+    (void)c0;
+    (void)nc;
+    q->reads++;
+    for (uint64_t i = 0; i < nr; i++)
+        ((float *)dst)[i] = (float)(r0 + i);
+    *zero = 0;
+    return 0;
+}
+
+static void cbs_destroy(void *ud) { ((cbs *)ud)->destroyed++; }
+
+static void test_source_callbacks(void **state)
+{
+    (void)state;
+    lumx_header h;
+    lumx_header_init(&h);
+    h.nrows = LUMX_UNKNOWN;
+    h.ncols = 1;
+    h.ncomp = 1;
+    h.dtype = LUMX_F32;
+    h.tile_rows = 2;
+    h.tile_cols = 1;
+    cbs q = {0};
+    lumx_source_callbacks cb = {cbs_next, NULL, cbs_destroy};
+    lumx_source *s;
+    assert_ok(lumx_source_new(&s, &h, "cb", &cb, &q));
+    assert_string_equal(lumx_source_name(s), "cb");
+    assert_false(lumx_source_can_read(s));
+    /* before the first chunk the header may be relabelled; an axis must fit */
+    assert_ok(lumx_source_set_units(s, LUMX_UNITS_ILLUMINANCE));
+    assert_int_equal(lumx_source_header(s)->units, LUMX_UNITS_ILLUMINANCE);
+    lumx_axis ax;
+    lumx_axis_init(&ax);
+    ax.kind = LUMX_AXIS_KLEMS;
+    ax.klems = LUMX_KLEMS_FULL;
+    assert_fails(lumx_source_set_axes(s, NULL, &ax), LUMX_EDIM);
+    ax.kind = LUMX_AXIS_SENSOR;
+    assert_ok(lumx_source_set_axes(s, &ax, NULL));
+    assert_int_equal(lumx_source_header(s)->rows.kind, LUMX_AXIS_SENSOR);
+    double *d = NULL;
+    lumx_opts o;
+    lumx_opts_init(&o);
+    assert_ok(lumx_source_slurp(s, LUMX_F64, &o, (void **)&d));
+    /* the stream's length became known at its end */
+    assert_int_equal(lumx_source_header(s)->nrows, 5);
+    for (int i = 0; i < 5; i++)
+        assert_true(d[i] == i);
+    free(d);
+    assert_fails(lumx_source_set_units(s, LUMX_UNITS_LUMINANCE), LUMX_EARG);
+    assert_int_equal(q.destroyed, 0);
+    lumx_source_free(s);
+    assert_int_equal(q.destroyed, 1);
+
+    /* random access through the callback, the region checked first */
+    h.nrows = 5;
+    cb.read = cbs_read;
+    cbs r = {0};
+    assert_ok(lumx_source_new(&s, &h, NULL, &cb, &r));
+    assert_true(lumx_source_can_read(s));
+    float v[3];
+    int zero = 1;
+    assert_ok(lumx_source_read(s, 2, 0, 3, 1, v, &zero));
+    assert_true(v[0] == 2 && v[2] == 4 && !zero);
+    assert_fails(lumx_source_read(s, 3, 0, 3, 1, v, &zero), LUMX_EARG);
+    assert_int_equal(r.reads, 1);
+    lumx_source_free(s);
+
+    /* a header that is not valid: refused, and the callbacks' data freed */
+    h.ncols = 0;
+    cbs bad = {0};
+    assert_fails(lumx_source_new(&s, &h, "bad", &cb, &bad), LUMX_ELIMIT);
+    assert_null(s);
+    assert_int_equal(bad.destroyed, 1);
+    lumx_header_free(&h);
 }
 
 static double *all(lumx_source *s)
@@ -95,7 +183,7 @@ static void test_arith(void **state)
                 double f[3] = {2, -0.5, 4};
                 lumx_source *r;
                 assert_ok(lumx_arith_new(&r, (lumx_arith)op, in, n, f, 3, NULL));
-                assert_int_equal(r->hdr.dtype, (lumx_dtype)t);
+                assert_int_equal(lumx_source_header(r)->dtype, (lumx_dtype)t);
                 double *got = all(r);
                 for (uint64_t e = 0; e < R * C * 3; e++) {
                     double b1 = op >= LUMX_MUL ? B[e / 3] : B[e];
@@ -136,7 +224,7 @@ static void test_reduce(void **state)
                                           (lumx_reduce_op)op, (lumx_reduce_axis)ax, NULL));
                 double *got = all(r);
                 uint64_t n = ax == LUMX_OVER_ROWS ? C : R, m = ax == LUMX_OVER_ROWS ? R : C;
-                assert_int_equal(ax == LUMX_OVER_ROWS ? r->hdr.ncols : r->hdr.nrows, n);
+                assert_int_equal(ax == LUMX_OVER_ROWS ? lumx_source_header(r)->ncols : lumx_source_header(r)->nrows, n);
                 for (uint64_t p = 0; p < n; p++)
                     for (int k = 0; k < 2; k++) {
                         double a = op == LUMX_RED_MAX ? -INFINITY : op == LUMX_RED_MIN ? INFINITY : 0;
@@ -172,8 +260,8 @@ static void test_slice_concat_transpose(void **state)
             in = as_stream(in);
         lumx_source *sl;
         assert_ok(lumx_slice_new(&sl, in, rows, 3, cols, 3, NULL));
-        assert_int_equal(sl->hdr.nrows, 11);
-        assert_int_equal(sl->hdr.ncols, 26);
+        assert_int_equal(lumx_source_header(sl)->nrows, 11);
+        assert_int_equal(lumx_source_header(sl)->ncols, 26);
         double *got = all(sl);
         uint64_t q = 0;
         for (int a = 0; a < 3; a++)
@@ -208,7 +296,7 @@ static void test_slice_concat_transpose(void **state)
     o.mem = 1u << 20;
     lumx_source *t;
     assert_ok(lumx_transpose_new(&t, gen(R, C, 3, LUMX_F32, 8, 6, 7, 0, 1), &o));
-    assert_int_equal(t->hdr.nrows, C);
+    assert_int_equal(lumx_source_header(t)->nrows, C);
     got = all(t);
     for (uint64_t r = 0; r < R; r++)
         for (uint64_t c = 0; c < C; c++)
@@ -453,6 +541,7 @@ static void test_metrics_rgb(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_source_callbacks),
         cmocka_unit_test(test_arith),
         cmocka_unit_test(test_reduce),
         cmocka_unit_test(test_slice_concat_transpose),

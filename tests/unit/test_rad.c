@@ -48,11 +48,11 @@ static int read_values(const buf *b, int seekable, double *out, size_t max, uint
     double *d;
     rc = lumx_source_slurp(s, LUMX_F64, &o, (void **)&d);
     if (rc == 0) {
-        size_t n = s->hdr.nrows * s->hdr.ncols * s->hdr.ncomp;
+        size_t n = lumx_source_header(s)->nrows * lumx_source_header(s)->ncols * lumx_source_header(s)->ncomp;
         assert_true(n <= max);
         memcpy(out, d, n * sizeof *d);
         free(d);
-        *nrows = s->hdr.nrows;
+        *nrows = lumx_source_header(s)->nrows;
     }
     lumx_source_free(s);
     return rc;
@@ -214,7 +214,7 @@ static void test_writer_layout(void **state)
                                                                : LUMX_FMT_RAD_ASCII;
         lumx_opts o;
         lumx_opts_init(&o);
-        assert_ok(lumx_rad_write(s, os, &s->hdr, fmt, &o));
+        assert_ok(lumx_rad_write(s, os, lumx_source_header(s), fmt, &o));
         assert_ok(lumx_stream_commit(os));
         lumx_stream_close(os);
         lumx_source_free(s);

@@ -255,8 +255,8 @@ static float *matrix(const lumx_weather *w, const lumx_sky_opts *so, unsigned th
     assert_ok(lumx_sky_matrix_new(&s, w, so, &o));
     void *data;
     assert_ok(lumx_source_slurp(s, LUMX_F32, &o, &data));
-    *nr = s->hdr.nrows;
-    *nc = s->hdr.ncols;
+    *nr = lumx_source_header(s)->nrows;
+    *nc = lumx_source_header(s)->ncols;
     lumx_source_free(s);
     return data;
 }
@@ -295,9 +295,9 @@ static void test_sky_threads_and_grids(void **state)
     assert_ok(lumx_source_read(s, 300, 50, 5, 4, r, &z));
     for (int i = 0; i < 5; i++)
         assert_memory_equal(&r[i * 12], &a[((300 + i) * nc + 50) * 3], 12 * sizeof(float));
-    assert_int_equal(s->hdr.cols.kind, LUMX_AXIS_TIME);
-    assert_true(s->hdr.cols.has_site);
-    assert_near(s->hdr.cols.lat, 51.5, 0, 0);
+    assert_int_equal(lumx_source_header(s)->cols.kind, LUMX_AXIS_TIME);
+    assert_true(lumx_source_header(s)->cols.has_site);
+    assert_near(lumx_source_header(s)->cols.lat, 51.5, 0, 0);
     lumx_source_free(s);
 
     /* daylight only: night columns are left out, the time axis keeps them */
@@ -305,11 +305,11 @@ static void test_sky_threads_and_grids(void **state)
     float *dl = matrix(w, &so, 2, 0, 0, &nr2, &nc2);
     assert_true(nc2 < nc && nc2 > nc / 3);
     assert_ok(lumx_sky_matrix_new(&s, w, &so, NULL));
-    assert_int_equal(s->hdr.cols.nfull, 120);
-    assert_int_equal(lumx_axis_count(&s->hdr.cols), nc2);
+    assert_int_equal(lumx_source_header(s)->cols.nfull, 120);
+    assert_int_equal(lumx_axis_count(&lumx_source_header(s)->cols), nc2);
     for (uint64_t j = 0; j < nc2; j++) {
-        uint64_t full = lumx_axis_full_index(&s->hdr.cols, j);
-        assert_near(lumx_axis_time(&s->hdr.cols, j), w->rec[full].minutes, 0, 0);
+        uint64_t full = lumx_axis_full_index(&lumx_source_header(s)->cols, j);
+        assert_near(lumx_axis_time(&lumx_source_header(s)->cols, j), w->rec[full].minutes, 0, 0);
         for (uint64_t i = 0; i < nr; i += 17)
             for (int k = 0; k < 3; k++)
                 assert_true(dl[(i * nc2 + j) * 3 + k] == a[(i * nc + full) * 3 + k]);
@@ -346,7 +346,7 @@ static void column(const lumx_weather *w, const lumx_sky_opts *so, float *v)
     lumx_source *s;
     assert_ok(lumx_sky_matrix_new(&s, w, so, NULL));
     int z;
-    assert_ok(lumx_source_read(s, 0, 0, s->hdr.nrows, 1, v, &z));
+    assert_ok(lumx_source_read(s, 0, 0, lumx_source_header(s)->nrows, 1, v, &z));
     lumx_source_free(s);
 }
 

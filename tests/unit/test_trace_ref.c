@@ -110,12 +110,12 @@ static double *load_ref(const char *dir, const char *name, uint64_t rows, uint64
     lumx_opts_init(&o);
     lumx_source *src;
     assert_ok(lumx_open(&src, p, 0, &o));
-    assert_int_equal(src->hdr.ncols, cols);
-    assert_int_equal(src->hdr.ncomp, 3);
+    assert_int_equal(lumx_source_header(src)->ncols, cols);
+    assert_int_equal(lumx_source_header(src)->ncomp, 3);
     void *raw;
     assert_ok(lumx_source_slurp(src, LUMX_F64, &o, &raw));
     double *data = raw;
-    assert_int_equal(src->hdr.nrows, rows);
+    assert_int_equal(lumx_source_header(src)->nrows, rows);
     lumx_source_free(src);
     for (uint64_t i = 0; i < rows * cols; i++)
         data[i] = data[3 * i + 1];

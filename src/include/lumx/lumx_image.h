@@ -213,6 +213,8 @@ typedef struct lumx_frames_opts {
     uint32_t width, height;   /* picture size when the rows are not a PIXEL axis */
     int number_full;          /* number files by the full-series index of a selected
                                  time axis instead of the column index */
+    const char *history;      /* a command line added to each picture's history after
+                                 the source's, or NULL */
     lumx_image_wopts w;
     lumx_png_opts png;
 } lumx_frames_opts;

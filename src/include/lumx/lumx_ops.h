@@ -9,7 +9,8 @@
  * ownership of its input sources, even when it fails: they are freed with
  * the result (or before it returns an error).  A function that computes a
  * value from sources (lumx_cmp, lumx_stats_compute, lumx_nonzero_cols,
- * lumx_metrics_compute) borrows them and leaves them read.
+ * lumx_metrics_compute) borrows them and leaves them read (lumx_nonzero_cols
+ * may replace its input by a spilled copy, which it then owns in its place).
  */
 #ifndef LUMX_OPS_H
 #define LUMX_OPS_H
@@ -150,9 +151,12 @@ LUMX_NODISCARD int lumx_slice_new(lumx_source **out, lumx_source *in, const lumx
  * bases become plain indices. */
 LUMX_NODISCARD int lumx_axis_slice(lumx_axis *out, const lumx_axis *a, const lumx_range *r,
                                    size_t n);
-/* Columns (or rows) of a source that are non-zero somewhere, as ranges: reads
- * the source (spill it first if it is a pipe). */
-LUMX_NODISCARD int lumx_nonzero_cols(lumx_source *in, const lumx_opts *o, lumx_range **out,
+/* Columns of a source that are non-zero somewhere, as ranges (*out malloc'd,
+ * owned by the caller).  A source that knows them without computing (a
+ * product knows its sky's night columns) says so; any other is read, and
+ * one without random access is first spilled (lumx_spill): *in is then
+ * replaced by the spilled copy, so that the data can still be read. */
+LUMX_NODISCARD int lumx_nonzero_cols(lumx_source **in, const lumx_opts *o, lumx_range **out,
                                      size_t *n);
 /* Ranges of a time axis whose entries satisfy a predicate on (month, day,
  * decimal hour) of each step. */

@@ -19,7 +19,10 @@
  * and Radiance binary files, in-memory matrices, most operators over
  * random-access inputs.
  *
- * Errors stick to the source.  lumx_source_free() is NULL-safe.
+ * Errors stick to the source.  lumx_source_free() is NULL-safe.  The
+ * source object is opaque: its header is read through lumx_source_header()
+ * and changed only through the setters below; lumx_source_new() makes a
+ * source of the caller's own callbacks.
  */
 #ifndef LUMX_SOURCE_H
 #define LUMX_SOURCE_H
@@ -74,35 +77,43 @@ size_t lumx_opts_mem(const lumx_opts *o);
 
 typedef struct lumx_source lumx_source;
 
-typedef struct lumx_source_ops {
-    const char *kind;
-    int (*next)(lumx_source *s, const lumx_chunk **out);
-    /* NULL when the source has no random access */
-    int (*read)(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc, void *dst,
-                int *zero);
-    void (*destroy)(lumx_source *s);
-} lumx_source_ops;
-
-/* Implementations embed this as their first member. */
-struct lumx_source {
-    const lumx_source_ops *ops;
-    lumx_header hdr;
-    char *name; /* file name or operator description, for messages */
-    int err;    /* sticky error */
-};
-
 LUMX_NODISCARD int lumx_source_next(lumx_source *s, const lumx_chunk **out);
 LUMX_NODISCARD int lumx_source_read(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr,
                                     uint64_t nc, void *dst, int *zero);
 int lumx_source_can_read(const lumx_source *s);
+/* The header (borrowed, valid while the source lives; nrows is updated when
+ * a stream of unknown length ends). */
 const lumx_header *lumx_source_header(const lumx_source *s);
+/* The file name or operator description used in its messages (borrowed). */
 const char *lumx_source_name(const lumx_source *s);
 void lumx_source_free(lumx_source *s);
 
-/* For implementations: initialise the base (copies name), free it. */
-LUMX_NODISCARD int lumx_source_base_init(lumx_source *s, const lumx_source_ops *ops,
-                                         const char *name);
-void lumx_source_base_free(lumx_source *s);
+/* What a caller may change in a source's header, before its first chunk:
+ * what its values are (a product of coefficient matrices and a sky is
+ * irradiance at sensors, radiance at pixels), and the axis descriptors
+ * (each must describe the source's dimension: lumx_axis_check).  LUMX_EARG
+ * once the source has yielded data. */
+LUMX_NODISCARD int lumx_source_set_units(lumx_source *s, lumx_units units);
+LUMX_NODISCARD int lumx_source_set_axes(lumx_source *s, const lumx_axis *rows,
+                                        const lumx_axis *cols);
+
+/* A source implemented by the caller.  `next` yields the chunks of h's tile
+ * grid in canonical order as lumx_source_next() describes (1 with a chunk
+ * borrowed until the next call, 0 at the end, <0 on error with a message
+ * from lumx_fail); `read`, if not NULL, copies a rectangle as
+ * lumx_source_read() (the region is checked before it is called); `destroy`
+ * (may be NULL) frees `ud` when the source is freed, also when
+ * lumx_source_new fails.  h is copied; with h->nrows = LUMX_UNKNOWN the row
+ * count becomes the rows yielded when next returns 0. */
+typedef struct lumx_source_callbacks {
+    int (*next)(void *ud, const lumx_chunk **out);
+    int (*read)(void *ud, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc, void *dst,
+                int *zero);
+    void (*destroy)(void *ud);
+} lumx_source_callbacks;
+
+LUMX_NODISCARD int lumx_source_new(lumx_source **out, const lumx_header *h, const char *name,
+                                   const lumx_source_callbacks *cb, void *ud);
 
 /* An in-memory matrix as a source.  `data` holds nrows*ncols*ncomp elements
  * of h->dtype; with `own` the source frees it.  The header is copied. */
