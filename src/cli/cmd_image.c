@@ -226,7 +226,7 @@ static int open_random(cli_state *st, const char *path, lumx_source **out)
     if (ret)
         return ret;
     uint32_t tc = 64;
-    uint64_t per_row = (uint64_t)tc * (*out)->hdr.ncomp * 4;
+    uint64_t per_row = (uint64_t)tc * lumx_source_header(*out)->ncomp * 4;
     uint32_t tr = (uint32_t)CLI_MAX(1, CLI_MIN((1u << 20) / per_row, 1u << 16));
     int rc = lumx_spill_tiled(out, *out, tr, tc, &st->opts);
     if (rc < 0)
@@ -288,7 +288,7 @@ static int open_selected(cli_state *st, const img_args *a, const char *in, int d
         return ret;
     int rc = 0;
     if (dflt != SEL_NONE || a->cols || a->time || a->col >= 0)
-        rc = selection(a, &(*src)->hdr, dflt == SEL_ALL, sel, nsel);
+        rc = selection(a, lumx_source_header(*src), dflt == SEL_ALL, sel, nsel);
     if (rc == 0 && dflt == SEL_ONE && (*nsel != 1 || (*sel)[0].count != 1))
         rc = lumx_fail(LUMX_EARG, "convert takes one column (use split for several)");
     if (rc < 0) {
@@ -317,9 +317,8 @@ static int do_split(cli_state *st, img_args *a, const char *in, const char *patt
     a->fo.nsel = nsel;
     a->fo.width = a->width;
     a->fo.height = a->height;
-    a->fo.number_full = a->number != 0 && src->hdr.cols.kind == LUMX_AXIS_TIME;
-    if (!st->no_history && st->cmdline)
-        rc = lumx_header_add_history(&src->hdr, st->cmdline);
+    a->fo.number_full = a->number != 0 && lumx_source_header(src)->cols.kind == LUMX_AXIS_TIME;
+    a->fo.history = st->no_history ? NULL : st->cmdline;
     uint64_t n = 0;
     if (rc == 0)
         rc = lumx_frames_write(src, &a->fo, &st->opts, &n);
