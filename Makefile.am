@@ -38,6 +38,9 @@ liblumx_core_la_SOURCES = \
 	formats/fmt_rad_matrix.c \
 	formats/fmt_hdr_read.c \
 	formats/fmt_open.c \
+	formats/fmt_npy.h \
+	formats/fmt_npy.c \
+	formats/fmt_csv.c \
 	formats/fmt_version.c \
 	src/ops/op_cmp.c \
 	src/ops/op_stats.c \

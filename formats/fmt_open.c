@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "fmt_lmx.h"
+#include "fmt_npy.h"
 #include "fmt_rad.h"
 #include "lumx/lumx_formats.h"
 
@@ -22,6 +23,8 @@ const char *lumx_format_name(lumx_format f)
     case LUMX_FMT_RAD_DOUBLE: return "double";
     case LUMX_FMT_RAD_RGBE: return "rgbe";
     case LUMX_FMT_RAD_XYZE: return "xyze";
+    case LUMX_FMT_NPY: return "npy";
+    case LUMX_FMT_CSV: return "csv";
     default: return "auto";
     }
 }
@@ -34,13 +37,14 @@ int lumx_format_parse(const char *s, lumx_format *out)
     } t[] = {{"lmx", LUMX_FMT_LMX},         {"ascii", LUMX_FMT_RAD_ASCII},
              {"a", LUMX_FMT_RAD_ASCII},     {"float", LUMX_FMT_RAD_FLOAT},
              {"f", LUMX_FMT_RAD_FLOAT},     {"double", LUMX_FMT_RAD_DOUBLE},
-             {"d", LUMX_FMT_RAD_DOUBLE},    {"text", LUMX_FMT_RAD_ASCII}};
+             {"d", LUMX_FMT_RAD_DOUBLE},    {"text", LUMX_FMT_RAD_ASCII},
+             {"npy", LUMX_FMT_NPY},         {"csv", LUMX_FMT_CSV}};
     for (size_t i = 0; i < sizeof t / sizeof *t; i++)
         if (!strcmp(s, t[i].name)) {
             *out = t[i].f;
             return 0;
         }
-    return lumx_fail(LUMX_EARG, "unknown format \"%s\" (lmx, ascii, float, double)", s);
+    return lumx_fail(LUMX_EARG, "unknown format \"%s\" (lmx, ascii, float, double, npy, csv)", s);
 }
 
 lumx_format lumx_format_from_name(const char *path)
@@ -55,8 +59,14 @@ lumx_format lumx_format_from_name(const char *path)
         return LUMX_FMT_LMX;
     if (!strcasecmp(dot, ".txt") || !strcasecmp(dot, ".dat") || !strcasecmp(dot, ".vec"))
         return LUMX_FMT_RAD_ASCII;
+    if (!strcasecmp(dot, ".npy"))
+        return LUMX_FMT_NPY;
+    if (!strcasecmp(dot, ".csv"))
+        return LUMX_FMT_CSV;
     return LUMX_FMT_RAD_FLOAT;
 }
+
+int lumx_format_is_binary(lumx_format f) { return f != LUMX_FMT_RAD_ASCII && f != LUMX_FMT_CSV; }
 
 int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
 {
@@ -67,7 +77,7 @@ int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
      * (or the input ended), and a slow "!command" may take long to write
      * 4 KiB.  Only a Radiance header without "#?" needs the longer look. */
     int rc = lumx_stream_peek(s, 4, &p, &n);
-    if (rc == 0 && !(n >= 4 && !memcmp(p, LMX_MAGIC, 4)) &&
+    if (rc == 0 && !(n >= 4 && (!memcmp(p, LMX_MAGIC, 4) || !memcmp(p, NPY_MAGIC, 4))) &&
         !(n >= 2 && p[0] == '#' && p[1] == '?'))
         rc = lumx_stream_peek(s, 4096, &p, &n);
     if (rc < 0) {
@@ -76,6 +86,8 @@ int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
     }
     if (n >= 4 && !memcmp(p, LMX_MAGIC, 4))
         return lumx_lmx_open(out, s, o);
+    if (n >= 4 && !memcmp(p, NPY_MAGIC, 4))
+        return lumx_npy_open(out, s, o);
     if (n == 0) {
         rc = lumx_fail(LUMX_ETRUNC, "%s: empty input", lumx_stream_name(s));
         lumx_stream_close(s);
@@ -83,8 +95,9 @@ int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
     }
     if (rad_sniff(p, n))
         return lumx_rad_open(out, s, o);
-    rc = lumx_fail(LUMX_EFORMAT, "%s: unknown format: neither LMX (magic \\x89LMX) nor a Radiance "
-                                 "matrix (header starting \"#?\")",
+    rc = lumx_fail(LUMX_EFORMAT, "%s: unknown format: neither LMX (magic \\x89LMX), NumPy .npy "
+                                 "(magic \\x93NUMPY) nor a Radiance matrix (header starting "
+                                 "\"#?\")",
                    lumx_stream_name(s));
     lumx_stream_close(s);
     return rc;
@@ -102,6 +115,8 @@ lumx_format lumx_source_format(const lumx_source *s)
 {
     if (!strcmp(s->ops->kind, "lmx"))
         return LUMX_FMT_LMX;
+    if (lumx_npy_source(s))
+        return LUMX_FMT_NPY;
     lumx_format f = lumx_rad_source_format(s);
     if (f != LUMX_FMT_AUTO)
         return f;
@@ -116,6 +131,8 @@ int lumx_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_form
     case LUMX_FMT_RAD_ASCII:
     case LUMX_FMT_RAD_FLOAT:
     case LUMX_FMT_RAD_DOUBLE: return lumx_rad_write(src, s, h, f, o);
+    case LUMX_FMT_NPY: return lumx_npy_write(src, s, h, o);
+    case LUMX_FMT_CSV: return lumx_csv_write(src, s, h, o);
     default: return lumx_fail(LUMX_EARG, "cannot write format %s", lumx_format_name(f));
     }
 }

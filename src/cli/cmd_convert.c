@@ -13,10 +13,11 @@ void usage_convert(FILE *f)
             "Convert a matrix between LMX and Radiance formats, streaming in bounded\n"
             "memory.  IN is a file, \"-\" (stdin) or \"!command\"; its format is detected\n"
             "from its content.  OUT's format comes from --to, else from its extension\n"
-            "(.lmx = LMX, .txt/.dat/.vec = Radiance ascii, anything else = Radiance\n"
-            "float); for OUT \"-\" the default is LMX, or Radiance float when IN is LMX.\n\n"
+            "(.lmx = LMX, .txt/.dat/.vec = Radiance ascii, .npy = NumPy, .csv = CSV,\n"
+            "anything else = Radiance float); for OUT \"-\" the default is LMX, or Radiance\n"
+            "float when IN is LMX.\n\n"
             "Options:\n"
-            "  --to FMT           lmx, ascii, float or double\n"
+            "  --to FMT           lmx, ascii, float, double, npy or csv\n"
             "  --rows AXIS        set the row axis, e.g. \"klems basis=full normal=0,1,0 up=0,0,1\"\n"
             "  --cols AXIS        set the column axis, e.g. \"sky mf=4 ground=first\"\n"
             "  --units U          radiance, irradiance, illuminance, luminance, coefficient\n"
@@ -137,7 +138,7 @@ int cmd_convert(int argc, char **argv)
     if (lumx_axis_copy(&src->hdr.rows, &oh.rows) < 0 || lumx_axis_copy(&src->hdr.cols, &oh.cols) < 0)
         rc = LUMX_ENOMEM;
     lumx_stream *os = NULL;
-    if (rc == 0 && (ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) != 0) {
+    if (rc == 0 && (ret = cli_open_output(&st, outp, lumx_format_is_binary(f), &os)) != 0) {
         lumx_header_free(&oh);
         lumx_source_free(src);
         goto out;

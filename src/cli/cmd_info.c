@@ -66,6 +66,8 @@ static int info_one(cli_state *st, const char *path, int stats)
     printf("file:        %s\n", path);
     if (f == LUMX_FMT_LMX)
         printf("format:      LMX %u.%u\n", li.version_major, li.version_minor);
+    else if (f == LUMX_FMT_NPY)
+        printf("format:      NumPy .npy\n");
     else
         printf("format:      Radiance %s\n", lumx_format_name(f));
     if (h->nrows == LUMX_UNKNOWN)

@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * Matrix file formats: LMX (formats/lmx.md) and Radiance matrices
- * (ascii/float/double, formats/radiance.md).  Readers are sources; writers
- * drain a source.
+ * Matrix file formats: LMX (formats/lmx.md), Radiance matrices
+ * (ascii/float/double, formats/radiance.md), NumPy .npy files and CSV
+ * (written only).  Readers are sources; writers drain a source.
  *
  * Ownership: an *_open reader takes ownership of the stream it is given (even
  * on failure) and closes it when the source is freed.  Writers borrow both the
@@ -25,15 +25,20 @@ typedef enum lumx_format {
     LUMX_FMT_RAD_FLOAT,
     LUMX_FMT_RAD_DOUBLE,
     LUMX_FMT_RAD_RGBE, /* Radiance picture read as a matrix (rows = scanlines) */
-    LUMX_FMT_RAD_XYZE
+    LUMX_FMT_RAD_XYZE,
+    LUMX_FMT_NPY, /* NumPy .npy: float32/float64, (rows, cols) or (rows, cols, comps) */
+    LUMX_FMT_CSV  /* text with a header row of column labels (written only) */
 } lumx_format;
 
 const char *lumx_format_name(lumx_format f);
-/* Parse "lmx", "ascii", "float", "double" (and "a", "f", "d"). */
+/* Parse "lmx", "ascii", "float", "double" (and "a", "f", "d"), "npy", "csv". */
 int lumx_format_parse(const char *s, lumx_format *out);
-/* Output format from a file name's extension (.lmx = LMX, anything else =
- * Radiance float, "-" = LUMX_FMT_AUTO). */
+/* Output format from a file name's extension (.lmx = LMX, .txt/.dat/.vec =
+ * Radiance ascii, .npy, .csv, anything else = Radiance float, "-" =
+ * LUMX_FMT_AUTO). */
 lumx_format lumx_format_from_name(const char *path);
+/* 1 when format f writes bytes that are not text (not to a terminal). */
+int lumx_format_is_binary(lumx_format f);
 
 /* ---- LMX ------------------------------------------------------------------ */
 
@@ -71,9 +76,27 @@ LUMX_NODISCARD int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_o
 LUMX_NODISCARD int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
                                   lumx_format f, const lumx_opts *o);
 
+/* ---- NumPy .npy and CSV ---------------------------------------------------- */
+
+/* Open a .npy file (versions 1.0, 2.0, 3.0; '<f4' or '<f8', C order, shape
+ * (R, C) = one component or (R, C, K)).  Anything else is refused naming the
+ * file and what lumx reads. */
+LUMX_NODISCARD int lumx_npy_open(lumx_source **out, lumx_stream *s, const lumx_opts *o);
+/* Write src as a .npy file of its element type: shape (R, C) for one
+ * component, else (R, C, K).  A source whose row count is unknown is spooled
+ * to o->tmpdir first (the header states the shape).  h is not written: a
+ * .npy file has no place for axes, units or history. */
+LUMX_NODISCARD int lumx_npy_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
+                                  const lumx_opts *o);
+/* Write src as CSV: a header row of labels from h's axes and components,
+ * one line per matrix row (its label first), numbers in the shortest form
+ * that reads back as the same value. */
+LUMX_NODISCARD int lumx_csv_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
+                                  const lumx_opts *o);
+
 /* ---- any format ----------------------------------------------------------- */
 
-/* Open an input by content: LMX magic, or a Radiance header.  `path` may be
+/* Open an input by content: LMX magic, .npy magic, or a Radiance header.  `path` may be
  * "-" (stdin), or "!cmd" when flags has LUMX_STREAM_ALLOW_CMD. */
 LUMX_NODISCARD int lumx_open(lumx_source **out, const char *path, unsigned flags,
                              const lumx_opts *o);
