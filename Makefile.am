@@ -368,7 +368,7 @@ EXTRA_DIST += tests/fault/fi_lib.sh
 # Fuzz targets of the foundation parsers beyond fuzz_lmx and fuzz_radhdr.
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_meta tests/fuzz/fuzz_time tests/fuzz/fuzz_scan \
-	tests/fuzz/fuzz_pic tests/fuzz/fuzz_lmxfix
+	tests/fuzz/fuzz_pic tests/fuzz/fuzz_lmxfix tests/fuzz/fuzz_npy
 tests_fuzz_fuzz_meta_SOURCES = tests/fuzz/fuzz_meta.c
 tests_fuzz_fuzz_meta_CFLAGS = $(FUZZ_CFLAGS_)
 tests_fuzz_fuzz_meta_LDFLAGS = $(FUZZ_LDFLAGS_)
@@ -389,6 +389,10 @@ tests_fuzz_fuzz_lmxfix_SOURCES = tests/fuzz/fuzz_lmxfix.c
 tests_fuzz_fuzz_lmxfix_CFLAGS = $(FUZZ_CFLAGS_)
 tests_fuzz_fuzz_lmxfix_LDFLAGS = $(FUZZ_LDFLAGS_)
 tests_fuzz_fuzz_lmxfix_LDADD = liblumx_core.la $(DEP_LIBS)
+tests_fuzz_fuzz_npy_SOURCES = tests/fuzz/fuzz_npy.c formats/fmt_npy.h
+tests_fuzz_fuzz_npy_CFLAGS = $(FUZZ_CFLAGS_)
+tests_fuzz_fuzz_npy_LDFLAGS = $(FUZZ_LDFLAGS_)
+tests_fuzz_fuzz_npy_LDADD = liblumx_core.la $(DEP_LIBS)
 
 # Any tests/fuzz/fuzz_<name>.c without an entry in this file is built here
 # with the same flags, so that tests/fuzz/run.sh fuzzes every target there is.
@@ -458,6 +462,14 @@ EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_cor
 	src/mpi/mpi_product.c src/mpi/mpi_trace.c tests/mpi/mpi_product.sh tests/mpi/mpi_resume.sh \
 	tests/mpi/mpi_trace.sh
 endif
+
+# ---- Python interop: .npy and CSV (formats/fmt_npy.c, fmt_csv.c) ---------------------
+EXTRA_DIST += tests/python/findpy.sh
+cli_tests += tests/cli/npy.tst
+unit_tests += tests/unit/test_npy
+tests_unit_test_npy_SOURCES = tests/unit/test_npy.c tests/unit/testutil.h formats/fmt_npy.h
+tests_unit_test_npy_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_npy_LDADD = $(UNIT_LDADD)
 
 # ---- the format documents -----------------------------------------------------------
 # Every citation of a section of formats/radiance.md or formats/lmx.md names

@@ -11,8 +11,8 @@
  *
  * with " R", " G", " B" (rgb), " X" ... (xyz), " Y" (y) or " c0", " c1" ...
  * appended for more than one component.  No label holds a comma or a quote,
- * so nothing is quoted.  Numbers are the shortest text that reads back as
- * the same float32 or float64 value.
+ * so nothing is quoted.  Numbers have the fewest significant digits that
+ * read back as the same float32 or float64 value (csv_format_number).
  *
  * Writer class: chunk-local; memory: one row of tiles and one line.
  */
@@ -34,12 +34,48 @@ size_t csv_format_number(char *buf, double v, lumx_dtype t)
      * of two (the gap below differs from the gap above), so every count is
      * tried from 1 up rather than bisected. */
     int maxp = t == LUMX_F32 ? 9 : 17;
-    int n = 0;
-    for (int p = 1; p <= maxp; p++) {
-        n = snprintf(buf, 32, "%.*g", p, v);
-        if (t == LUMX_F32 ? strtof(buf, NULL) == (float)v : strtod(buf, NULL) == v)
+    char e[40];
+    int p;
+    for (p = 1; p < maxp; p++) {
+        snprintf(e, sizeof e, "%.*e", p - 1, v);
+        if (t == LUMX_F32 ? strtof(e, NULL) == (float)v : strtod(e, NULL) == v)
             break;
     }
+    int n = snprintf(e, sizeof e, "%.*e", p - 1, v);
+    /* The same digits positionally ("100", "0.25") when that is not longer
+     * than the exponent form ("1e+02", "2.5e-01"). */
+    const char *q = e;
+    char digits[24], pos[48];
+    int nd = 0, neg = *q == '-';
+    q += neg;
+    for (; *q && *q != 'e'; q++)
+        if (*q >= '0' && *q <= '9')
+            digits[nd++] = *q;
+    int x = atoi(q + 1), k = 0;
+    if (neg)
+        pos[k++] = '-';
+    if (x < 0) {
+        pos[k++] = '0';
+        pos[k++] = '.';
+        for (int z = 0; z < -x - 1 && k < 40; z++)
+            pos[k++] = '0';
+        for (int d = 0; d < nd && k < 47; d++)
+            pos[k++] = digits[d];
+    } else {
+        for (int d = 0; d < nd || d <= x; d++) {
+            if (d == x + 1)
+                pos[k++] = '.';
+            pos[k++] = d < nd ? digits[d] : '0';
+            if (k > 40)
+                break;
+        }
+    }
+    pos[k] = 0;
+    if (k <= 40 && k <= n) {
+        memcpy(buf, pos, (size_t)k + 1);
+        return (size_t)k;
+    }
+    memcpy(buf, e, (size_t)n + 1);
     return (size_t)n;
 }
 
@@ -128,7 +164,7 @@ int lumx_csv_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
         rc = lumx_rowblocks_new(&it, src, o);
     const lumx_rowblock *rb;
     uint64_t rows = 0;
-    char num[32];
+    char num[48];
     while (rc == 0 && (rc = lumx_rowblocks_next(it, &rb)) > 0) {
         rc = 0;
         size_t n = (size_t)rb->nrows * rb->ncols * rb->ncomp;

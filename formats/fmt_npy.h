@@ -34,10 +34,11 @@ int npy_preamble(const uint8_t *p, size_t n, const char *name, size_t *total);
  * header where parsing stopped, and what was expected. */
 int npy_header_parse(const uint8_t *p, size_t n, const char *name, npy_hdr *h);
 
-/* Write v as the shortest decimal text that reads back (strtof for float32,
- * strtod for float64) as the same value: "0.1", "3", "1e-07"; "nan", "inf",
- * "-inf" for non-finite values.  buf holds at least 32 bytes.  Returns the
- * length. */
+/* Write v with the fewest significant digits that read back (strtof for
+ * float32, strtod for float64) as the same value, positionally ("0.1", "3",
+ * "100") unless the exponent form is shorter ("1e-07", "1.5e+10"); "nan",
+ * "inf", "-inf" for non-finite values.  buf holds at least 48 bytes.
+ * Returns the length. */
 size_t csv_format_number(char *buf, double v, lumx_dtype t);
 
 /* 1 when s is a .npy reader (for lumx_source_format). */

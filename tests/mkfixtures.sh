@@ -31,3 +31,30 @@ printf '#?RADIANCE\nNROWS=1\nNCOLS=1\nFORMAT=ascii\n' > no-blank-line.mtx
 printf '#?RADIANCE\nNROWS=1\nNCOMP=1\nFORMAT=float\n\n1234' > ncols-missing.mtx
 printf '#?RADIANCE\nNROWS=1099511627777\nNCOLS=1099511627777\nFORMAT=float\n\n' > dims-overflow.mtx
 printf 'this is not a matrix\n' > not-a-matrix.txt
+# NumPy .npy files, header as numpy writes it ({...} padded with blanks to a
+# multiple of 64 bytes, then '\n'); npyhdr VERSION DICT
+npyhdr() {
+    perl -e '($v, $d) = @ARGV; $f = $v == 1 ? 10 : 12; $n = length($d) + 1 + $f;
+        $n = int(($n + 63) / 64) * 64; $h = $d . (" " x ($n - $f - length($d) - 1)) . "\n";
+        print "\x93NUMPY", chr($v), "\0", ($v == 1 ? pack("v", length $h) : pack("V", length $h)), $h' "$@"
+}
+{ npyhdr 1 "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }"
+  perl -e 'print pack("d<*", 1 .. 6)'; } > ok-2x3-f8.npy
+{ npyhdr 2 "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 2, 3), }"
+  perl -e 'print pack("f<*", map { $_ / 8 } 1 .. 12)'; } > ok-2x2x3-v2.npy
+{ npyhdr 1 "{'descr': '>f4', 'fortran_order': False, 'shape': (2, 3), }"
+  perl -e 'print pack("f>*", 1 .. 6)'; } > npy-bigendian.npy
+{ npyhdr 1 "{'descr': '<f4', 'fortran_order': True, 'shape': (2, 3), }"
+  perl -e 'print pack("f<*", 1 .. 6)'; } > npy-fortran.npy
+{ npyhdr 1 "{'descr': '<i4', 'fortran_order': False, 'shape': (2, 3), }"
+  perl -e 'print pack("l<*", 1 .. 6)'; } > npy-int32.npy
+{ npyhdr 1 "{'descr': '<f4', 'fortran_order': False, 'shape': (6,), }"
+  perl -e 'print pack("f<*", 1 .. 6)'; } > npy-1d.npy
+{ npyhdr 1 "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }"
+  perl -e 'print pack("d<*", 1 .. 5)'; } > npy-truncated.npy
+{ npyhdr 1 "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }"
+  perl -e 'print pack("d<*", 1 .. 7)'; } > npy-trailing.npy
+{ npyhdr 1 "{'descr': '<f4', 'fortran_order': False, 'shape': (2 3), }"
+  perl -e 'print pack("f<*", 1 .. 6)'; } > npy-bad-header.npy
+printf '\223NUMPY\011\000\106\000' > npy-version-9.npy
+printf '\223NUMPY\002\000\377\377\377\377{' > npy-header-huge.npy

@@ -80,6 +80,8 @@ L=$B/lumx
     $L convert --no-history a.lmx a.mtx
     $L convert --no-history --to double c.lmx c.mtx
     $L convert --no-history --to ascii a.lmx a.txt
+    $L convert --no-history a.lmx a.npy
+    $L convert --no-history c.lmx c.npy
     # pictures: flat pixels with an old-style repeat, and run-length scanlines
     printf '#?RADIANCE\nFORMAT=32-bit_rle_rgbe\nEXPOSURE=2\n\n-Y 2 +X 3\n' > flat.hdr
     printf '\200\100\040\201\001\001\001\002\377\377\377\200\000\000\000\000\010\020\030\177\001\001\001\001' >> flat.hdr
