@@ -463,13 +463,18 @@ EXTRA_DIST += src/include/lumx/lumx_mpi.h src/mpi/mpi_internal.h src/mpi/mpi_cor
 	tests/mpi/mpi_trace.sh
 endif
 
-# ---- Python interop: .npy and CSV (formats/fmt_npy.c, fmt_csv.c) ---------------------
-EXTRA_DIST += tests/python/findpy.sh
-cli_tests += tests/cli/npy.tst
+# ---- Python interop: .npy and CSV (formats/fmt_npy.c, fmt_csv.c), python/lumx.py -----
+# `make install` puts the module where the configured python3 looks (configure.ac).
+if HAVE_PYTHON
+python_PYTHON = python/lumx.py
+endif
+EXTRA_DIST += python/lumx.py python/README.md tests/python/findpy.sh tests/python/test_lumx.py
+cli_tests += tests/cli/npy.tst tests/cli/python.sh
 unit_tests += tests/unit/test_npy
 tests_unit_test_npy_SOURCES = tests/unit/test_npy.c tests/unit/testutil.h formats/fmt_npy.h
 tests_unit_test_npy_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_npy_LDADD = $(UNIT_LDADD)
+AM_TESTS_ENVIRONMENT += PYTHON='$(PYTHON)'; export PYTHON;
 
 # ---- the format documents -----------------------------------------------------------
 # Every citation of a section of formats/radiance.md or formats/lmx.md names

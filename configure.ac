@@ -59,6 +59,32 @@ AC_SUBST([PTHREAD_CFLAGS])
 AC_SUBST([PTHREAD_LIBS])
 AC_SEARCH_LIBS([sqrt], [m])
 
+# ---- Python (optional): `make install` puts python/lumx.py where it finds it ---
+# Prefer a python3 that imports numpy (the module needs it); PYTHON=... chooses.
+AS_IF([test -z "$PYTHON"],
+  [for lumx_py in python3 /usr/bin/python3; do
+     AS_IF([command -v $lumx_py >/dev/null 2>&1 && $lumx_py -c 'import numpy' >/dev/null 2>&1],
+           [PYTHON=`command -v $lumx_py`; break])
+   done])
+AM_PATH_PYTHON([3.7], [], [PYTHON=:])
+AM_CONDITIONAL([HAVE_PYTHON], [test "x$PYTHON" != x:])
+# A directory the interpreter searches, under the prefix, when there is one
+# (Debian's python3 searches PREFIX/lib/python3.X/dist-packages for /usr/local,
+# not the site-packages that automake derives); --with-pythondir=DIR sets it.
+AC_ARG_WITH([pythondir],
+  [AS_HELP_STRING([--with-pythondir=DIR],
+    [install lumx.py in DIR @<:@a directory on sys.path under the prefix, else pythondir@:>@])],
+  [pythondir=$withval],
+  [AS_IF([test "x$PYTHON" != x:],
+    [lumx_prefix=$prefix
+     test "x$lumx_prefix" = xNONE && lumx_prefix=$ac_default_prefix
+     lumx_pydir=`$PYTHON -c "import sys
+p = '$lumx_prefix'.rstrip('/') + '/'
+print(next((d for d in sys.path if d.startswith(p) and d.endswith(('-packages',))), ''))" 2>/dev/null`
+     AS_IF([test -n "$lumx_pydir"],
+       [pythondir='${prefix}/'`echo "$lumx_pydir" | sed "s,^$lumx_prefix/*,,"`])])])
+AC_SUBST([pythondir])
+
 # cmocka is needed only by `make check`.
 PKG_CHECK_MODULES([CMOCKA], [cmocka >= 1.1], [have_cmocka=yes], [have_cmocka=no])
 AM_CONDITIONAL([HAVE_CMOCKA], [test "x$have_cmocka" = xyes])
@@ -137,5 +163,6 @@ lumx $PACKAGE_VERSION configured
   BLAS:        $BLAS_LIBS
   cmocka:      $have_cmocka
   MPI:         $have_mpi
+  Python:      $PYTHON (lumx.py into $pythondir)
   sanitizers:  $enable_sanitizers   fuzzing: $enable_fuzzing
 "])
