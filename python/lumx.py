@@ -1255,9 +1255,9 @@ LMX_END_MAGIC = b"\x89LMXEND\n"
 _HDR_FIXED, _TILE_HDR, _INDEX_FIXED, _END_SIZE = 56, 40, 16, 48
 _MAX_META = 16 << 20
 _MAX_TILE = 256 << 20
-# tiles decoded at once when reading a region: their payloads, their
-# checksummed messages and their decoded values
-_READ_BATCH = 512 << 20
+# payload bytes (and their copy for hashing) of the tiles checked at once
+# when reading a region; they are then decoded one at a time
+_READ_BATCH = 256 << 20
 
 
 def _compress_bound(n):
@@ -1451,15 +1451,15 @@ class _LmxReader:
                                                              self.size))
 
     def _decode(self, tiles):
-        """Verify the checksums of tiles (together) and decode each into an
-        array of (rows, cols, ncomp)."""
+        """Verify the checksums of tiles (together, before any is decoded) and
+        yield each decoded as an array of (rows, cols, ncomp)."""
         sums = _xxh64_many([t.payload for t in tiles], [t.hdr for t in tiles])
         h = self.h
-        out = []
         for t, s in zip(tiles, sums):
             if s != t.sum:
                 raise CorruptError("%s: tile %d,%d (%d x %d) at byte %d: checksum mismatch"
                                    % (self.name, t.i, t.j, t.rows, t.cols, t.off))
+        for t in tiles:
             shape = (t.rows, t.cols, h.ncomp)
             S = t.rows * t.cols * h.ncomp * self.es
             if t.codec == 0:
@@ -1477,8 +1477,8 @@ class _LmxReader:
                                        % (self.name, t.i, t.j, t.off, e))
                 planes = np.frombuffer(raw, np.uint8).reshape(self.es, -1)
                 a = np.ascontiguousarray(planes.T).view(h.dtype).reshape(shape)
-            out.append(a)
-        return out
+            t.payload = None  # what the batch holds shrinks as it is used
+            yield a
 
     def load_tiles(self, keys):
         """Decode the tiles (i, j) in keys (canonical order) from the file;
@@ -1500,7 +1500,7 @@ class _LmxReader:
                                        % (nm, t.i, t.j, off))
                 t.payload = self._pread(off + _TILE_HDR, t.plen, "tile payload")
                 batch.append(t)
-                budget += t.plen + t.rows * t.cols * self.h.ncomp * self.es
+                budget += 2 * t.plen  # the payload and its copy for hashing
                 k += 1
             for t, a in zip(batch, self._decode(batch)):
                 yield t.i, t.j, a
