@@ -362,7 +362,7 @@ int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
     if (ret)
         return ret;
     lumx_stream *os;
-    if ((ret = cli_open_output(st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+    if ((ret = cli_open_output(st, outp, lumx_format_is_binary(f), &os)) == 0)
         ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
     lumx_header_free(&oh);
     return ret;

@@ -16,7 +16,7 @@ typedef struct convert_args {
 
 static const cli_opt convert_opts[] = {
     CLI_COL(21),
-    {"to", 0, CLI_STR, CLI_AT(convert_args, to), "FMT", "lmx, ascii, float or double"},
+    {"to", 0, CLI_STR, CLI_AT(convert_args, to), "FMT", "lmx, ascii, float, double, npy or csv"},
     KEY("rows", "AXIS", "set the row axis, e.g. \"klems basis=full normal=0,1,0 up=0,0,1\"", 0),
     KEY("cols", "AXIS", "set the column axis, e.g. \"sky mf=4 ground=first\"", 0),
     KEY("units", "U", "radiance, irradiance, illuminance, luminance, coefficient", 0),
@@ -30,8 +30,9 @@ void usage_convert(FILE *f)
           "Convert a matrix between LMX and Radiance formats, streaming in bounded\n"
           "memory.  IN is a file, \"-\" (stdin) or \"!command\"; its format is detected\n"
           "from its content.  OUT's format comes from --to, else from its extension\n"
-          "(.lmx = LMX, .txt/.dat/.vec = Radiance ascii, anything else = Radiance\n"
-          "float); for OUT \"-\" the default is LMX, or Radiance float when IN is LMX.\n\n"
+          "(.lmx = LMX, .txt/.dat/.vec = Radiance ascii, .npy = NumPy, .csv = CSV,\n"
+          "anything else = Radiance float); for OUT \"-\" the default is LMX, or Radiance\n"
+          "float when IN is LMX.\n\n"
           "Options:\n",
           f);
     cli_help(f, convert_opts);
@@ -94,7 +95,7 @@ int cmd_convert(int argc, char **argv)
     /* the source carries the axes the writer checks against */
     rc = lumx_source_set_axes(src, &oh.rows, &oh.cols);
     lumx_stream *os = NULL;
-    if (rc == 0 && (ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) != 0) {
+    if (rc == 0 && (ret = cli_open_output(&st, outp, lumx_format_is_binary(f), &os)) != 0) {
         lumx_header_free(&oh);
         lumx_source_free(src);
         goto out;

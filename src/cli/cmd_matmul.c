@@ -344,7 +344,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
         ret = cli_mpi_product(&st, prod, outp, f, &oh, ops, n, a.resume, a.verbose);
     if (ret == -1 && !cli_mpi_rank0())
         ret = 0;
-    else if (ret == -1 && (ret = cli_open_output(&st, outp, f != LUMX_FMT_RAD_ASCII, &os)) == 0)
+    else if (ret == -1 && (ret = cli_open_output(&st, outp, lumx_format_is_binary(f), &os)) == 0)
         ret = cli_finish_output(&st, os, lumx_write(prod, os, &oh, f, &st.opts));
     if (a.verbose && ret == 0 && cli_mpi_rank0()) {
         lumx_matmul_info mi;
