@@ -25,43 +25,54 @@ void usage_cmp(FILE *f)
           "passes when |a-b| <= atol + rtol*max(|a|,|b|); NaN matches only NaN and an\n"
           "infinity only the same infinity.  With --rms, the relative RMS difference\n"
           "sqrt(sum (a-b)^2 / sum (a^2+b^2)/2) must also stay within the bound.\n"
-          "Prints one line about the worst value; exits 0 when the matrices agree,\n"
-          "1 when they differ (or cannot be read), 2 on a usage error.\n\n"
+          "Prints one line about the worst value.  Exit status as cmp(1) and diff(1):\n"
+          "0 the matrices agree, 1 they differ, 2 trouble (an input that cannot be\n"
+          "read, a usage error).\n\n"
           "Options:\n",
           f);
     cli_help(f, cmp_opts);
 }
+
+/* As cmp(1) and diff(1): 0 same, 1 different, 2 trouble, so that a script
+ * tells a changed result from a file it could not read. */
+enum { CMP_SAME = 0, CMP_DIFFER = 1, CMP_TROUBLE = 2 };
 
 int cmd_cmp(int argc, char **argv)
 {
     cli_state st;
     lumx_cmp_opts co = {.rtol = 1e-6, .atol = 0, .rms = -1};
     int ret = cli_start(&st, "cmp", cmp_opts, &co, usage_cmp, argc, argv);
-    if (ret || st.done)
+    if (ret || st.done) {
+        ret = ret ? CMP_TROUBLE : 0;
         goto out;
+    }
     if (st.nops != 2) {
         ret = cli_usage_error(&st, usage_cmp, "expected two matrices");
         goto out;
     }
     const char *pa = st.ops[0], *pb = st.ops[1];
     lumx_source *a = NULL, *b = NULL;
-    if ((ret = cli_open_input(&st, pa, &a)) != 0)
+    if (cli_open_input(&st, pa, &a) != 0) {
+        ret = CMP_TROUBLE;
         goto out;
-    if ((ret = cli_open_input(&st, pb, &b)) != 0) {
+    }
+    if (cli_open_input(&st, pb, &b) != 0) {
         lumx_source_free(a);
+        ret = CMP_TROUBLE;
         goto out;
     }
     lumx_cmp_result r;
     int rc = lumx_cmp(a, b, &co, &st.opts, &r);
     if (rc < 0) {
-        ret = cli_fail(&st, rc);
+        cli_fail(&st, rc);
+        ret = CMP_TROUBLE;
     } else if (r.dims_differ) {
         const lumx_header *ha = &a->hdr, *hb = &b->hdr;
         if (!st.quiet)
             printf("%s %s: shapes differ: %llu x %llu x %u vs %llu x %llu x %u\n", pa, pb,
                    (unsigned long long)ha->nrows, (unsigned long long)ha->ncols, ha->ncomp,
                    (unsigned long long)hb->nrows, (unsigned long long)hb->ncols, hb->ncomp);
-        ret = EXIT_DATA;
+        ret = CMP_DIFFER;
     } else {
         if (!st.quiet) {
             printf("%s %s: %s: %llu values, %llu outside tolerance; max |a-b| %.3g, max rel %.3g; "
@@ -71,7 +82,7 @@ int cmd_cmp(int argc, char **argv)
                    (unsigned long long)r.worst_col, r.worst_comp, r.worst_a, r.worst_b,
                    r.rel_rms);
         }
-        ret = r.pass ? EXIT_OK : EXIT_DATA;
+        ret = r.pass ? CMP_SAME : CMP_DIFFER;
     }
     lumx_source_free(a);
     lumx_source_free(b);

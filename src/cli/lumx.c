@@ -48,8 +48,8 @@ static void usage(FILE *f)
         fprintf(f, "  %-10s %s\n", cli_commands[i].name, cli_commands[i].summary);
     fprintf(f, "\n  lumx help <command>   the manual page of a command (lumx help: lumx(1))\n"
                "  lumx --version        versions of lumx and its libraries\n\n"
-               "Exit status: 0 success, 1 data or runtime error (or, for cmp, a\n"
-               "difference), 2 usage error.  \"-\" names stdin or stdout.\n");
+               "Exit status: 0 success, 1 data or runtime error, 2 usage error (cmp:\n"
+               "0 same, 1 different, 2 trouble).  \"-\" names stdin or stdout.\n");
 }
 
 static const cli_cmd *find(const char *name)

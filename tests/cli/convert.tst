@@ -27,6 +27,13 @@
 0 | same | $LUMX gen --shape 4x4 --seed 1 --range 1:2 a.lmx && $LUMX gen --shape 4x4 --seed 2 --range 1:2 b.lmx && $LUMX cmp --rtol 1 a.lmx b.lmx
 1 | shapes differ | $LUMX cmp $FIX/ok-small.lmx $FIX/ok-ascii-2x3.mtx
 0 | rel rms | $LUMX gen --shape 4x4 --seed 1 a.lmx && $LUMX cmp --rms 0 a.lmx a.lmx
+# ... with the exit status of cmp(1) and diff(1): trouble is 2, not 1 (a
+# difference), whether an input is missing, damaged, cut short or a command fails
+2 | does-not-exist.lmx: open failed | $LUMX cmp $FIX/ok-small.lmx does-not-exist.lmx
+2 | checksum mismatch | $LUMX cmp $FIX/bad-checksum.lmx $FIX/bad-checksum.lmx
+2 | truncated | $LUMX cmp $FIX/truncated.mtx $FIX/truncated.mtx
+2 | command failed | $LUMX cmp $FIX/ok-small.lmx '!exit 3'
+2 | out of memory | LUMX_FAIL_ALLOC=1 $LUMX cmp $FIX/ok-small.lmx $FIX/ok-small.lmx
 # non-finite values are refused with their position, or passed on request
 1 | row 0 column 1 component 1 | $LUMX convert $FIX/nan.mtx x.lmx
 0 | NaN | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX info --stats x.lmx

@@ -6,8 +6,8 @@
 # lumx's, zstd's, libc's) and through the library's LUMX_FAIL_ALLOC hook
 # (lumx_malloc and friends; the only one usable under AddressSanitizer).
 # Every run must either succeed with exactly the reference output (an
-# allocation whose failure lumx works around), or fail with exit 1 and a
-# message about memory, leaving no output or temporary and the previous
+# allocation whose failure lumx works around), or fail with exit 1 (2 for
+# cmp, whose 1 means "differ", as cmp(1)'s) and a message about memory, leaving no output or temporary and the previous
 # output file untouched.  Never a crash, never a wrong result.
 #
 # Every allocation is failed, not only those before the first run that
@@ -45,6 +45,7 @@ runs=0 survived=0 tolerated=0 ncmd=0
 # sweep NAME OUT CMD...: OUT is the output file the command writes ("-" when
 # it writes only to stdout, which is then compared).  With $STDIN set, that
 # file is piped into the command by cat, which the faults do not touch.
+# $FAILST: the status of a failure (1; cmp's is 2).
 sweep() {
     name=$1 out=$2
     shift 2
@@ -104,7 +105,7 @@ sweep() {
                     ok=0
                     fail "$name: $mode alloc $n: exit 0 with a wrong result"
                 fi
-            elif [ $st = 1 ]; then
+            elif [ $st = "${FAILST:-1}" ]; then
                 grep -Eq "$MEMPAT" err || { ok=0; fail "$name: $mode alloc $n: message \"$(head -c 200 err)\""; }
                 if [ "$out" != - ] && [ "$(cat "$out")" != previous ]; then
                     ok=0
@@ -139,7 +140,9 @@ sweep "convert lmx->ascii from a pipe" out.txt "$LUMX" convert --to ascii - out.
 STDIN=
 sweep "gen" out.lmx "$LUMX" gen --shape 30x200 --seed 5 out.lmx
 sweep "info --stats" - "$LUMX" info --stats in.lmx
+FAILST=2
 sweep "cmp" - "$LUMX" cmp --rtol 1 in.lmx in2.lmx
+FAILST=
 sweep "timestep V.T.D.S" out.lmx "$LUMX" timestep V.lmx T.lmx D.lmx S.lmx -o out.lmx
 sweep "timestep DC.S -> float" out.mtx "$LUMX" timestep DC.lmx S.lmx -o out.mtx
 sweep "sky from a WEA file" out.lmx "$LUMX" sky "$FIXTURES/ok-day.wea" out.lmx
