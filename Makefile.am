@@ -447,6 +447,12 @@ check-valgrind: all $(check_PROGRAMS) fuzz-replay
 # only when ./configure found MPI (--with-mpi).
 lumx_SOURCES += src/cli/cli_mpi.c
 EXTRA_DIST += tests/mpi/mpi_lib.sh
+# what `lumx --version` must say of MPI (tests/cli/usage.tst)
+if HAVE_MPI
+AM_TESTS_ENVIRONMENT += LUMX_MPI_BUILT='built in'; export LUMX_MPI_BUILT;
+else
+AM_TESTS_ENVIRONMENT += LUMX_MPI_BUILT='not built in'; export LUMX_MPI_BUILT;
+endif
 if HAVE_MPI
 DEP_CFLAGS += $(MPI_CFLAGS)
 DEP_LIBS += $(MPI_LIBS)

@@ -278,6 +278,8 @@ int cli_keys_apply(const cli_keys *k, lumx_header *h);
  * cannot be dealt out (then rank 0 runs it alone). */
 int cli_mpi_start(int *argc, char ***argv);
 void cli_mpi_end(void);
+/* For --version: "built in (LIBRARY ...)" or "not built in (...)". */
+const char *cli_mpi_about(void);
 int cli_mpi_skip(const char *cmd);
 int cli_mpi_rank0(void);
 int cli_mpi_wanted(int resume);

@@ -43,6 +43,14 @@ int cli_mpi_start(int *argc, char ***argv)
 
 void cli_mpi_end(void) { lumx_mpi_finalize(); }
 
+const char *cli_mpi_about(void)
+{
+    static char buf[160];
+    snprintf(buf, sizeof buf, "built in (%s; under mpirun: matmul, timestep, trace)",
+             lumx_mpi_library_version());
+    return buf;
+}
+
 int cli_mpi_skip(const char *cmd)
 {
     if (!lumx_mpi_active() || lumx_mpi_rank() == 0)
@@ -153,6 +161,8 @@ int cli_mpi_start(int *argc, char ***argv)
     return 0;
 }
 void cli_mpi_end(void) {}
+
+const char *cli_mpi_about(void) { return "not built in (./configure --with-mpi)"; }
 int cli_mpi_skip(const char *cmd)
 {
     (void)cmd;

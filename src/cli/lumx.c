@@ -105,7 +105,8 @@ static int lumx_main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(c, "--version") || !strcmp(c, "-V") || !strcmp(c, "version")) {
-        printf("lumx %s\n%s\n", lumx_version(), lumx_library_versions());
+        printf("lumx %s\n%s\nMPI: %s\n", lumx_version(), lumx_library_versions(),
+               cli_mpi_about());
         return 0;
     }
     if (!strcmp(c, "help")) {

@@ -59,6 +59,17 @@ int lumx_mpi_active(void) { return g_inited && g_size > 1; }
 int lumx_mpi_rank(void) { return g_inited ? g_rank : 0; }
 int lumx_mpi_size(void) { return g_inited ? g_size : 1; }
 
+const char *lumx_mpi_library_version(void)
+{
+    /* one of the calls MPI allows before MPI_Init: --version starts no job */
+    static char v[MPI_MAX_LIBRARY_VERSION_STRING];
+    int n = 0;
+    if (MPI_Get_library_version(v, &n) != MPI_SUCCESS)
+        snprintf(v, sizeof v, "MPI %d.%d", MPI_VERSION, MPI_SUBVERSION);
+    v[strcspn(v, ",\n")] = 0; /* Open MPI: "Open MPI v4.1.4, package: ..., ident: ..." */
+    return v;
+}
+
 void lumx_mpi_abort(int code)
 {
     if (g_inited)

@@ -50,6 +50,9 @@ int lumx_mpi_active(void);
 /* This rank (0 when not under MPI) and the number of ranks (1). */
 int lumx_mpi_rank(void);
 int lumx_mpi_size(void);
+/* The MPI library lumx was built with, e.g. "Open MPI v4.1.4" (its first
+ * words).  Callable before lumx_mpi_init; borrowed, static. */
+const char *lumx_mpi_library_version(void);
 /* End every rank of the job with this exit code. */
 void lumx_mpi_abort(int code);
 /* Collective: wait for every rank. */
