@@ -20,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "../src/common/source_internal.h"
 #include "fmt_npy.h"
 #include "lumx/lumx_formats.h"
 

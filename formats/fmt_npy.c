@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "../src/common/source_internal.h"
 #include "fmt_npy.h"
 #include "lumx/lumx_formats.h"
 

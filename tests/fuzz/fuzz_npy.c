@@ -32,11 +32,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         uint64_t done = 0;
         while (done < (UINT64_C(1) << 22) && lumx_source_next(src, &c) > 0)
             done += (uint64_t)c->nrows * c->ncols * c->ncomp;
-        if (seekable && src->hdr.nrows && lumx_source_can_read(src)) {
+        if (seekable && lumx_source_header(src)->nrows && lumx_source_can_read(src)) {
             /* random access: the last element */
             uint8_t v[8 * LUMX_MAX_NCOMP];
             int zero;
-            (void)lumx_source_read(src, src->hdr.nrows - 1, src->hdr.ncols - 1, 1, 1, v, &zero);
+            (void)lumx_source_read(src, lumx_source_header(src)->nrows - 1, lumx_source_header(src)->ncols - 1, 1, 1, v, &zero);
         }
         lumx_source_free(src);
     }
