@@ -10,10 +10,14 @@ DEP_CFLAGS = $(ZSTD_CFLAGS) $(XML_CFLAGS) $(OPENEXR_CFLAGS) $(BLAS_CFLAGS)
 DEP_LIBS = $(ZSTD_LIBS) $(XML_LIBS) $(OPENEXR_LIBS) $(BLAS_LIBS) $(PTHREAD_LIBS) -lm
 
 # ---- the library -----------------------------------------------------------------
-# Everything is built once into a convenience library; the installed liblumx
-# exports only the lumx_* API, the front end and the tests link it directly.
+# Everything is built once into a convenience library, with hidden
+# visibility: the installed liblumx exports exactly the declarations marked
+# LUMX_API in src/include/lumx/*.h (tests/cli/exports.sh compares the two).
+# The front end links the shared liblumx, as any client would, so a call it
+# makes into the internals fails to link; the unit tests and fuzz targets
+# link the convenience library and may test internals.
 noinst_LTLIBRARIES = liblumx_core.la
-liblumx_core_la_CFLAGS = $(AM_CFLAGS) $(DEP_CFLAGS)
+liblumx_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden $(DEP_CFLAGS)
 liblumx_core_la_LIBADD = $(DEP_LIBS)
 liblumx_core_la_SOURCES = \
 	src/common/lumx_internal.h \
@@ -49,7 +53,7 @@ liblumx_core_la_SOURCES = \
 lib_LTLIBRARIES = liblumx.la
 liblumx_la_SOURCES =
 liblumx_la_LIBADD = liblumx_core.la
-liblumx_la_LDFLAGS = -version-info 0:0:0 -export-symbols-regex '^lumx_'
+liblumx_la_LDFLAGS = -version-info 0:0:0
 
 lumxincludedir = $(includedir)/lumx
 lumxinclude_HEADERS = \
@@ -77,7 +81,7 @@ lumx_SOURCES = \
 	src/cli/cmd_cmp.c \
 	src/cli/cmd_gen.c \
 	src/cli/cli_man.c
-lumx_LDADD = liblumx_core.la $(DEP_LIBS)
+lumx_LDADD = liblumx.la -lm
 
 # ---- manual pages: installed, and built into lumx for `lumx help CMD` ------------------
 dist_man_MANS = man/lumx.1 \
@@ -112,8 +116,19 @@ LOG_COMPILER = $(SHELL) $(srcdir)/tests/unit/tap.sh
 SH_LOG_COMPILER = $(SHELL)
 # `make check SHARED=/nonexistent` runs the suite as without ../shared/
 SHARED = $(abs_srcdir)/../shared
+# lumx is linked with the shared liblumx; in the build tree libtool makes
+# ./lumx a wrapper script around .libs/lumx.  The tests run the program
+# itself with the library's directory in LD_LIBRARY_PATH: the wrapper costs
+# tens of milliseconds a run, and it, not lumx, would be what the LD_PRELOAD
+# shims and the signals of the tests reach.  (Built --disable-shared, ./lumx
+# is the program.)
 AM_TESTS_ENVIRONMENT = \
-	LUMX='$(abs_builddir)/lumx'; export LUMX; \
+	LUMX='$(abs_builddir)/lumx'; \
+	if test -f '$(abs_builddir)/.libs/lumx'; then \
+	  LUMX='$(abs_builddir)/.libs/lumx'; \
+	  LD_LIBRARY_PATH='$(abs_builddir)/.libs'$${LD_LIBRARY_PATH:+:$$LD_LIBRARY_PATH}; \
+	  export LD_LIBRARY_PATH; \
+	fi; export LUMX; \
 	SRCDIR='$(abs_srcdir)'; export SRCDIR; \
 	BUILDDIR='$(abs_builddir)'; export BUILDDIR; \
 	SHARED='$(SHARED)'; export SHARED; \
@@ -492,6 +507,13 @@ tests_unit_test_npy_SOURCES = tests/unit/test_npy.c tests/unit/testutil.h format
 tests_unit_test_npy_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_npy_LDADD = $(UNIT_LDADD)
 AM_TESTS_ENVIRONMENT += PYTHON='$(PYTHON)'; export PYTHON;
+
+# ---- the public API: export list, a client built from the installed tree -------------
+# tests/cli/exports.sh: nm -D of liblumx.so equals the declarations of the
+# installed headers.
+cli_tests += tests/cli/exports.sh
+AM_TESTS_ENVIRONMENT += LUMX_CPP='$(CPP)'; export LUMX_CPP; \
+	LUMX_PUBLIC_HEADERS='$(lumxinclude_HEADERS)'; export LUMX_PUBLIC_HEADERS;
 
 # ---- the format documents -----------------------------------------------------------
 # Every citation of a section of formats/radiance.md or formats/lmx.md names

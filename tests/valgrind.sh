@@ -26,10 +26,18 @@ logs=$B/valgrind-logs
 rm -rf "$logs"
 mkdir -p "$logs/bin"
 VG="valgrind --tool=memcheck -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite --num-callers=30"
-# a lumx that runs under valgrind, one log per process
+# a lumx that runs under valgrind, one log per process (the program, not
+# libtool's wrapper script around it when lumx is linked with the shared
+# liblumx, as the test suite runs it: Makefile.am)
+prog=$B/lumx
+if [ -f "$B/.libs/lumx" ]; then
+    prog=$B/.libs/lumx
+    LD_LIBRARY_PATH=$B/.libs${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+    export LD_LIBRARY_PATH
+fi
 cat > "$logs/bin/lumx" << EOF
 #!/bin/sh
-exec $VG --log-file="$logs/lumx.%p.log" "$B/lumx" "\$@"
+exec $VG --log-file="$logs/lumx.%p.log" "$prog" "\$@"
 EOF
 chmod +x "$logs/bin/lumx"
 

@@ -85,7 +85,7 @@ void *lumx_malloc(size_t n)
 
 void *lumx_calloc(size_t n, size_t size)
 {
-    uint64_t t;
+    uint64_t t = 0; /* set by lumx_mul_ok when it succeeds */
     if (lumx_mul_ok(n, size, &t) < 0 || t > SIZE_MAX)
         return oom(SIZE_MAX);
     if (injected_failure())
@@ -104,7 +104,7 @@ void *lumx_realloc(void *p, size_t n)
 
 void *lumx_malloc_array(size_t n, size_t size)
 {
-    uint64_t t;
+    uint64_t t = 0; /* set by lumx_mul_ok when it succeeds */
     if (lumx_mul_ok(n, size, &t) < 0 || t > SIZE_MAX)
         return oom(SIZE_MAX);
     return lumx_malloc((size_t)t);

@@ -22,9 +22,11 @@ extern "C" {
 #endif
 
 /* "0.1.0" */
+LUMX_API
 const char *lumx_version(void);
 /* One line naming the versions of the libraries lumx was built with and runs
  * with (zstd, libxml2, OpenEXR, BLAS). */
+LUMX_API
 const char *lumx_library_versions(void);
 
 #ifdef __cplusplus

@@ -58,10 +58,13 @@ typedef struct lumx_bsdf {
  * trees: LUMX_ENOTSUP, the matrix method needs Klems), ScatteringData whose
  * count does not match its bases or that is not numeric.  Visible and Solar
  * blocks are kept; other wavelengths (NIR, CIE-X/Z colour) are ignored. */
+LUMX_API
 LUMX_NODISCARD int lumx_bsdf_read(lumx_bsdf **out, const char *path, int layer,
                                   const lumx_opts *o);
+LUMX_API
 LUMX_NODISCARD int lumx_bsdf_read_mem(lumx_bsdf **out, const void *buf, size_t len,
                                       const char *name, int layer, const lumx_opts *o);
+LUMX_API
 void lumx_bsdf_free(lumx_bsdf *b);
 
 /* Which matrix to build. */
@@ -78,6 +81,7 @@ typedef struct lumx_bsdf_mopts {
     double up[3];     /* [0,0,1] */
 } lumx_bsdf_mopts;
 
+LUMX_API
 void lumx_bsdf_mopts_init(lumx_bsdf_mopts *mo);
 
 /* What the construction did. */
@@ -97,6 +101,7 @@ typedef struct lumx_bsdf_minfo {
  * reproduced, so values agree with rmtxop to float rounding.  RGB float32,
  * units coefficient, rows = outgoing and columns = incident Klems bins with
  * the window frame of `mo`.  LUMX_EFORMAT when the block is absent. */
+LUMX_API
 LUMX_NODISCARD int lumx_bsdf_matrix_new(lumx_source **out, const lumx_bsdf *b,
                                         const lumx_bsdf_mopts *mo, lumx_bsdf_minfo *info);
 
@@ -112,16 +117,20 @@ typedef struct lumx_glazing {
     double a0; /* internal transmittance at normal incidence */
 } lumx_glazing;
 
+LUMX_API
 LUMX_NODISCARD int lumx_glazing_init(lumx_glazing *g, double tvis, double n);
 /* Transmittance and reflectance at incidence angle theta (radians). */
+LUMX_API
 void lumx_glazing_at(const lumx_glazing *g, double theta, double *tau, double *rho);
 /* A BSDF of the pane on a standard Klems basis: Visible, the four blocks,
  * diagonal (a specular pane keeps the direction: bin i goes to bin i),
  * BTDF = bin average of tau (weighted by cos theta dw) / Lambda. */
+LUMX_API
 LUMX_NODISCARD int lumx_glazing_bsdf(lumx_bsdf **out, const lumx_glazing *g, lumx_klems basis);
 
 /* Write a BSDF as WINDOW6-style XML (what lumx_bsdf_read reads back): the
  * layer's bases and every present Visible/Solar block. */
+LUMX_API
 LUMX_NODISCARD int lumx_bsdf_write_xml(const lumx_bsdf *b, lumx_stream *s);
 
 #ifdef __cplusplus

@@ -17,10 +17,15 @@
 extern "C" {
 #endif
 
+/* LUMX_API marks what liblumx exports: the library is built with
+ * -fvisibility=hidden, so that exactly the declarations of these headers
+ * are its ABI (tests/cli/exports.sh compares them with the library). */
 #if defined(__GNUC__)
+#define LUMX_API __attribute__((visibility("default")))
 #define LUMX_NODISCARD __attribute__((warn_unused_result))
 #define LUMX_PRINTF(a, b) __attribute__((format(printf, a, b)))
 #else
+#define LUMX_API
 #define LUMX_NODISCARD
 #define LUMX_PRINTF(a, b)
 #endif
@@ -45,23 +50,30 @@ enum lumx_status {
 
 /* Set the thread's message from a format, return `code` (so callers can write
  * `return lumx_fail(LUMX_EFORMAT, "...")`). */
+LUMX_API
 int lumx_fail(int code, const char *fmt, ...) LUMX_PRINTF(2, 3);
+LUMX_API
 int lumx_failv(int code, const char *fmt, va_list ap) LUMX_PRINTF(2, 0);
 
 /* Prefix the current message with "<prefix>: " and return `code`.  Used to add
  * a file name or operand name on the way up. */
+LUMX_API
 int lumx_fail_prefix(int code, const char *fmt, ...) LUMX_PRINTF(2, 3);
 
 /* The thread's last message ("" when none).  Borrowed. */
+LUMX_API
 const char *lumx_errmsg(void);
 
 /* Clear the thread's message. */
+LUMX_API
 void lumx_errclear(void);
 
 /* A static description of a code. */
+LUMX_API
 const char *lumx_strerror(int code);
 
 /* Map an errno value from a failed system call to a lumx code. */
+LUMX_API
 int lumx_errno_code(int err);
 
 #define LUMX_TRY(expr)                                                         \

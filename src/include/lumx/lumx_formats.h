@@ -31,14 +31,18 @@ typedef enum lumx_format {
     LUMX_FMT_CSV  /* text with a header row of column labels (written only) */
 } lumx_format;
 
+LUMX_API
 const char *lumx_format_name(lumx_format f);
 /* Parse "lmx", "ascii", "float", "double" (and "a", "f", "d"), "npy", "csv". */
+LUMX_API
 int lumx_format_parse(const char *s, lumx_format *out);
 /* Output format from a file name's extension (.lmx = LMX, .txt/.dat/.vec =
  * Radiance ascii, .npy, .csv, anything else = Radiance float, "-" =
  * LUMX_FMT_AUTO). */
+LUMX_API
 lumx_format lumx_format_from_name(const char *path);
 /* 1 when format f writes bytes that are not text (not to a terminal). */
+LUMX_API
 int lumx_format_is_binary(lumx_format f);
 
 /* ---- LMX ------------------------------------------------------------------ */
@@ -54,14 +58,17 @@ typedef struct lumx_lmx_info {
     int indexed;
 } lumx_lmx_info;
 
+LUMX_API
 LUMX_NODISCARD int lumx_lmx_open(lumx_source **out, lumx_stream *s, const lumx_opts *o);
 /* Tile statistics of an open LMX reader (LUMX_EARG if not an LMX source).
  * For a non-seekable input this is only complete after the data was read. */
+LUMX_API
 LUMX_NODISCARD int lumx_lmx_info_get(lumx_source *s, lumx_lmx_info *info);
 
 /* Drain src into s as LMX.  The output grid is src's grid (use
  * lumx_retile_new to change it).  Appends nothing to the header: callers add
  * history before. */
+LUMX_API
 LUMX_NODISCARD int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
                                   const lumx_opts *o);
 
@@ -70,10 +77,12 @@ LUMX_NODISCARD int lumx_lmx_write(lumx_source *src, lumx_stream *s, const lumx_h
 /* Open a Radiance matrix (header + ascii/float/double data, or an RGBE/XYZE
  * picture as a matrix).  A missing NROWS is inferred from the file size, or
  * from the stream's end. */
+LUMX_API
 LUMX_NODISCARD int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o);
 
 /* Write src as a Radiance matrix in format f (ascii, float or double), with
  * the header h (history, preserved lines). */
+LUMX_API
 LUMX_NODISCARD int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
                                   lumx_format f, const lumx_opts *o);
 
@@ -82,16 +91,19 @@ LUMX_NODISCARD int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_h
 /* Open a .npy file (versions 1.0, 2.0, 3.0; '<f4' or '<f8', C order, shape
  * (R, C) = one component or (R, C, K)).  Anything else is refused naming the
  * file and what lumx reads. */
+LUMX_API
 LUMX_NODISCARD int lumx_npy_open(lumx_source **out, lumx_stream *s, const lumx_opts *o);
 /* Write src as a .npy file of its element type: shape (R, C) for one
  * component, else (R, C, K).  A source whose row count is unknown is spooled
  * to o->tmpdir first (the header states the shape).  h is not written: a
  * .npy file has no place for axes, units or history. */
+LUMX_API
 LUMX_NODISCARD int lumx_npy_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
                                   const lumx_opts *o);
 /* Write src as CSV: a header row of labels from h's axes and components,
  * one line per matrix row (its label first), numbers in the shortest form
  * that reads back as the same value. */
+LUMX_API
 LUMX_NODISCARD int lumx_csv_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
                                   const lumx_opts *o);
 
@@ -99,14 +111,17 @@ LUMX_NODISCARD int lumx_csv_write(lumx_source *src, lumx_stream *s, const lumx_h
 
 /* Open an input by content: LMX magic, .npy magic, or a Radiance header.  `path` may be
  * "-" (stdin), or "!cmd" when flags has LUMX_STREAM_ALLOW_CMD. */
+LUMX_API
 LUMX_NODISCARD int lumx_open(lumx_source **out, const char *path, unsigned flags,
                              const lumx_opts *o);
+LUMX_API
 LUMX_NODISCARD int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o);
 
 /* ---- operands of a product ------------------------------------------------ */
 
 /* 1 when path names a BSDF XML operand: it ends in ".xml" (any case) and is
  * not a "!command". */
+LUMX_API
 int lumx_operand_is_bsdf(const char *path);
 
 /* Open one operand of a matrix product, as rmtxop and dctimestep do: a
@@ -116,6 +131,7 @@ int lumx_operand_is_bsdf(const char *path);
  * of the operand it multiplies: its normal and up vectors when the axis is
  * Klems and records them, else (or for a NULL frame) Radiance's kbinS frame,
  * as lumx_bsdf_mopts_init.  *out belongs to the caller; NULL on failure. */
+LUMX_API
 LUMX_NODISCARD int lumx_open_operand(lumx_source **out, const char *path, const lumx_axis *frame,
                                      lumx_bsdf_band band, unsigned flags, const lumx_opts *o);
 
@@ -125,13 +141,16 @@ LUMX_NODISCARD int lumx_open_operand(lumx_source **out, const char *path, const 
  * the left is open by then, so "V T1.xml T2.xml D" gives T2 the frame T1
  * took from V), as lumx_open_operand.  On failure every operand is freed
  * and ops[0..n) are NULL. */
+LUMX_API
 LUMX_NODISCARD int lumx_open_operands(lumx_source **ops, const char *const *paths, size_t n,
                                       lumx_bsdf_band band, unsigned flags, const lumx_opts *o);
 
 /* Which format is this open source read from (LUMX_FMT_AUTO for operators). */
+LUMX_API
 lumx_format lumx_source_format(const lumx_source *s);
 
 /* Write src to an open stream in format f (not AUTO) with header h. */
+LUMX_API
 LUMX_NODISCARD int lumx_write(lumx_source *src, lumx_stream *s, const lumx_header *h,
                               lumx_format f, const lumx_opts *o);
 

@@ -48,12 +48,16 @@ typedef struct lumx_image {
 } lumx_image;
 
 /* A zeroed image of w x h x ncomp (ncomp 1 or 3; comps set to Y or RGB). */
+LUMX_API
 LUMX_NODISCARD int lumx_image_new(lumx_image **out, uint32_t w, uint32_t h, uint32_t ncomp,
                                   const lumx_opts *o);
+LUMX_API
 void lumx_image_free(lumx_image *im);
 /* Copy everything but the pixels (view, units, aspect, meta) from src. */
+LUMX_API
 LUMX_NODISCARD int lumx_image_copy_info(lumx_image *dst, const lumx_image *src);
 /* Replace the view text (NULL clears it). */
+LUMX_API
 LUMX_NODISCARD int lumx_image_set_view(lumx_image *im, const char *view);
 
 typedef enum lumx_image_format {
@@ -65,7 +69,9 @@ typedef enum lumx_image_format {
 
 /* From a file name's extension: .hdr/.pic/.rgbe/.xyze = HDR, .exr = EXR,
  * .png = PNG, otherwise AUTO. */
+LUMX_API
 lumx_image_format lumx_image_format_from_name(const char *path);
+LUMX_API
 const char *lumx_image_format_name(lumx_image_format f);
 
 /* OpenEXR compression (the names exrheader prints, lower case). */
@@ -82,6 +88,7 @@ typedef enum lumx_exr_compression {
     LUMX_EXR_DWAB
 } lumx_exr_compression;
 /* "none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab". */
+LUMX_API
 LUMX_NODISCARD int lumx_exr_compression_parse(const char *s, lumx_exr_compression *out);
 
 typedef struct lumx_image_wopts {
@@ -107,20 +114,26 @@ typedef struct lumx_image_wopts {
  * Radiance's setcolr (truncating) and run-length scanlines byte-identical
  * to Radiance's fwritecolrs (flat for widths < 17 or > 32767).  Y images
  * are written as grey RGB. */
+LUMX_API
 LUMX_NODISCARD int lumx_hdr_read(lumx_image **out, lumx_stream *s, const lumx_opts *o);
+LUMX_API
 LUMX_NODISCARD int lumx_hdr_write(lumx_stream *s, const lumx_image *im,
                                   const lumx_image_wopts *wo);
 
 /* Encode one pixel as Radiance's setcolr (negative values become 0).
  * LUMX_ERANGE for non-finite values or values >= 2^127. */
+LUMX_API
 LUMX_NODISCARD int lumx_rgbe_encode(const float rgb[3], uint8_t out[4]);
 /* Decode one pixel exactly as Radiance does. */
+LUMX_API
 void lumx_rgbe_decode(const uint8_t in[4], float rgb[3]);
 /* Run-length encode one scanline of w RGBE pixels into out (at most
  * 4 + 4*w + 4*ceil(w/128) bytes); returns the length.  Flat (4*w bytes)
  * for w < 17 or w > 32767, as Radiance. */
+LUMX_API
 size_t lumx_hdr_encode_scanline(const uint8_t *rgbe, uint32_t w, uint8_t *out);
 /* Bound of the encoded length of one scanline. */
+LUMX_API
 size_t lumx_hdr_scanline_bound(uint32_t w);
 
 /* ---- OpenEXR (formats/fmt_exr.c, through OpenEXRCore) ----------------------
@@ -132,24 +145,30 @@ size_t lumx_hdr_scanline_bound(uint32_t w);
  * budget) and written to s in one go.  Reading: the first part; channels
  * R,G,B or Y (any pixel type, converted to float); other channels ignored;
  * the attributes above restored. */
+LUMX_API
 LUMX_NODISCARD int lumx_exr_write(lumx_stream *s, const lumx_image *im,
                                   const lumx_image_wopts *wo, const lumx_opts *o);
 /* Several images of one size as the parts of one multi-part EXR (part
  * names from `names`, or "frame<i>" when NULL). */
+LUMX_API
 LUMX_NODISCARD int lumx_exr_write_parts(lumx_stream *s, const lumx_image *const *ims, size_t n,
                                         const char *const *names, const lumx_image_wopts *wo,
                                         const lumx_opts *o);
+LUMX_API
 LUMX_NODISCARD int lumx_exr_read(lumx_image **out, lumx_stream *s, const lumx_opts *o);
 /* Read part `part` of a multi-part EXR (0-based); *nparts (may be NULL)
  * gets the number of parts. */
+LUMX_API
 LUMX_NODISCARD int lumx_exr_read_part(lumx_image **out, lumx_stream *s, int part, int *nparts,
                                       const lumx_opts *o);
 
 /* ---- any picture -------------------------------------------------------------- */
 
 /* Read a picture by content (HDR or EXR).  path may be "-". */
+LUMX_API
 LUMX_NODISCARD int lumx_image_read(lumx_image **out, const char *path, const lumx_opts *o);
 /* Write by format (HDR, EXR or PNG with default preview options). */
+LUMX_API
 LUMX_NODISCARD int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
                                     const lumx_image_wopts *wo, const lumx_opts *o);
 
@@ -168,10 +187,12 @@ typedef struct lumx_png_opts {
 } lumx_png_opts;
 
 /* Write an 8-bit RGB PNG preview of im. */
+LUMX_API
 LUMX_NODISCARD int lumx_png_write(lumx_stream *s, const lumx_image *im, const lumx_png_opts *po,
                                   const lumx_opts *o);
 /* The preview as 8-bit RGB pixels (*rgb malloc'd, *w x *h x 3), legend
  * included. */
+LUMX_API
 LUMX_NODISCARD int lumx_png_render(const lumx_image *im, const lumx_png_opts *po, uint8_t **rgb,
                                    uint32_t *w, uint32_t *h, const lumx_opts *o);
 
@@ -184,6 +205,7 @@ LUMX_NODISCARD int lumx_png_render(const lumx_image *im, const lumx_png_opts *po
  * O(n x width x tile rows)); EXR inputs are decoded whole (checked against
  * the budget).  A picture of another size or type is an error naming it.
  * `paths` is copied. */
+LUMX_API
 LUMX_NODISCARD int lumx_images_source_new(lumx_source **out, const char *const *paths, size_t n,
                                           const lumx_opts *o);
 
@@ -192,20 +214,25 @@ LUMX_NODISCARD int lumx_images_source_new(lumx_source **out, const char *const *
  * names from 0 up to the first that does not exist.  A pattern that matches
  * no file is LUMX_EIO naming the pattern.  *paths (n strings) is owned by
  * the caller: free with lumx_paths_free. */
+LUMX_API
 LUMX_NODISCARD int lumx_pattern_expand(const char *pattern, uint64_t count, char ***paths,
                                        size_t *n);
+LUMX_API
 void lumx_paths_free(char **paths, size_t n);
 /* Whether an output name asks for one file per index: 1 when it holds a '%'
  * that is not part of "%%" (lumx_pattern_check then says whether it is a
  * valid pattern), 0 for a plain name (whose "%%" stay as they are). */
+LUMX_API
 int lumx_pattern_is(const char *name);
 /* Validate a pattern: exactly one %d, %i or %u conversion, with flags out
  * of "-+ 0#" and a width (8 characters at most from the '%'), and no other
  * conversion but %%.  0, or LUMX_EARG quoting the pattern. */
+LUMX_API
 LUMX_NODISCARD int lumx_pattern_check(const char *pattern);
 /* Format a pattern with an index (any uint64_t: the conversion is made
  * unsigned long long), "%%" becoming "%", into buf of size bytes: LUMX_EARG
  * for an invalid pattern, LUMX_ELIMIT for a name that does not fit. */
+LUMX_API
 LUMX_NODISCARD int lumx_pattern_format(const char *pattern, uint64_t index, char *buf,
                                        size_t size);
 
@@ -230,11 +257,13 @@ typedef struct lumx_frames_opts {
  * have random access (wrap a stream in lumx_spill_tiled() first); columns are
  * read in blocks within a quarter of the budget.  Each file is written under a temporary name and renamed when
  * complete.  *nwritten (may be NULL) gets the number of files written. */
+LUMX_API
 LUMX_NODISCARD int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo,
                                      const lumx_opts *o, uint64_t *nwritten);
 
 /* One column of a pixels x N source as an image (reads the column through
  * random access: the source must support it). */
+LUMX_API
 LUMX_NODISCARD int lumx_image_from_column(lumx_image **out, lumx_source *src, uint64_t col,
                                           uint32_t width, uint32_t height, const lumx_opts *o);
 
@@ -243,6 +272,7 @@ LUMX_NODISCARD int lumx_image_from_column(lumx_image **out, lumx_source *src, ui
  * integer factor `shrink` (box average; 0 or 1 = none), separated by `gap`
  * black pixels.  The source needs random access (wrap a stream in
  * lumx_spill_tiled first). */
+LUMX_API
 LUMX_NODISCARD int lumx_sheet_make(lumx_image **out, lumx_source *src, const uint64_t *cols,
                                    size_t n, uint32_t width, uint32_t height, uint32_t across,
                                    uint32_t shrink, uint32_t gap, const lumx_opts *o);
@@ -253,6 +283,7 @@ LUMX_NODISCARD int lumx_sheet_make(lumx_image **out, lumx_source *src, const uin
  * bytes of the data are those of `vwrays -ff` (or -fd) for the same view
  * and size.  Random access; rays computed on demand (memory: one tile).
  * The view must be set up; it is copied. */
+LUMX_API
 LUMX_NODISCARD int lumx_rays_source_new(lumx_source **out, const lumx_view *v, uint32_t width,
                                         uint32_t height, lumx_dtype dtype);
 

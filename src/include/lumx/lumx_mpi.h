@@ -39,27 +39,37 @@ extern "C" {
 
 /* 1 if the environment says this process was started by an MPI launcher
  * (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE set). */
+LUMX_API
 int lumx_mpi_detect(void);
 /* Initialise MPI when lumx_mpi_detect() says so (MPI_THREAD_FUNNELED); else
  * do nothing.  Returns 0 or LUMX_EIO. */
+LUMX_API
 LUMX_NODISCARD int lumx_mpi_init(int *argc, char ***argv);
 /* Finalise MPI if it was initialised (NULL-safe to call twice). */
+LUMX_API
 void lumx_mpi_finalize(void);
 /* 1 when MPI runs with more than one rank. */
+LUMX_API
 int lumx_mpi_active(void);
 /* This rank (0 when not under MPI) and the number of ranks (1). */
+LUMX_API
 int lumx_mpi_rank(void);
+LUMX_API
 int lumx_mpi_size(void);
 /* The MPI library lumx was built with, e.g. "Open MPI v4.1.4" (its first
  * words).  Callable before lumx_mpi_init; borrowed, static. */
+LUMX_API
 const char *lumx_mpi_library_version(void);
 /* End every rank of the job with this exit code. */
+LUMX_API
 void lumx_mpi_abort(int code);
 /* Collective: wait for every rank. */
+LUMX_API
 void lumx_mpi_barrier(void);
 /* Collective: the lowest (most severe) of every rank's rc, so all ranks
  * return the same outcome; a rank whose rc is 0 gets "rank R failed" as its
  * message when another rank failed.  Without MPI returns rc. */
+LUMX_API
 int lumx_mpi_agree(int rc);
 
 /* Options of distributed work. */
@@ -98,6 +108,7 @@ typedef struct lumx_mpi_stats {
  * out (it is held whole, or its first operand has no random access): then
  * nothing was written and the caller runs it in one process; <0 on error
  * (on every rank). */
+LUMX_API
 LUMX_NODISCARD int lumx_mpi_product_write(lumx_source *prod, const char *path,
                                           const lumx_header *oh, lumx_format f,
                                           const lumx_mpi_opts *mo, const lumx_opts *o,
@@ -113,9 +124,11 @@ LUMX_NODISCARD int lumx_mpi_product_write(lumx_source *prod, const char *path,
  * state with lumx_mpi_trace_end (which, when ok is 1, removes the work
  * directory).  Returns 0 or <0. */
 typedef struct lumx_mpi_trace lumx_mpi_trace;
+LUMX_API
 LUMX_NODISCARD int lumx_mpi_trace_begin(lumx_mpi_trace **out, const char *path,
                                         const lumx_mpi_opts *mo, const lumx_trace_opts *to,
                                         lumx_trace_dist *dist);
+LUMX_API
 void lumx_mpi_trace_end(lumx_mpi_trace *t, int ok, lumx_mpi_stats *st);
 
 #ifdef __cplusplus

@@ -47,6 +47,7 @@ typedef struct lumx_cmp_result {
 
 /* Compare two sources value by value.  Returns 0 when the comparison ran
  * (whatever its outcome, see res->pass), <0 on a read error. */
+LUMX_API
 LUMX_NODISCARD int lumx_cmp(lumx_source *a, lumx_source *b, const lumx_cmp_opts *co,
                             const lumx_opts *o, lumx_cmp_result *res);
 
@@ -60,6 +61,7 @@ typedef struct lumx_stats {
 } lumx_stats;
 
 /* Per-component statistics; `out` has hdr.ncomp entries. */
+LUMX_API
 LUMX_NODISCARD int lumx_stats_compute(lumx_source *s, const lumx_opts *o, lumx_stats *out);
 
 /* ---- matrix chain products -------------------------------------------------- */
@@ -91,9 +93,11 @@ typedef struct lumx_matmul_info {
  * (even on failure).  Checks shapes, components (n x n per channel, 1
  * broadcasts) and that the axis descriptors chain (unless mo->force). Only
  * the first operand may have an unknown row count (it is streamed). */
+LUMX_API
 LUMX_NODISCARD int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n,
                                    const lumx_matmul_opts *mo, const lumx_opts *o);
 /* What the product did (complete after the source has ended). */
+LUMX_API
 LUMX_NODISCARD int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info);
 
 /* ---- element-wise arithmetic -------------------------------------------------
@@ -110,14 +114,17 @@ typedef enum lumx_arith {
     LUMX_SCALE /* in[0] * factor (one per component, or one for all) */
 } lumx_arith;
 
+LUMX_API
 LUMX_NODISCARD int lumx_arith_new(lumx_source **out, lumx_arith op, lumx_source **in, size_t n,
                                   const double *factors, size_t nfactors, const lumx_opts *o);
 /* Divisions by zero seen so far (LUMX_DIV). */
+LUMX_API
 uint64_t lumx_arith_zero_divides(const lumx_source *s);
 
 /* ---- component transforms --------------------------------------------------------
  * out[k] = sum_j m[k * nin + j] * in[j] for each element.  Class: chunk-local
  * (same tile grid as the input).  Takes ownership of `in`. */
+LUMX_API
 LUMX_NODISCARD int lumx_comp_new(lumx_source **out, lumx_source *in, const double *m,
                                  uint32_t nout, lumx_comps comps, lumx_units units);
 /* RGB -> Y weights (Radiance's exact CIE_rf, CIE_gf, CIE_bf) and efficacy. */
@@ -126,6 +133,7 @@ LUMX_NODISCARD int lumx_comp_new(lumx_source **out, lumx_source *in, const doubl
 #define LUMX_CIE_BF 0.064788360
 #define LUMX_WHTEFFICACY 179.0
 /* The RGB -> XYZ matrix of Radiance's primaries (no white balance). */
+LUMX_API
 extern const double lumx_rgb2xyz[9];
 
 /* ---- reductions --------------------------------------------------------------------
@@ -134,6 +142,7 @@ extern const double lumx_rgb2xyz[9];
  * one row of tiles plus one float64 row.  Takes ownership of `in`. */
 typedef enum lumx_reduce_op { LUMX_RED_SUM, LUMX_RED_MEAN, LUMX_RED_MAX, LUMX_RED_MIN } lumx_reduce_op;
 typedef enum lumx_reduce_axis { LUMX_OVER_ROWS, LUMX_OVER_COLS } lumx_reduce_axis;
+LUMX_API
 LUMX_NODISCARD int lumx_reduce_new(lumx_source **out, lumx_source *in, lumx_reduce_op op,
                                    lumx_reduce_axis axis, const lumx_opts *o);
 
@@ -143,12 +152,14 @@ LUMX_NODISCARD int lumx_reduce_new(lumx_source **out, lumx_source *in, lumx_redu
  * product (matmul) the selection is pushed into its operands, so only the
  * kept rows and columns are computed.  Time and sensor axes follow the
  * selection.  Takes ownership of `in`. */
+LUMX_API
 LUMX_NODISCARD int lumx_slice_new(lumx_source **out, lumx_source *in, const lumx_range *rows,
                                   size_t nrows, const lumx_range *cols, size_t ncols,
                                   const lumx_opts *o);
 /* The axis describing the entries of `a` kept by ranges r (NULL = all):
  * time axes record the selection, sensor axes keep their points, other
  * bases become plain indices. */
+LUMX_API
 LUMX_NODISCARD int lumx_axis_slice(lumx_axis *out, const lumx_axis *a, const lumx_range *r,
                                    size_t n);
 /* Columns of a source that are non-zero somewhere, as ranges (*out malloc'd,
@@ -156,15 +167,18 @@ LUMX_NODISCARD int lumx_axis_slice(lumx_axis *out, const lumx_axis *a, const lum
  * product knows its sky's night columns) says so; any other is read, and
  * one without random access is first spilled (lumx_spill): *in is then
  * replaced by the spilled copy, so that the data can still be read. */
+LUMX_API
 LUMX_NODISCARD int lumx_nonzero_cols(lumx_source **in, const lumx_opts *o, lumx_range **out,
                                      size_t *n);
 /* Ranges of a time axis whose entries satisfy a predicate on (month, day,
  * decimal hour) of each step. */
 typedef int (*lumx_time_pred)(void *ud, int month, int day, double hour);
+LUMX_API
 LUMX_NODISCARD int lumx_time_select(const lumx_axis *a, uint64_t n, lumx_time_pred pred, void *ud,
                                     lumx_range **out, size_t *nout);
 /* Stack sources along rows (same columns) or along columns (same rows).
  * Takes ownership of all inputs. */
+LUMX_API
 LUMX_NODISCARD int lumx_concat_new(lumx_source **out, lumx_source **in, size_t n, int along_cols,
                                    const lumx_opts *o);
 
@@ -172,6 +186,7 @@ LUMX_NODISCARD int lumx_concat_new(lumx_source **out, lumx_source **in, size_t n
  * Class: global, blocked: output row blocks are column strips of the input,
  * read by random access (a non-seekable input is spilled to o->tmpdir
  * first).  Memory: one strip (bounded by --mem).  Takes ownership of `in`. */
+LUMX_API
 LUMX_NODISCARD int lumx_transpose_new(lumx_source **out, lumx_source *in, const lumx_opts *o);
 
 /* ---- shades that change with time --------------------------------------------
@@ -193,6 +208,7 @@ typedef struct lumx_shade_band {
 } lumx_shade_band;
 
 /* sched: nbands x N state indices (row-major), N = the sky's columns. */
+LUMX_API
 LUMX_NODISCARD int lumx_shade_new(lumx_source **out, lumx_shade_band *bands, size_t nbands,
                                   const uint8_t *sched, lumx_source *sky,
                                   const lumx_matmul_opts *mo, const lumx_opts *o);
@@ -218,6 +234,7 @@ typedef struct lumx_metrics_opts {
                               count as 0 lux (they are dark), 1 = left out */
 } lumx_metrics_opts;
 
+LUMX_API
 void lumx_metrics_opts_init(lumx_metrics_opts *mo);
 
 typedef struct lumx_metrics_row {
@@ -241,9 +258,11 @@ typedef struct lumx_metrics {
 
 /* Compute the metrics of `ill` (and of `direct`, direct-sun-only
  * illuminance of the same shape, for ASE; may be NULL).  Borrows both. */
+LUMX_API
 LUMX_NODISCARD int lumx_metrics_compute(lumx_source *ill, lumx_source *direct,
                                         const lumx_metrics_opts *mo, const lumx_opts *o,
                                         lumx_metrics *out);
+LUMX_API
 void lumx_metrics_free(lumx_metrics *m);
 
 /* ---- deterministic random matrices (tests and benchmarks) ------------------- */
@@ -258,6 +277,7 @@ typedef struct lumx_random_opts {
 /* A source whose element (r, c, k) depends only on the seed and (r, c, k), so
  * any grid, any order and any thread count give the same values.  Random
  * access is supported.  h gives dimensions, type, grid and axes (copied). */
+LUMX_API
 LUMX_NODISCARD int lumx_random_new(lumx_source **out, const lumx_header *h,
                                    const lumx_random_opts *ro);
 

@@ -25,21 +25,25 @@ extern "C" {
 
 /* A non-negative decimal integer, white space allowed around it, no sign.
  * 0, or LUMX_EARG when it is not one or exceeds UINT64_MAX. */
+LUMX_API
 LUMX_NODISCARD int lumx_parse_u64(const char *s, uint64_t *out);
 
 /* A decimal integer with an optional sign, white space allowed around it.
  * 0, or LUMX_EARG when it is not one or lies outside -2^31+1 .. 2^31-1. */
+LUMX_API
 LUMX_NODISCARD int lumx_parse_int(const char *s, int *out);
 
 /* A number as strtod() reads it (so also "inf", "nan" and hexadecimal: a
  * caller that wants a finite value checks), white space allowed around it.
  * 0, or LUMX_EARG when it is not one or overflows or underflows a double. */
+LUMX_API
 LUMX_NODISCARD int lumx_parse_double(const char *s, double *out);
 
 /* A byte count: a non-negative number with an optional binary multiple K, M,
  * G or T (1024-based, either case) and an optional "B" or "iB" after it
  * ("512M", "1.5GiB", "64k", "100"); a fraction of a byte is dropped.  0, or
  * LUMX_EARG when it is not one or exceeds SIZE_MAX / 2. */
+LUMX_API
 LUMX_NODISCARD int lumx_parse_size(const char *s, size_t *out);
 
 /* A list of 0-based index ranges, "a-b,c,d-e": each item N (one index) or
@@ -51,6 +55,7 @@ LUMX_NODISCARD int lumx_parse_size(const char *s, size_t *out);
  * 0 with *out = the ranges (first, count) in order and *n their number; or
  * LUMX_EARG (message: what is wrong, quoting s) or LUMX_ENOMEM, and *out =
  * NULL, *n = 0. */
+LUMX_API
 LUMX_NODISCARD int lumx_ranges_parse(const char *s, lumx_range **out, size_t *n);
 
 #ifdef __cplusplus

@@ -85,21 +85,26 @@ typedef struct lumx_weather_opts {
  * "place ").  Borrows the stream.  Every error names the file and the line.
  * The records must go forward in time.  LUMX_ELIMIT when the records would
  * exceed the memory budget of `o` (may be NULL). */
+LUMX_API
 LUMX_NODISCARD int lumx_weather_read(lumx_weather **out, lumx_stream *s,
                                      const lumx_weather_opts *wo, const lumx_opts *o);
 /* Open a path ("-" = stdin) and read it. */
+LUMX_API
 LUMX_NODISCARD int lumx_weather_open(lumx_weather **out, const char *path,
                                      const lumx_weather_opts *wo, const lumx_opts *o);
+LUMX_API
 void lumx_weather_free(lumx_weather *w);
 
 /* ---- the sun (Radiance's src/gen/sun.c algorithm) ---------------------------- */
 
 /* Day of the year 1..365 for a month and day, not counting Feb 29 (as
  * Radiance's jdate; gendaymtx adds 1 after a Feb 29 record). */
+LUMX_API
 int lumx_sun_julian(int month, int day);
 /* Solar altitude and azimuth (radians; azimuth from north towards east) for a
  * site (lat deg north, lon deg east, tz hours east), a julian day and a local
  * standard decimal hour. */
+LUMX_API
 void lumx_sun_position(double lat, double lon, double tz, int jday, double hour, double *alt,
                        double *azi);
 
@@ -118,6 +123,7 @@ typedef struct lumx_sky_opts {
     double dew_point;     /* deg C; NAN: the file's (EPW: mean of 3 records), else 11 */
 } lumx_sky_opts;
 
+LUMX_API
 void lumx_sky_opts_init(lumx_sky_opts *so);
 
 /* What happened while the matrix was set up (counted, not fatal). */
@@ -142,9 +148,11 @@ typedef struct lumx_sky_info {
  * Tile grid: o->tile_rows x o->tile_cols when given; by default whole columns
  * (tile_rows = all patches) in tiles of about 1 MiB, which costs one Perez
  * evaluation per value; other grids cost two.  Random access is supported. */
+LUMX_API
 LUMX_NODISCARD int lumx_sky_matrix_new(lumx_source **out, const lumx_weather *w,
                                        const lumx_sky_opts *so, const lumx_opts *o);
 /* Counters of a sky matrix source (LUMX_EARG for another source). */
+LUMX_API
 LUMX_NODISCARD int lumx_sky_matrix_info(const lumx_source *s, lumx_sky_info *info);
 
 /* ---- one moment: sky vectors ------------------------------------------------ */
@@ -181,6 +189,7 @@ typedef struct lumx_skyvec_opts {
     int solar;            /* Perez: solar instead of visible radiance */
 } lumx_skyvec_opts;
 
+LUMX_API
 void lumx_skyvec_opts_init(lumx_skyvec_opts *vo);
 
 /* Facts about the computed moment. */
@@ -199,11 +208,13 @@ typedef struct lumx_skyvec_info {
  * within 30 degrees with weights 1/(angle + 0.02).  Perez is one column of
  * lumx_sky_matrix_new for the given values.  `out` has room for
  * lumx_sky_count(mf) * 3 doubles. */
+LUMX_API
 LUMX_NODISCARD int lumx_skyvec_compute(const lumx_skyvec_opts *vo, double *out,
                                        lumx_skyvec_info *info);
 
 /* The same as a one-column source (time axis of one step at the moment,
  * with the site; sky axis; RGB radiance; float32). */
+LUMX_API
 LUMX_NODISCARD int lumx_skyvec_new(lumx_source **out, const lumx_skyvec_opts *vo,
                                    lumx_skyvec_info *info);
 

@@ -68,24 +68,33 @@ typedef struct lumx_opts {
     void *progress_ud;
 } lumx_opts;
 
+LUMX_API
 void lumx_opts_init(lumx_opts *o);
 /* Threads to use (resolving 0 to the number of online CPUs). */
+LUMX_API
 unsigned lumx_opts_threads(const lumx_opts *o);
 /* Memory budget in bytes (resolving 0 to the default: 1/8 of RAM, at least
  * 256 MiB, at most 4 GiB). */
+LUMX_API
 size_t lumx_opts_mem(const lumx_opts *o);
 
 typedef struct lumx_source lumx_source;
 
+LUMX_API
 LUMX_NODISCARD int lumx_source_next(lumx_source *s, const lumx_chunk **out);
+LUMX_API
 LUMX_NODISCARD int lumx_source_read(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr,
                                     uint64_t nc, void *dst, int *zero);
+LUMX_API
 int lumx_source_can_read(const lumx_source *s);
 /* The header (borrowed, valid while the source lives; nrows is updated when
  * a stream of unknown length ends). */
+LUMX_API
 const lumx_header *lumx_source_header(const lumx_source *s);
 /* The file name or operator description used in its messages (borrowed). */
+LUMX_API
 const char *lumx_source_name(const lumx_source *s);
+LUMX_API
 void lumx_source_free(lumx_source *s);
 
 /* What a caller may change in a source's header, before its first chunk:
@@ -93,7 +102,9 @@ void lumx_source_free(lumx_source *s);
  * irradiance at sensors, radiance at pixels), and the axis descriptors
  * (each must describe the source's dimension: lumx_axis_check).  LUMX_EARG
  * once the source has yielded data. */
+LUMX_API
 LUMX_NODISCARD int lumx_source_set_units(lumx_source *s, lumx_units units);
+LUMX_API
 LUMX_NODISCARD int lumx_source_set_axes(lumx_source *s, const lumx_axis *rows,
                                         const lumx_axis *cols);
 
@@ -112,21 +123,25 @@ typedef struct lumx_source_callbacks {
     void (*destroy)(void *ud);
 } lumx_source_callbacks;
 
+LUMX_API
 LUMX_NODISCARD int lumx_source_new(lumx_source **out, const lumx_header *h, const char *name,
                                    const lumx_source_callbacks *cb, void *ud);
 
 /* An in-memory matrix as a source.  `data` holds nrows*ncols*ncomp elements
  * of h->dtype; with `own` the source frees it.  The header is copied. */
+LUMX_API
 LUMX_NODISCARD int lumx_mem_source_new(lumx_source **out, const lumx_header *h, void *data,
                                        int own, const char *name);
 
 /* Re-tile a source into another grid (buffers one input row-block and one
  * output row-block).  Takes ownership of `in`. */
+LUMX_API
 LUMX_NODISCARD int lumx_retile_new(lumx_source **out, lumx_source *in, uint32_t tile_rows,
                                    uint32_t tile_cols, const lumx_opts *o);
 
 /* Convert a source's elements to another type (float64 -> float32 fails on
  * overflow, with the position).  Takes ownership of `in`. */
+LUMX_API
 LUMX_NODISCARD int lumx_cast_new(lumx_source **out, lumx_source *in, lumx_dtype t);
 
 /* Row-blocks: whole rows gathered from the tiles of one row of the grid. */
@@ -143,32 +158,41 @@ typedef struct lumx_rowblock {
 } lumx_rowblock;
 
 /* Borrows `src` (it must outlive the iterator). */
+LUMX_API
 LUMX_NODISCARD int lumx_rowblocks_new(lumx_rowblocks **out, lumx_source *src, const lumx_opts *o);
 /* 1 with a block (borrowed until the next call), 0 at end, <0 error. */
+LUMX_API
 LUMX_NODISCARD int lumx_rowblocks_next(lumx_rowblocks *it, const lumx_rowblock **out);
+LUMX_API
 void lumx_rowblocks_free(lumx_rowblocks *it);
 
 /* Row reader: the next n rows of a source, whatever its tile grid, converted
  * to a type (float64 -> float32 overflow is an error with the position).
  * Borrows `src`.  lumx_rowreader_read returns 0 with *got < n only at the end. */
 typedef struct lumx_rowreader lumx_rowreader;
+LUMX_API
 LUMX_NODISCARD int lumx_rowreader_new(lumx_rowreader **out, lumx_source *src, const lumx_opts *o);
+LUMX_API
 LUMX_NODISCARD int lumx_rowreader_read(lumx_rowreader *rr, uint64_t n, lumx_dtype t, void *dst,
                                        uint64_t *got);
+LUMX_API
 void lumx_rowreader_free(lumx_rowreader *rr);
 
 /* Spill a source to a temporary LMX file (in o->tmpdir) and reopen it with
  * random access; takes ownership of `in`.  For operators that must revisit
  * a non-seekable input.  Sources that already have random access are
  * returned unchanged. */
+LUMX_API
 LUMX_NODISCARD int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o);
 /* The same, re-tiled on the way into tile_rows x tile_cols tiles (0: keep
  * the input's) for a consumer that reads narrow column strips. */
+LUMX_API
 LUMX_NODISCARD int lumx_spill_tiled(lumx_source **out, lumx_source *in, uint32_t tile_rows,
                                     uint32_t tile_cols, const lumx_opts *o);
 
 /* Read a whole source into memory as `dtype` (checking the budget).  *data is
  * malloc'd, owned by the caller.  nrows becomes known. */
+LUMX_API
 LUMX_NODISCARD int lumx_source_slurp(lumx_source *s, lumx_dtype dtype, const lumx_opts *o,
                                      void **data);
 

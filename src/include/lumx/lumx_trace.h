@@ -42,16 +42,20 @@ extern "C" {
 typedef struct lumx_scene lumx_scene;
 
 /* An empty scene. */
+LUMX_API
 LUMX_NODISCARD int lumx_scene_new(lumx_scene **out);
 /* Add the objects of a Radiance scene file ("-" = stdin).  Errors name the
  * file and line: unknown types, bad argument counts, undefined modifiers,
  * degenerate or non-planar polygons, unsupported commands.  `o` gives the
  * memory budget (NULL = default). */
+LUMX_API
 LUMX_NODISCARD int lumx_scene_load(lumx_scene *s, const char *path, const lumx_opts *o);
 /* The same from a buffer (borrowed); `name` appears in messages.  Relative
  * file names in `!xform` lines are resolved against the current directory. */
+LUMX_API
 LUMX_NODISCARD int lumx_scene_load_mem(lumx_scene *s, const char *text, size_t len,
                                        const char *name, const lumx_opts *o);
+LUMX_API
 void lumx_scene_free(lumx_scene *s);
 
 /* Counts of what was loaded (for reports and tests). */
@@ -61,6 +65,7 @@ typedef struct lumx_scene_info {
     size_t nsources;   /* distant `source` primitives */
     double bbox[6];    /* min xyz, max xyz of the surfaces (zeros when none) */
 } lumx_scene_info;
+LUMX_API
 void lumx_scene_get_info(const lumx_scene *s, lumx_scene_info *info);
 
 /* One surface as parsed, after genbox/xform expansion: type word ("polygon",
@@ -73,13 +78,16 @@ typedef struct lumx_scene_object {
     const char *file;
     uint64_t line;
 } lumx_scene_object;
+LUMX_API
 LUMX_NODISCARD int lumx_scene_object_get(const lumx_scene *s, size_t i, lumx_scene_object *obj);
 
 /* Read a sensor file: one sensor per line, "x y z dx dy dz" (more numbers on
  * a line are ignored, as rtrace does; blank lines and # comments skipped).
  * *pts gets 6 doubles per sensor (malloc'd, the caller frees). */
+LUMX_API
 LUMX_NODISCARD int lumx_points_read(const char *path, double **pts, uint64_t *n,
                                     const lumx_opts *o);
+LUMX_API
 LUMX_NODISCARD int lumx_points_parse(const char *text, size_t len, const char *name,
                                      double **pts, uint64_t *n, const lumx_opts *o);
 
@@ -146,6 +154,7 @@ typedef struct lumx_trace_opts {
     const lumx_trace_dist *dist; /* distributed tracing (lumx_mpi.h), NULL = all rows here */
 } lumx_trace_opts;
 
+LUMX_API
 void lumx_trace_opts_init(lumx_trace_opts *t);
 
 /* Monte Carlo error of one matrix: per row, the RMS over the columns of the
@@ -168,11 +177,13 @@ typedef struct lumx_trace_result lumx_trace_result;
 
 /* D matrices, one per window group (D ignores the window polygons themselves:
  * rays start on them and go out). */
+LUMX_API
 LUMX_NODISCARD int lumx_trace_daylight(lumx_trace_result **out, const lumx_scene *sc,
                                        const lumx_window_spec *win, size_t nwin,
                                        const lumx_trace_opts *to, const lumx_opts *o);
 
 /* V matrices from sensors (6 doubles each), one per window group. */
+LUMX_API
 LUMX_NODISCARD int lumx_trace_sensors(lumx_trace_result **out, const lumx_scene *sc,
                                       const double *pts, uint64_t npts,
                                       const lumx_window_spec *win, size_t nwin,
@@ -185,23 +196,31 @@ LUMX_NODISCARD int lumx_trace_sensors(lumx_trace_result **out, const lumx_scene 
  * `view` is stored in the row axis (Radiance view options). */
 typedef int (*lumx_pixel_ray_fn)(void *ud, uint32_t x, uint32_t y, double u, double v,
                                  double org[3], double dir[3]);
+LUMX_API
 LUMX_NODISCARD int lumx_trace_pixels(lumx_trace_result **out, const lumx_scene *sc,
                                      uint32_t width, uint32_t height, const char *view,
                                      lumx_pixel_ray_fn ray, void *ray_ud,
                                      const lumx_window_spec *win, size_t nwin,
                                      const lumx_trace_opts *to, const lumx_opts *o);
 
+LUMX_API
 size_t lumx_trace_ngroups(const lumx_trace_result *r);
+LUMX_API
 const char *lumx_trace_group_name(const lumx_trace_result *r, size_t g);
 /* Header of group g's matrix (axes, units coefficient, rgb, and the error
  * estimate in meta.trace.* keys).  Borrowed. */
+LUMX_API
 const lumx_header *lumx_trace_header(const lumx_trace_result *r, size_t g);
+LUMX_API
 void lumx_trace_get_stats(const lumx_trace_result *r, size_t g, lumx_trace_stats *st);
 /* The matrix of group g as a source (float32, rgb); the data are copied, so
  * the source may outlive the result. */
+LUMX_API
 LUMX_NODISCARD int lumx_trace_source(lumx_source **out, const lumx_trace_result *r, size_t g);
 /* Borrowed float64 data of group g, rows x cols x 3. */
+LUMX_API
 const double *lumx_trace_data(const lumx_trace_result *r, size_t g);
+LUMX_API
 void lumx_trace_free(lumx_trace_result *r);
 
 #ifdef __cplusplus

@@ -24,6 +24,7 @@ extern "C" {
 typedef enum lumx_dtype { LUMX_F32 = 1, LUMX_F64 = 2 } lumx_dtype;
 
 static inline size_t lumx_dtype_size(lumx_dtype t) { return t == LUMX_F64 ? 8 : 4; }
+LUMX_API
 const char *lumx_dtype_name(lumx_dtype t);
 
 /* nrows of a stream whose length is known only at its end. */
@@ -100,31 +101,40 @@ typedef struct lumx_axis {
     double elev;
 } lumx_axis;
 
+LUMX_API
 void lumx_axis_init(lumx_axis *a);
+LUMX_API
 void lumx_axis_free(lumx_axis *a);
+LUMX_API
 LUMX_NODISCARD int lumx_axis_copy(lumx_axis *dst, const lumx_axis *src);
 
 /* Number of entries the axis describes, or LUMX_UNKNOWN when it does not
  * fix one (INDEX, SENSOR without points). */
+LUMX_API
 uint64_t lumx_axis_count(const lumx_axis *a);
 
 /* Check that an axis is consistent with a dimension of length n. */
+LUMX_API
 LUMX_NODISCARD int lumx_axis_check(const lumx_axis *a, uint64_t n, const char *what);
 
 /* Can the columns `a` of a left operand be contracted against the rows `b` of
  * a right operand?  0 if yes; LUMX_EDIM with both descriptors in the message
  * if not.  INDEX on either side matches anything of the right length. */
+LUMX_API
 LUMX_NODISCARD int lumx_axis_chain(const lumx_axis *a, uint64_t na, const lumx_axis *b,
                                    uint64_t nb);
 
 /* Short human description ("klems full normal=0,1,0 up=0,0,1"), written into
  * buf (always NUL-terminated).  Returns buf. */
+LUMX_API
 char *lumx_axis_describe(const lumx_axis *a, char *buf, size_t size);
 
 /* Time of entry i (after selection) in minutes of the year, or NaN. */
+LUMX_API
 double lumx_axis_time(const lumx_axis *a, uint64_t i);
 
 /* Index into the full series of entry i (after selection). */
+LUMX_API
 uint64_t lumx_axis_full_index(const lumx_axis *a, uint64_t i);
 
 /* ---- units and components ----------------------------------------------- */
@@ -146,9 +156,13 @@ typedef enum lumx_comps {
     LUMX_COMPS_SPECTRAL
 } lumx_comps;
 
+LUMX_API
 const char *lumx_units_name(lumx_units u);
+LUMX_API
 const char *lumx_comps_name(lumx_comps c);
+LUMX_API
 int lumx_units_parse(const char *s, lumx_units *out);
+LUMX_API
 int lumx_comps_parse(const char *s, lumx_comps *out);
 
 /* ---- free metadata: an ordered list of key=value pairs ------------------- */
@@ -163,18 +177,25 @@ typedef struct lumx_meta {
     size_t n, cap;
 } lumx_meta;
 
+LUMX_API
 void lumx_meta_free(lumx_meta *m);
 /* Drop every entry but the history lines (what a derived matrix keeps of
  * its input: how it was made, not claims about its values). */
+LUMX_API
 void lumx_meta_keep_history(lumx_meta *m);
+LUMX_API
 LUMX_NODISCARD int lumx_meta_copy(lumx_meta *dst, const lumx_meta *src);
 /* Append (duplicates allowed: history and radiance lines repeat). */
+LUMX_API
 LUMX_NODISCARD int lumx_meta_add(lumx_meta *m, const char *key, const char *val);
 /* Replace the first entry with this key, or append. */
+LUMX_API
 LUMX_NODISCARD int lumx_meta_set(lumx_meta *m, const char *key, const char *val);
 /* First value for key, or NULL.  Borrowed. */
+LUMX_API
 const char *lumx_meta_get(const lumx_meta *m, const char *key);
 /* Remove every entry with this key. */
+LUMX_API
 void lumx_meta_del(lumx_meta *m, const char *key);
 
 /* Well-known keys of the free metadata. */
@@ -197,40 +218,55 @@ typedef struct lumx_header {
     lumx_meta meta;
 } lumx_header;
 
+LUMX_API
 void lumx_header_init(lumx_header *h);
+LUMX_API
 void lumx_header_free(lumx_header *h);
+LUMX_API
 LUMX_NODISCARD int lumx_header_copy(lumx_header *dst, const lumx_header *src);
 
 /* Validate dimensions, bounds and axes against the dimensions. */
+LUMX_API
 LUMX_NODISCARD int lumx_header_check(const lumx_header *h);
 
 /* Append a history entry (a command line). */
+LUMX_API
 LUMX_NODISCARD int lumx_header_add_history(lumx_header *h, const char *cmdline);
 
 /* Number of tile rows/cols of the grid (nrows known). */
+LUMX_API
 uint64_t lumx_header_tile_nrow(const lumx_header *h);
+LUMX_API
 uint64_t lumx_header_tile_ncol(const lumx_header *h);
 
 /* Pick a tile grid for the header's shape: about `target_bytes` of raw data
  * per tile (0 = the default, 1 MiB), at most 1024 columns per tile. */
+LUMX_API
 void lumx_header_default_tiles(lumx_header *h, size_t target_bytes);
 
 /* Serialize the axis, units, components and meta into key=value text (the LMX
  * metadata block, formats/lmx.md §4) and back.  The text is malloc'd. */
+LUMX_API
 LUMX_NODISCARD int lumx_header_meta_format(const lumx_header *h, char **text, size_t *len);
+LUMX_API
 LUMX_NODISCARD int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len);
 
 /* ---- calendar (local standard time, no daylight saving) ------------------- */
 
 /* 1 if `year` is a leap year (year 0, "typical year", is not). */
+LUMX_API
 int lumx_is_leap(int year);
 /* Minutes from Jan 1 00:00 for a date and decimal hour. */
+LUMX_API
 double lumx_time_of(int year, int month, int day, double hours);
 /* Split minutes of the year into month (1-12), day (1-31), decimal hours. */
+LUMX_API
 void lumx_time_split(double minutes, int year, int *month, int *day, double *hours);
 /* "MM-DDTHH:MM" (":SS" added when not whole minutes). */
+LUMX_API
 void lumx_time_format(double minutes, int year, char *buf, size_t size);
 /* Parse "MM-DDTHH:MM[:SS]" or "MM-DD HH:MM[:SS]" or "MM DD HH:MM". */
+LUMX_API
 LUMX_NODISCARD int lumx_time_parse(const char *s, int year, double *minutes);
 
 #ifdef __cplusplus

@@ -62,6 +62,7 @@ typedef struct lumx_view {
 } lumx_view;
 
 /* Radiance's default view (not set up). */
+LUMX_API
 void lumx_view_init(lumx_view *v);
 
 /* Apply the view options in `text` to v: space-separated tokens, "-vt?",
@@ -74,6 +75,7 @@ void lumx_view_init(lumx_view *v);
  * (NULL = "view").  Returns the number of view options applied (>= 0), or
  * LUMX_EARG / LUMX_EIO / LUMX_EFORMAT with a message naming `name`
  * and the token.  Does not set up the view. */
+LUMX_API
 LUMX_NODISCARD int lumx_view_parse(lumx_view *v, const char *text, int strict,
                                    const char *name);
 
@@ -81,6 +83,7 @@ LUMX_NODISCARD int lumx_view_parse(lumx_view *v, const char *text, int strict,
  * its values follow.  Returns the number of argv entries used (>= 1),
  * 0 if argv[0] is not a view option (nothing changed), or <0 on a bad or
  * missing value (message names the option).  "-vf FILE" is handled. */
+LUMX_API
 LUMX_NODISCARD int lumx_view_parse_argv(lumx_view *v, int argc, char *const *argv);
 
 /* Apply the views of a view file or picture: as Radiance's viewfile(),
@@ -91,6 +94,7 @@ LUMX_NODISCARD int lumx_view_parse_argv(lumx_view *v, int argc, char *const *arg
  * file with no view line is LUMX_EFORMAT ("no view in FILE").  If the file
  * is a picture and width/height are not NULL they get its resolution
  * (0 when it has none). */
+LUMX_API
 LUMX_NODISCARD int lumx_view_load(lumx_view *v, const char *path, int *found, uint32_t *width,
                                   uint32_t *height);
 
@@ -100,6 +104,7 @@ LUMX_NODISCARD int lumx_view_load(lumx_view *v, const char *path, int *found, ui
  * angular: <= 360; hemispherical: <= 180; planisphere: < 360; cylindrical:
  * -vh <= 360, -vv < 180; parallel: > 0), bad clipping distances, an unknown
  * type, a non-finite value. */
+LUMX_API
 LUMX_NODISCARD int lumx_view_setup(lumx_view *v);
 
 /* The ray through image position (x, y) (see the top of this file; values
@@ -108,17 +113,20 @@ LUMX_NODISCARD int lumx_view_setup(lumx_view *v);
  * be NULL) gets the distance to the aft clipping plane along the ray, or 0
  * for none.  Returns 1 for a ray, 0 when the position has no ray (outside a
  * fisheye's circle; org and dir are then zero). */
+LUMX_API
 int lumx_view_ray(const lumx_view *v, double x, double y, double org[3], double dir[3],
                   double *maxlen);
 
 /* Centre of pixel `index` of a W x H picture in Radiance's pixel order:
  * index = row * W + col, row 0 at the top (what vwrays emits first). */
+LUMX_API
 void lumx_view_pixel_pos(uint32_t width, uint32_t height, uint64_t index, double *x, double *y);
 
 /* The ray vwrays writes for a pixel: the origin and direction of
  * lumx_view_ray() at the pixel centre, the direction scaled to the aft
  * clipping distance when there is one, and all six values zero when there
  * is no ray.  Returns 1 or 0 as lumx_view_ray(). */
+LUMX_API
 int lumx_view_pixel_ray(const lumx_view *v, uint32_t width, uint32_t height, uint64_t index,
                         double org[3], double dir[3]);
 
@@ -127,11 +135,13 @@ int lumx_view_pixel_ray(const lumx_view *v, uint32_t width, uint32_t height, uin
  * and *height is reduced so the pixels have that aspect (height/width of a
  * pixel).  The default (vwrays, rpict) is 512 x 512 with aspect 1.  Returns
  * LUMX_EARG if a dimension would become 0 or exceed 2^20. */
+LUMX_API
 LUMX_NODISCARD int lumx_view_resolution(const lumx_view *v, double *pixaspect, uint32_t *width,
                                         uint32_t *height);
 
 /* The view's aspect (height/width of the whole image: Radiance's
  * viewaspect()); the view must be set up. */
+LUMX_API
 double lumx_view_aspect(const lumx_view *v);
 
 /* Format every option in Radiance's fprintview() order ("-vtv -vp x y z
@@ -140,12 +150,14 @@ double lumx_view_aspect(const lumx_view *v);
  * digits, so the text parses back to the same view.  -vd is printed with
  * its length (the focal distance).  Returns the length it needed (like
  * snprintf). */
+LUMX_API
 size_t lumx_view_format(const lumx_view *v, char *buf, size_t size);
 
 /* Where does world point p appear?  (Radiance's viewloc.)  ip gets the
  * image position x, y and the distance from the fore plane; returns 1 when p
  * is inside the image, beyond the fore plane and before the aft plane, 0
  * otherwise (ip is then meaningful only when p has an image position). */
+LUMX_API
 int lumx_view_locate(const lumx_view *v, const double p[3], double ip[3]);
 
 #ifdef __cplusplus
