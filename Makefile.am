@@ -512,6 +512,10 @@ AM_TESTS_ENVIRONMENT += PYTHON='$(PYTHON)'; export PYTHON;
 # tests/cli/exports.sh: nm -D of liblumx.so equals the declarations of the
 # installed headers.
 cli_tests += tests/cli/exports.sh
+# tests/cli/api_example.sh: examples/api/matmul.c built from an installed
+# tree (DESTDIR) with pkg-config lumx, run, its product checked.
+cli_tests += tests/cli/api_example.sh
+AM_TESTS_ENVIRONMENT += LUMX_CC='$(CC) $(SAN_CFLAGS) $(SAN_LDFLAGS)'; export LUMX_CC;
 AM_TESTS_ENVIRONMENT += LUMX_CPP='$(CPP)'; export LUMX_CPP; \
 	LUMX_PUBLIC_HEADERS='$(lumxinclude_HEADERS)'; export LUMX_PUBLIC_HEADERS;
 
