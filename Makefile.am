@@ -301,7 +301,8 @@ endif
 DEP_CFLAGS += $(ZLIB_CFLAGS)
 DEP_LIBS += $(ZLIB_LIBS)
 liblumx_core_la_SOURCES += \
-	src/image/image_view.c \
+	formats/fmt_picture.c \
+	formats/fmt_view.c \
 	src/image/image_core.c \
 	src/image/image_png.c \
 	src/image/image_set.c \
@@ -515,6 +516,9 @@ cli_tests += tests/cli/exports.sh
 # tests/cli/api_example.sh: examples/api/matmul.c built from an installed
 # tree (DESTDIR) with pkg-config lumx, run, its product checked.
 cli_tests += tests/cli/api_example.sh
+# tests/cli/layers.sh: calls between the library's folders are those the
+# map of the source tree in README.md allows (formats/ never calls image/).
+cli_tests += tests/cli/layers.sh
 AM_TESTS_ENVIRONMENT += LUMX_CC='$(CC) $(SAN_CFLAGS) $(SAN_LDFLAGS)'; export LUMX_CC;
 AM_TESTS_ENVIRONMENT += LUMX_CPP='$(CPP)'; export LUMX_CPP; \
 	LUMX_PUBLIC_HEADERS='$(lumxinclude_HEADERS)'; export LUMX_PUBLIC_HEADERS;

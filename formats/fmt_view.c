@@ -16,7 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../common/lumx_internal.h"
+#include "../src/common/lumx_internal.h"
 #include "lumx/lumx_view.h"
 
 #define FTINY 1e-6
