@@ -17,6 +17,7 @@ liblumx_core_la_CFLAGS = $(AM_CFLAGS) $(DEP_CFLAGS)
 liblumx_core_la_LIBADD = $(DEP_LIBS)
 liblumx_core_la_SOURCES = \
 	src/common/lumx_internal.h \
+	src/common/source_internal.h \
 	src/common/common_err.c \
 	src/common/common_mem.c \
 	src/common/common_xxh64.c \
