@@ -422,27 +422,15 @@ tests_fuzz_fuzz_npy_CFLAGS = $(FUZZ_CFLAGS_)
 tests_fuzz_fuzz_npy_LDFLAGS = $(FUZZ_LDFLAGS_)
 tests_fuzz_fuzz_npy_LDADD = liblumx_core.la $(DEP_LIBS)
 
-# Any tests/fuzz/fuzz_<name>.c without an entry in this file is built here
-# with the same flags, so that tests/fuzz/run.sh fuzzes every target there is.
-fuzz-extra: liblumx_core.la
-	@for src in $(srcdir)/tests/fuzz/fuzz_*.c; do \
-	  n=`basename $$src .c`; out=tests/fuzz/$$n; \
-	  if test -x $$out && test $$out -nt $$src && test $$out -nt liblumx_core.la; then continue; fi; \
-	  echo "  FUZZ     $$out (not listed in Makefile.am)"; \
-	  $(MKDIR_P) tests/fuzz; \
-	  $(LIBTOOL) --silent --tag=CC --mode=link $(CC) $(DEFS) $(DEFAULT_INCLUDES) $(AM_CPPFLAGS) \
-	    $(CPPFLAGS) $(FUZZ_CFLAGS_) $(CFLAGS) $(FUZZ_LDFLAGS_) $(LDFLAGS) -o $$out $$src \
-	    liblumx_core.la $(DEP_LIBS) || exit 1; \
-	done
 # `make fuzz [FUZZ_SECONDS=60]`: fuzz every target (tests/fuzz/run.sh).
 FUZZ_SECONDS = 60
-fuzz: all fuzz-extra
+fuzz: all
 	bash $(srcdir)/tests/fuzz/run.sh -t $(FUZZ_SECONDS) .
 endif
 
 # Every fuzz target linked with tests/fuzz/replay.c instead of libFuzzer, so
 # that `make check` replays fixtures/ (crash reproducers included) through
-# each: tests/fuzz/replay.sh.  Built by a loop, like fuzz-extra, so that
+# each: tests/fuzz/replay.sh.  Built by a loop, so that
 # targets other areas add need no entry here.  (-Wno-unused-result: the
 # targets are written for clang, where a (void) cast silences it; gcc
 # ignores the cast.)
@@ -459,7 +447,7 @@ fuzz-replay: liblumx_core.la
 	    $(LDFLAGS) -o $$out \
 	    $$src $(srcdir)/tests/fuzz/replay.c liblumx_core.la $(DEP_LIBS) || exit 1; \
 	done
-.PHONY: fuzz fuzz-extra fuzz-replay
+.PHONY: fuzz fuzz-replay
 cli_tests += tests/fuzz/replay.sh
 EXTRA_DIST += tests/fuzz/run.sh tests/fuzz/replay.c tests/valgrind.sh
 

@@ -8,7 +8,8 @@
 # BUILDDIR is configured with --enable-fuzzing CC=clang.  For each target the
 # script
 #   1. makes sure the binary exists: `make` builds the targets listed in
-#      Makefile.am, `make fuzz-extra` any fuzz_<name>.c that is not;
+#      Makefile.am; a fuzz_<name>.c without an entry there is an error
+#      naming it (make check's replay builds every one, listed or not);
 #   2. assembles a seed corpus: every file in fixtures/, small files generated
 #      here with lumx (LMX of every codec and flag, Radiance ascii/float/
 #      double, pictures flat and run-length), and tests/fuzz/seeds/<name>/;
@@ -53,10 +54,11 @@ if [ "$total" -gt 0 ] && [ $((total / ${#names[@]})) -lt "$secs" ]; then
 fi
 
 echo "fuzz: building ${#names[@]} targets in $B"
-make -C "$B" -j"$jobs" > "$B/fuzz-build.log" 2>&1 && make -C "$B" fuzz-extra >> "$B/fuzz-build.log" 2>&1 ||
+make -C "$B" -j"$jobs" > "$B/fuzz-build.log" 2>&1 ||
     { tail -40 "$B/fuzz-build.log"; echo "fuzz: build failed" >&2; exit 1; }
 for n in "${names[@]}"; do
-    [ -x "$B/tests/fuzz/$n" ] || { echo "fuzz: no binary for $n" >&2; exit 1; }
+    [ -x "$B/tests/fuzz/$n" ] ||
+        { echo "fuzz: no binary for $n: list tests/fuzz/$n in Makefile.am's noinst_PROGRAMS" >&2; exit 1; }
 done
 
 # ---- seeds generated with lumx ----------------------------------------------------
