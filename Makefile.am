@@ -36,6 +36,7 @@ liblumx_core_la_SOURCES = \
 	src/basis/basis_klems.c \
 	formats/fmt_lmx.h \
 	formats/fmt_lmx_codec.c \
+	formats/fmt_lmx_meta.c \
 	formats/fmt_lmx_writer.c \
 	formats/fmt_lmx_reader.c \
 	formats/fmt_rad.h \

@@ -45,6 +45,12 @@ void lumx_alloc_fail_after(uint64_t n);
  * which of them was failed (0 = none: the countdown was never reached). */
 void lumx_alloc_hook_stats(uint64_t *calls, uint64_t *failed);
 
+/* ---- axes ------------------------------------------------------------------ */
+/* The words of the LMX axis text (formats/lmx.md §4) for a sky's ground
+ * patch ("first", "last", "none") and a Klems basis ("full", ...). */
+const char *lumx_axis_ground_name(lumx_ground g);
+const char *lumx_axis_klems_name(lumx_klems k);
+
 /* ---- byte order ------------------------------------------------------------ */
 static inline uint32_t lumx_ld32(const uint8_t *p)
 {
