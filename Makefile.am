@@ -231,6 +231,7 @@ liblumx_core_la_SOURCES += \
 	src/ops/op_comp.c \
 	src/ops/op_reduce.c \
 	src/ops/op_slice.c \
+	src/ops/op_concat.c \
 	src/ops/op_transpose.c \
 	src/ops/op_metrics.c \
 	src/ops/op_shade.c

@@ -45,6 +45,7 @@ int lumx_budget_check(uint64_t bytes, const lumx_opts *o, const char *name, cons
 int lumx_source_base_init(lumx_source *s, const lumx_source_ops *ops, const char *name)
 {
     s->ops = ops;
+    s->hooks = NULL;
     lumx_header_init(&s->hdr);
     s->err = 0;
     s->name = lumx_strdup(name ? name : ops->kind);

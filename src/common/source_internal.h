@@ -19,12 +19,29 @@ typedef struct lumx_source_ops {
     void (*destroy)(lumx_source *s);
 } lumx_source_ops;
 
+/* What a source may offer beyond reading, to the operators that wrap it;
+ * either may be NULL. */
+typedef struct lumx_source_hooks {
+    /* select: take over a selection of rows
+     * and/or columns (NULL = all), so that only what is kept is computed;
+     * 1 when s now yields just the selection, 0 when it cannot now (the
+     * caller wraps it in a slice), <0 on an error after which s is only to
+     * be freed.  Called by lumx_slice_new before anything was read. */
+    int (*select)(lumx_source *s, const lumx_range *rows, size_t nrows, const lumx_range *cols,
+                  size_t ncols, const lumx_opts *o);
+    /* nonzero_cols: the columns that may hold a non-zero value,
+     * known without reading the source (a product's held right factor): 1
+     * and the ranges (*out malloc'd), 0 when unknown, <0 on an error. */
+    int (*nonzero_cols)(lumx_source *s, lumx_range **out, size_t *n);
+} lumx_source_hooks;
+
 struct lumx_source {
     const lumx_source_ops *ops;
     lumx_header hdr;
     char *name;  /* file name or operator description, for messages */
     int err;     /* sticky error */
     int started; /* a chunk or a region was asked for: the header is fixed */
+    const lumx_source_hooks *hooks; /* NULL = none (set after lumx_source_base_init) */
 };
 
 /* Initialise the base (copies name; NULL = ops->kind), free it. */

@@ -1011,7 +1011,11 @@ static void mm_destroy(lumx_source *s)
     free(m);
 }
 
+static int mm_select(lumx_source *s, const lumx_range *rows, size_t nrows,
+                     const lumx_range *cols, size_t ncols, const lumx_opts *o);
+static int mm_nonzero_cols(lumx_source *s, lumx_range **out, size_t *n);
 static const lumx_source_ops mm_ops = {"matmul", mm_next, NULL, mm_destroy};
+static const lumx_source_hooks mm_hooks = {mm_select, mm_nonzero_cols};
 
 int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n, const lumx_matmul_opts *mo,
                     const lumx_opts *o)
@@ -1035,6 +1039,7 @@ int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n, const lumx_m
     else
         lumx_opts_init(&m->o);
     int rc = lumx_source_base_init(&m->base, &mm_ops, "matmul");
+    m->base.hooks = &mm_hooks;
     lumx_header *h = &m->base.hdr;
     uint32_t nc = 1;
     int any64 = 0;
@@ -1113,7 +1118,7 @@ int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info)
     return 0;
 }
 
-/* ---- selections pushed down (op_slice.c) ------------------------------------------------ */
+/* ---- selections pushed down (the select and nonzero_cols hooks) ------------------------ */
 
 static uint64_t ranges_total(const lumx_range *r, size_t n)
 {
@@ -1135,11 +1140,12 @@ static uint64_t kept_pos(const lumx_range *r, size_t n, uint64_t c)
     return UINT64_MAX;
 }
 
-int lumx__matmul_push_slice(lumx_source *s, const lumx_range *rows, size_t nrows,
-                            const lumx_range *cols, size_t ncols, const lumx_opts *o)
+/* The select hook: push a selection into a product that has not emitted
+ * anything (rows into the streamed first operand, columns into the last or
+ * the held right factor). */
+static int mm_select(lumx_source *s, const lumx_range *rows, size_t nrows,
+                     const lumx_range *cols, size_t ncols, const lumx_opts *o)
 {
-    if (s->ops != &mm_ops)
-        return 0;
     matmul *m = (matmul *)s;
     lumx_header *h = &s->hdr;
     if (m->cur || m->count || m->emit_row || m->cur_col || (m->planned && !m->stream_left) ||
@@ -1215,10 +1221,9 @@ int lumx__matmul_push_slice(lumx_source *s, const lumx_range *rows, size_t nrows
     return 1;
 }
 
-int lumx__matmul_nonzero_cols(lumx_source *s, lumx_range **out, size_t *n)
+/* The nonzero_cols hook: from the held right factor, without computing. */
+static int mm_nonzero_cols(lumx_source *s, lumx_range **out, size_t *n)
 {
-    if (s->ops != &mm_ops)
-        return 0;
     matmul *m = (matmul *)s;
     if (!m->planned)
         LUMX_TRY(start(m));

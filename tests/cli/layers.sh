@@ -10,7 +10,8 @@
 # rules: it links the shared liblumx, which exports only the public API
 # (tests/cli/exports.sh).  The checker is first run on a planted archive
 # with one allowed and one forbidden reference, so that a checker that finds
-# nothing cannot pass.
+# nothing cannot pass.  Last, pairs of files that must not know each other
+# ($apart below) may share nothing but the public API.
 set -u
 : "${SRCDIR:?}" "${BUILDDIR:?}"
 LC_ALL=C
@@ -114,5 +115,26 @@ if ! check "$ar" "$work/rules" "$work/folders" > "$work/out"; then
     sed 's/^/  /' "$work/out"
     fails=1
 fi
-[ $fails -eq 0 ] && echo "ok: every reference between folders is one README.md's map allows"
+# Files that must not know each other (issue 13): a product and a slice
+# meet only through the select and nonzero_cols hooks of the source
+# interface; a call through the public API (lumx_slice_new, exported by
+# liblumx.so) is a client's call and allowed.
+apart="op_slice:op_matmul op_slice:op_shade op_concat:op_matmul"
+so=$BUILDDIR/.libs/liblumx.so
+: > "$work/public"
+[ -f "$so" ] && nm -D --defined-only "$so" | awk '{ print $NF }' > "$work/public"
+for pair in $apart; do
+    a=liblumx_core_la-${pair%%:*}.o b=liblumx_core_la-${pair#*:}.o
+    for dir in "$a $b" "$b $a"; do
+        set -- $dir
+        grep -q ":$1:" "$work/def" || { echo "FAIL: $1 is not in $ar"; fails=1; continue; }
+        awk -v A="$1" -v B="$2" -v PUB="$work/public" '
+        BEGIN { while ((getline l < PUB) > 0) pub[l] = 1 }
+        FILENAME ~ /def$/ { if (index($1, ":" A ":")) d[$2] = 1; next }
+        index($1, ":" B ":") && ($2 in d) && !($2 in pub) { print B " calls " $2 " of " A; bad = 1 }
+        END { exit bad }' "$work/def" "$work/und" || fails=1
+    done
+done
+[ $fails -eq 0 ] && echo "ok: every reference between folders is one README.md's map allows," \
+    "and $apart know each other only through the public API"
 exit $fails
