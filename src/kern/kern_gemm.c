@@ -123,7 +123,10 @@ int lumx_kern_gemm_run(const lumx_kern_gemm *g, void *scratch)
     if (!m || !n)
         return 0;
     gemm_scratch s = scratch_layout(g);
-    uint8_t *base = scratch;
+    /* k == 0 needs no scratch and the caller may pass NULL: offsets of 0
+     * bytes then land in this block (NULL + 0 is undefined in C) */
+    _Alignas(64) uint8_t none[64];
+    uint8_t *base = scratch ? scratch : none;
     if (lumx_kern_gemm_f32(g)) {
         const float *a = g->a, *b = g->b;
         if (g->prec == LUMX_PREC_AUTO && k > LUMX_KERN_PIECE_K) {
