@@ -246,6 +246,7 @@ liblumx_core_la_SOURCES += \
 	src/sky/sky_sun.c \
 	src/sky/sky_perez.c \
 	src/sky/sky_matrix.c \
+	src/sky/sky_suns.c \
 	src/sky/sky_vec.c
 liblumx_core_la_SOURCES += \
 	formats/fmt_bsdf_xml.c \
@@ -258,7 +259,7 @@ unit_tests += tests/unit/test_sky
 tests_unit_test_sky_SOURCES = tests/unit/test_sky.c tests/unit/testutil.h
 tests_unit_test_sky_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_sky_LDADD = $(UNIT_LDADD)
-cli_tests += tests/cli/sky.tst tests/cli/sky_golden.sh
+cli_tests += tests/cli/sky.tst tests/cli/sky_golden.sh tests/cli/suns.sh
 unit_tests += tests/unit/test_bsdf
 tests_unit_test_bsdf_SOURCES = tests/unit/test_bsdf.c tests/unit/testutil.h
 tests_unit_test_bsdf_CFLAGS = $(UNIT_CFLAGS)

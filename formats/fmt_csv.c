@@ -97,6 +97,7 @@ static void put_label(lumx_sbuf *b, const lumx_axis *a, uint64_t i)
             lumx_sbuf_printf(b, "patch %llu", (unsigned long long)i);
         break;
     case LUMX_AXIS_KLEMS: lumx_sbuf_printf(b, "bin %llu", (unsigned long long)i); break;
+    case LUMX_AXIS_SUN: lumx_sbuf_printf(b, "sun %llu", (unsigned long long)i); break;
     case LUMX_AXIS_PIXEL:
         lumx_sbuf_printf(b, "x%llu y%llu", (unsigned long long)(i % a->width),
                          (unsigned long long)(i / a->width));
@@ -113,6 +114,7 @@ static const char *row_title(const lumx_axis *a)
     case LUMX_AXIS_SKY: return "patch";
     case LUMX_AXIS_KLEMS: return "bin";
     case LUMX_AXIS_PIXEL: return "pixel";
+    case LUMX_AXIS_SUN: return "sun";
     default: return "row";
     }
 }

@@ -924,7 +924,7 @@ class Axis:
     """What the rows or the columns of a matrix are (formats/lmx.md 4.1).
 
     Attributes, for every kind:
-      kind        'index', 'klems', 'sky', 'sensor', 'pixel' or 'time'
+      kind        'index', 'klems', 'sky', 'sensor', 'sun', 'pixel' or 'time'
       descriptor  the descriptor as stored ('klems basis=full normal=0,1,0 up=0,0,1')
       size        the number of entries it describes, or None ('index', a
                   'sensor' axis without points)
@@ -932,6 +932,8 @@ class Axis:
             nbins, normal and up (3-tuples, or None)
     sky:    mf (1 = Tregenza), ground ('first', 'last' or 'none')
     sensor: points (an n x 6 array: x y z dx dy dz, or None)
+    sun:    n, suns (an n x 3 array: unit directions towards the sun, x east,
+            y north, z up), mf (when they are MF:mf patch centres, else None)
     pixel:  width, height, view (Radiance view options, or None)
     time:   n (steps of the full series), year (0 = a typical year), start and
             step (minutes) or the explicit list, select (the (first, count)
@@ -948,7 +950,7 @@ class Axis:
         self.kind = "index"
         self.basis = self.nbins = self.normal = self.up = None
         self.mf = self.ground = None
-        self.points = None
+        self.points = self.suns = None
         self.width = self.height = self.view = None
         self.n = self.year = self.start = self.step = self.select = self.site = None
         self._times = None
@@ -1002,6 +1004,15 @@ class Axis:
                 raise bad("ground= is first, last or none")
         elif kind == "sensor":
             pass
+        elif kind == "sun":
+            n = kv.get("n", "")
+            if not n.strip().isdigit() or int(n) > MAX_DIM:
+                raise bad("sun needs n=")
+            a.n = int(n)
+            if "mf" in kv:
+                if not kv["mf"].strip().isdigit() or not 1 <= int(kv["mf"]) <= 100:
+                    raise bad("sun mf= is 1..100")
+                a.mf = int(kv["mf"])
         elif kind == "pixel":
             try:
                 a.width, a.height = int(kv["width"]), int(kv["height"])
@@ -1053,6 +1064,8 @@ class Axis:
             return 144 * self.mf * self.mf + 1 + (self.ground != "none")
         if self.kind == "sensor":
             return None if self.points is None else len(self.points)
+        if self.kind == "sun":
+            return self.n
         if self.kind == "pixel":
             return self.width * self.height
         if self.kind == "time":
@@ -1071,6 +1084,8 @@ class Axis:
                 last = first + count
         if self.kind == "time" and self._times is None and not (self.step or 0) > 0:
             raise LumxError("%s: time axis without a positive step" % what)
+        if self.kind == "sun" and (self.suns is None or len(self.suns) != self.n):
+            raise LumxError("%s: sun axis of n=%d without as many directions" % (what, self.n))
         c = self.size
         if c is not None and n is not None and c != n:
             raise LumxError('%s: axis "%s" describes %d entries, the dimension is %d'
@@ -1119,6 +1134,8 @@ class Axis:
             return ["ground" if i == g else "patch %d" % i for i in range(n)]
         if k == "klems":
             return ["bin %d" % i for i in range(n)]
+        if k == "sun":
+            return ["sun %d" % i for i in range(n)]
         if k == "pixel":
             return ["x%d y%d" % (i % self.width, i // self.width) for i in range(n)]
         return [str(i) for i in range(n)]
@@ -1190,6 +1207,13 @@ class _Header:
                     raise LumxError("metadata line %d: %s needs a sensor axis and 6 numbers a "
                                     "point" % (no, key))
                 ax.points = pts.reshape(-1, 6)
+                return
+            if sub == ".suns":
+                d = _numbers(val, "metadata line %d" % no)
+                if ax.kind != "sun" or len(d) != 3 * ax.n or not np.all(np.isfinite(d)):
+                    raise LumxError("metadata line %d: %s needs a sun axis and 3 numbers a sun"
+                                    % (no, key))
+                ax.suns = d.reshape(-1, 3)
                 return
             if sub == ".view":
                 if ax.kind != "pixel":

@@ -14,7 +14,7 @@ typedef struct sky_args {
     lumx_skyvec_opts vo;
     lumx_weather_opts wo;
     const char *to, *at, *cie, *sensors;
-    int mf, ng, perez, site, units;
+    int mf, ng, perez, site, units, suns, colour;
     int sky_opt; /* a sky option was given (refused with --sensors) */
     double g[3], pz[2];
 } sky_args;
@@ -96,7 +96,8 @@ static const cli_opt sky_opts[] = {
     {"ground", 'g', CLI_CALL, CLI_WHOLE(sky_args), "R[,G,B]", "ground reflectance [0.2]",
      .parse = parse_ground, .expect = "R or R,G,B (>= 0)", SKY},
     {"color", 'c', CLI_CALL, CLI_AT(sky_args, so.skycolor), "R,G,B",
-     "sky colour [0.960,1.004,1.118]", .parse = parse_color, .expect = "R,G,B (>= 0)", SKY},
+     "sky colour [0.960,1.004,1.118]", .parse = parse_color, .expect = "R,G,B (>= 0)",
+     CLI_SEEN(sky_args, colour)},
     {"rotate", 'r', CLI_DOUBLE, CLI_AT(sky_args, so.rotation), "DEG",
      "turn the sky counter-clockwise about the zenith [0]", .expect = "degrees", SKY},
     {"sun-only", 'd', CLI_FLAG, CLI_AT(sky_args, so.sun_only), NULL,
@@ -116,6 +117,9 @@ static const cli_opt sky_opts[] = {
      "missing values (9999) become 0, counted (else an error)", SKY},
     {"clamp", 0, CLI_FLAG, CLI_AT(sky_args, wo.clamp), NULL,
      "negative or impossible values are clamped, counted\n(else an error)", SKY},
+    {"suns", 0, CLI_FLAG, CLI_AT(sky_args, suns), NULL,
+     "the sun alone at sun resolution (see above); with -m N\nthe MF:N patch centres",
+     SKY},
     {"to", 0, CLI_STR, CLI_AT(sky_args, to), "FMT",
      "lmx, ascii, float, double [from OUT's extension;\n- = lmx]"},
     {"sensors", 0, CLI_STR, CLI_AT(sky_args, sensors), "FILE"},
@@ -161,7 +165,14 @@ void usage_sky(FILE *f)
           "columns = the patches of MF:N (ground first, the lower hemisphere), the\n"
           "irradiance per unit patch radiance, integrated exactly over each patch\n"
           "(a row sums to pi).  `lumx timestep DC SKY | lumx lux -` is the sensors'\n"
-          "illuminance.\n\n"
+          "illuminance.\n"
+          "With --suns: the sun alone, for the direct sun of the five-phase method\n"
+          "and ASE: rows = suns, columns = time steps, the RGB radiance of a disc of\n"
+          "0.533 deg (gendaymtx -5 0.533 -d).  Without -m one row per time step with\n"
+          "the sun up and direct light, at the sun's own position (the suns of\n"
+          "gendaymtx -D); with -m N the centres of the MF:N patches the suns fall in\n"
+          "(gendaymtx -5 0.533 -d -m N, patches that never get a sun left out).  The\n"
+          "header's rows are the suns' directions, for lumx trace --suns.\n\n"
           "Sky options (gendaymtx's letters):\n",
           f);
     cli_help(f, sky_opts);
@@ -278,7 +289,7 @@ int cmd_sky(int argc, char **argv)
     vo.dew_point = so.dew_point;
     const char *to = a.to, *at = a.at, *cie = a.cie, *sensors = a.sensors;
     int mf = a.mf, ng = a.ng, perez = a.perez, site = a.site, units = a.units;
-    int sky_opt = a.sky_opt || perez || site;
+    int sky_opt = a.sky_opt || perez || site || a.colour;
     const double *g = a.g, *pz = a.pz;
     int nargs = st.nops;
     if (sensors) {
@@ -297,6 +308,11 @@ int cmd_sky(int argc, char **argv)
     if (at ? nargs != 1 : nargs != 2) {
         ret = cli_usage_error(&st, usage_sky, at ? "with --at, expected OUT only"
                                                  : "expected WEATHER and OUT (or --at)");
+        goto out;
+    }
+    if (a.suns && (at || ng || a.colour || so.sky_only)) {
+        ret = cli_usage_error(&st, usage_sky, "--suns takes no --at, -g, -c or -s (the sun "
+                                              "alone)");
         goto out;
     }
     if (!at && (cie || perez || site)) {
@@ -392,6 +408,16 @@ int cmd_sky(int argc, char **argv)
             ret = cli_fail(&st, rc);
             goto out;
         }
+        if (a.suns) {
+            rc = lumx_sun_matrix_new(&src, w, &so, mf, &st.opts);
+            if (rc < 0) {
+                ret = cli_fail(&st, rc);
+                lumx_weather_free(w);
+                goto out;
+            }
+            report(&st, w, NULL);
+            goto emit;
+        }
         so.mf = mf ? mf : 1;
         lumx_opts mo = st.opts;
         if (f != LUMX_FMT_LMX && !mo.tile_rows) {
@@ -415,6 +441,7 @@ int cmd_sky(int argc, char **argv)
         if (lumx_sky_matrix_info(src, &si) == 0)
             report(&st, w, &si);
     }
+emit:
     ret = cli_emit(&st, src, outp, f);
     lumx_weather_free(w);
 out:

@@ -173,10 +173,11 @@ int lumx_axis_copy(lumx_axis *dst, const lumx_axis *src)
     dst->times = NULL;
     dst->sel = NULL;
     if (src->points) {
-        dst->points = lumx_malloc_array(src->npoints * 6, sizeof(double));
+        size_t per = src->kind == LUMX_AXIS_SUN ? 3 : 6;
+        dst->points = lumx_malloc_array(src->npoints * per, sizeof(double));
         if (!dst->points)
             goto oom;
-        memcpy(dst->points, src->points, src->npoints * 6 * sizeof(double));
+        memcpy(dst->points, src->points, src->npoints * per * sizeof(double));
     }
     if (src->view && !(dst->view = lumx_strdup(src->view)))
         goto oom;
@@ -210,6 +211,7 @@ uint64_t lumx_axis_count(const lumx_axis *a)
     case LUMX_AXIS_SKY: return a->mf > 0 ? sky_count(a->mf, a->ground) : LUMX_UNKNOWN;
     case LUMX_AXIS_SENSOR: return a->points ? a->npoints : LUMX_UNKNOWN;
     case LUMX_AXIS_PIXEL: return (uint64_t)a->width * a->height;
+    case LUMX_AXIS_SUN: return a->nbins;
     case LUMX_AXIS_TIME:
         if (a->sel) {
             uint64_t n = 0;
@@ -241,6 +243,9 @@ int lumx_axis_check(const lumx_axis *a, uint64_t n, const char *what)
     }
     if (a->kind == LUMX_AXIS_TIME && !a->times && !(a->step > 0))
         return lumx_fail(LUMX_EFORMAT, "%s: time axis without a positive step", what);
+    if (a->kind == LUMX_AXIS_SUN && (!a->points || a->npoints != a->nbins))
+        return lumx_fail(LUMX_EFORMAT, "%s: sun axis of n=%llu without as many directions", what,
+                         (unsigned long long)a->nbins);
     uint64_t c = lumx_axis_count(a);
     if (c != LUMX_UNKNOWN && n != LUMX_UNKNOWN && c != n) {
         char d[256];
@@ -298,6 +303,13 @@ char *lumx_axis_describe(const lumx_axis *a, char *buf, size_t size)
         else
             snprintf(buf, size, "sensor");
         break;
+    case LUMX_AXIS_SUN:
+        if (a->mf)
+            snprintf(buf, size, "sun (%llu of the mf=%d patch centres)",
+                     (unsigned long long)a->nbins, a->mf);
+        else
+            snprintf(buf, size, "sun (%llu positions)", (unsigned long long)a->nbins);
+        break;
     case LUMX_AXIS_PIXEL:
         snprintf(buf, size, "pixel %ux%u%s%s", a->width, a->height, a->view ? " view " : "",
                  a->view ? a->view : "");
@@ -342,6 +354,11 @@ int lumx_axis_chain(const lumx_axis *a, uint64_t na, const lumx_axis *b, uint64_
         ok = a->mf == b->mf && a->ground == b->ground;
     } else if (ok && a->kind == LUMX_AXIS_PIXEL) {
         ok = a->width == b->width && a->height == b->height;
+    } else if (ok && a->kind == LUMX_AXIS_SUN) {
+        /* coefficients of one set of suns apply only to those suns */
+        ok = a->mf == b->mf && a->points && b->points && a->npoints == b->npoints;
+        for (uint64_t i = 0; ok && i < a->npoints; i++)
+            ok = vec_close(a->points + 3 * i, b->points + 3 * i);
     }
     if (ok)
         return 0;
@@ -540,6 +557,11 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
     case LUMX_AXIS_PIXEL:
         lumx_sbuf_printf(&tmp, "pixel width=%u height=%u", a->width, a->height);
         break;
+    case LUMX_AXIS_SUN:
+        lumx_sbuf_printf(&tmp, "sun n=%llu", (unsigned long long)a->nbins);
+        if (a->mf)
+            lumx_sbuf_printf(&tmp, " mf=%d", a->mf);
+        break;
     case LUMX_AXIS_TIME:
         lumx_sbuf_printf(&tmp, "time n=%llu", (unsigned long long)a->nfull);
         /* without a positive step there is no regular series to write (a
@@ -567,6 +589,12 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
         snprintf(key, sizeof key, "%s.points", name);
         lumx_sbuf_printf(b, "%s=", key);
         for (uint64_t i = 0; i < a->npoints * 6; i++)
+            lumx_sbuf_printf(b, i ? " %.17g" : "%.17g", a->points[i]);
+        lumx_sbuf_putc(b, '\n');
+    }
+    if (a->kind == LUMX_AXIS_SUN && a->points) {
+        lumx_sbuf_printf(b, "%s.suns=", name);
+        for (uint64_t i = 0; i < a->npoints * 3; i++)
             lumx_sbuf_printf(b, i ? " %.17g" : "%.17g", a->points[i]);
         lumx_sbuf_putc(b, '\n');
     }
@@ -740,6 +768,14 @@ static int parse_axis(lumx_axis *a, const char *name, const char *desc)
             return axis_fail(name, desc, "ground= is first, last or none");
     } else if (kl == 6 && !strncmp(desc, "sensor", 6)) {
         a->kind = LUMX_AXIS_SENSOR;
+    } else if (kl == 3 && !strncmp(desc, "sun", 3)) {
+        a->kind = LUMX_AXIS_SUN;
+        if (!desc_get(desc, "n", v, sizeof v) || lumx_parse_u64(v, &a->nbins) < 0 ||
+            a->nbins > LUMX_MAX_DIM)
+            return axis_fail(name, desc, "sun needs n=");
+        if (desc_get(desc, "mf", v, sizeof v) &&
+            (lumx_parse_int(v, &a->mf) < 0 || a->mf < 1 || a->mf > 100))
+            return axis_fail(name, desc, "sun mf= is 1..100");
     } else if (kl == 5 && !strncmp(desc, "pixel", 5)) {
         a->kind = LUMX_AXIS_PIXEL;
         char w[32], hh[32];
@@ -872,6 +908,22 @@ int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len)
                 free(ax->points);
                 ax->points = pts;
                 ax->npoints = np / 6;
+            } else if (rc != LUMX_ENOMEM) {
+                rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
+            }
+        } else if (ax && !strcmp(key + 4, ".suns")) {
+            double *d;
+            uint64_t nd;
+            rc = parse_doubles(val, &d, &nd, LUMX_MAX_DIM);
+            if (rc == 0 && (ax->kind != LUMX_AXIS_SUN || nd != 3 * ax->nbins)) {
+                free(d);
+                rc = lumx_fail(LUMX_EFORMAT,
+                               "metadata line %d: %s needs a sun axis and 3 numbers a sun", line,
+                               key);
+            } else if (rc == 0) {
+                free(ax->points);
+                ax->points = d;
+                ax->npoints = nd / 3;
             } else if (rc != LUMX_ENOMEM) {
                 rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
             }

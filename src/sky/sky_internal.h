@@ -10,6 +10,8 @@
 #include "lumx/lumx_sky.h"
 
 #define SKY_PI 3.14159265358979323846
+/* Radiance's SUN_ANG_DEG / 2: the sun disc's angular radius, degrees */
+#define SKY_SUN_HALF_DEG (0.533 / 2.)
 #define SKY_EFFICACY 179.0 /* lm/W of equal-energy white (Radiance's WHTEFFICACY) */
 
 /* Patch geometry as gendaymtx's rh_init stores it: single precision angles
@@ -60,10 +62,19 @@ typedef struct sky_col {
     double caz, saz; /* cos, sin of the sun azimuth */
     double sf;       /* normalisation / 179 */
     float ground[3];
+    double dir_illum; /* the direct normal illuminance (lux; -O1: 179 x W m-2) */
     int nsun;
     uint32_t sun_patch[4];
     float sun_add[4][3];
 } sky_col;
+
+/* The steps of every record of w (gendaymtx's sequential state resolved),
+ * the "unusually bright" warnings counted into info (sky_matrix.c). */
+void sky_steps_prepare(const lumx_weather *w, const lumx_sky_opts *so, sky_step *all,
+                       lumx_sky_info *info);
+/* The time axis of a sky's columns: w's series with the site; with keep,
+ * the kept entries selected. */
+int sky_time_axis(lumx_axis *a, const lumx_weather *w, const uint8_t *keep);
 
 int sky_model_init(sky_model *m, int mf, const lumx_sky_opts *so, lumx_weather_units units);
 void sky_model_free(sky_model *m);

@@ -19,7 +19,7 @@
 #include "../common/source_internal.h"
 #include "sky_internal.h"
 
-#define SUN_HALF_DEG (0.533 / 2.)
+
 
 typedef struct sky_src {
     lumx_source base;
@@ -192,7 +192,7 @@ int lumx_sky_matrix_info(const lumx_source *src, lumx_sky_info *info)
 
 /* The time axis of the columns: the whole series with the site; with
  * daylight_only, the selected entries as ranges. */
-static int time_axis(lumx_axis *a, const lumx_weather *w, const uint8_t *keep)
+int sky_time_axis(lumx_axis *a, const lumx_weather *w, const uint8_t *keep)
 {
     lumx_axis_init(a);
     a->kind = LUMX_AXIS_TIME;
@@ -235,6 +235,56 @@ static int time_axis(lumx_axis *a, const lumx_weather *w, const uint8_t *keep)
     return 0;
 }
 
+/* The sequential part of gendaymtx's loop, record by record: one step per
+ * record of w into all[0..w->n), the warnings counted into info. */
+void sky_steps_prepare(const lumx_weather *w, const lumx_sky_opts *so, sky_step *all,
+                       lumx_sky_info *info)
+{
+    int leap_day = 0;
+    float hist[2] = {-100, -100};
+    double dew = 11.0;
+    info->nsteps = w->n;
+    for (size_t i = 0; i < w->n; i++) {
+        const lumx_weather_rec *r = &w->rec[i];
+        sky_step *st = &all[i];
+        if (!isnan(r->dew)) {
+            if (hist[0] < -99)
+                hist[0] = hist[1] = r->dew;
+            dew = (1. / 3.) * (hist[0] + hist[1] + r->dew);
+            hist[0] = hist[1];
+            hist[1] = r->dew;
+        } else {
+            hist[0] = -100;
+        }
+        st->dew = isnan(so->dew_point) ? dew : so->dew_point;
+        if (r->month == 2 && r->day == 29) {
+            st->jd = 60;
+            leap_day = 1;
+        } else {
+            st->jd = lumx_sun_julian(r->month, r->day) + leap_day;
+        }
+        double azi;
+        lumx_sun_position(w->lat, w->lon, w->tz, st->jd, (double)r->hour, &st->alt, &azi);
+        st->azi = azi - so->rotation * (SKY_PI / 180.);
+        st->sun_in_sky = st->alt > -SKY_SUN_HALF_DEG * (SKY_PI / 180.);
+        if (w->units == LUMX_WEATHER_DHOR_DHI) {
+            /* gendaymtx: global = v1 + v2 (float), direct = global - diffuse */
+            float glob = r->dir + r->dif;
+            st->dir = (float)(glob - r->dif);
+        } else {
+            st->dir = r->dir;
+        }
+        st->dif = r->dif;
+        double bright = w->units == LUMX_WEATHER_ILLUM ? 20. * SKY_EFFICACY : 20.;
+        if (!st->sun_in_sky && st->dir + st->dif > 1e-4 && st->dir > bright) {
+            if (!info->nbright++)
+                snprintf(info->first_bright, sizeof info->first_bright,
+                         "line %llu: direct %g with the sun down", (unsigned long long)r->line,
+                         st->dir);
+        }
+    }
+}
+
 int lumx_sky_matrix_new(lumx_source **out, const lumx_weather *w, const lumx_sky_opts *so,
                         const lumx_opts *o)
 {
@@ -269,53 +319,9 @@ int lumx_sky_matrix_new(lumx_source **out, const lumx_weather *w, const lumx_sky
     }
     if (rc < 0)
         goto fail;
-    /* the sequential part of gendaymtx's loop, record by record */
-    {
-        int leap_day = 0;
-        float hist[2] = {-100, -100};
-        double dew = 11.0;
-        s->info.nsteps = w->n;
-        for (size_t i = 0; i < w->n; i++) {
-            const lumx_weather_rec *r = &w->rec[i];
-            sky_step *st = &all[i];
-            if (!isnan(r->dew)) {
-                if (hist[0] < -99)
-                    hist[0] = hist[1] = r->dew;
-                dew = (1. / 3.) * (hist[0] + hist[1] + r->dew);
-                hist[0] = hist[1];
-                hist[1] = r->dew;
-            } else {
-                hist[0] = -100;
-            }
-            st->dew = isnan(so->dew_point) ? dew : so->dew_point;
-            if (r->month == 2 && r->day == 29) {
-                st->jd = 60;
-                leap_day = 1;
-            } else {
-                st->jd = lumx_sun_julian(r->month, r->day) + leap_day;
-            }
-            double azi;
-            lumx_sun_position(w->lat, w->lon, w->tz, st->jd, (double)r->hour, &st->alt, &azi);
-            st->azi = azi - so->rotation * (SKY_PI / 180.);
-            st->sun_in_sky = st->alt > -SUN_HALF_DEG * (SKY_PI / 180.);
-            if (w->units == LUMX_WEATHER_DHOR_DHI) {
-                /* gendaymtx: global = v1 + v2 (float), direct = global - diffuse */
-                float glob = r->dir + r->dif;
-                st->dir = (float)(glob - r->dif);
-            } else {
-                st->dir = r->dir;
-            }
-            st->dif = r->dif;
-            keep[i] = !so->daylight_only || st->sun_in_sky;
-            double bright = w->units == LUMX_WEATHER_ILLUM ? 20. * SKY_EFFICACY : 20.;
-            if (!st->sun_in_sky && st->dir + st->dif > 1e-4 && st->dir > bright) {
-                if (!s->info.nbright++)
-                    snprintf(s->info.first_bright, sizeof s->info.first_bright,
-                             "line %llu: direct %g with the sun down", (unsigned long long)r->line,
-                             st->dir);
-            }
-        }
-    }
+    sky_steps_prepare(w, so, all, &s->info);
+    for (size_t i = 0; i < w->n; i++)
+        keep[i] = !so->daylight_only || all[i].sun_in_sky;
     /* the kept steps are the columns */
     s->steps = lumx_malloc_array(w->n, sizeof *s->steps);
     if (!s->steps) {
@@ -336,7 +342,7 @@ int lumx_sky_matrix_new(lumx_source **out, const lumx_weather *w, const lumx_sky
     h->rows.kind = LUMX_AXIS_SKY;
     h->rows.mf = so->mf;
     h->rows.ground = LUMX_GROUND_FIRST;
-    if ((rc = time_axis(&h->cols, w, so->daylight_only ? keep : NULL)) < 0)
+    if ((rc = sky_time_axis(&h->cols, w, so->daylight_only ? keep : NULL)) < 0)
         goto fail;
     {
         char ll[96];

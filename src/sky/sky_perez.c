@@ -413,6 +413,7 @@ void sky_col_prepare(const sky_model *m, const sky_step *st, sky_col *c, float *
         }
         c->sf = p.diff_illum / norm * (1. / SKY_EFFICACY);
     }
+    c->dir_illum = p.dir_illum;
     if (p.dir_illum <= 1e-4 || !m->sun_on)
         return;
     /* the sun into the 4 nearest patch centres, weights 1 / (1.002 - cos) */

@@ -53,3 +53,12 @@
 0 | . | $LUMX sky -q --clamp -m 1 $FIX/epw-dew-80.epw s.lmx && $LUMX min --over cols s.lmx | $LUMX min --over rows - --to ascii | tail -1 | awk 'NR == 1 { ok = $1 >= 0 && $2 >= 0 && $3 >= 0 } END { exit !(NR == 1 && ok) }'
 # found by fuzzing (UBSan): a month of 1e300 reached an int conversion
 1 | bad date | printf 'place x\nlatitude 37.7\nlongitude 122.2\ntime_zone 120\nsite_elevation 0\nweather_data_file_units 1\n1e300 1 12.5 100 100\n' > w.wea && $LUMX sky -m 1 w.wea s.lmx
+
+# the sun matrix (lumx sky --suns): one row per lit step, or the MF patches that get a sun;
+# the values and directions are checked in suns.sh
+0 | sun (13 positions) | $LUMX sky --suns $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+0 | sun (13 of the mf=6 patch centres) | $LUMX sky --suns -m 6 $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+0 | time 15 of 24 steps | $LUMX sky --suns -u $FIX/ok-day.epw s.lmx && $LUMX info s.lmx
+2 | --suns takes no --at, -g, -c or -s | $LUMX sky --suns -g .3 $FIX/ok-day.epw s.lmx
+# sun coefficients chain only with the same suns: a sky matrix or other suns are refused
+1 | bases do not chain | $LUMX sky --suns $FIX/ok-day.epw s.lmx && $LUMX sky --suns -m 1 $FIX/ok-day.epw p.lmx && $LUMX transpose s.lmx -o st.lmx && $LUMX matmul st.lmx p.lmx -o x.lmx

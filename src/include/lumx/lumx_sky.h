@@ -147,6 +147,22 @@ LUMX_NODISCARD int lumx_sky_matrix_new(lumx_source **out, const lumx_weather *w,
 /* Counters of a sky matrix source (LUMX_EARG for another source). */
 LUMX_NODISCARD int lumx_sky_matrix_info(const lumx_source *s, lumx_sky_info *info);
 
+/* The sun alone at sun resolution, for the direct-sun part of the five-phase
+ * method and for ASE: rows = suns, columns = the time steps (as the sky
+ * matrix's, `so->daylight_only` too), RGB radiance of a disc of 0.533 deg
+ * (solid angle pi (0.2665 pi/180)^2, gendaymtx -5 0.533): the direct normal
+ * illuminance / 179 / that solid angle, times the sun colour (1,1,1).
+ *   suns_mf = 0: one sun per lit step (the sun up, > -0.2665 deg, and direct
+ *     > 1e-4), at its own position, as gendaymtx -D writes them;
+ *   suns_mf = n: the centres of the Reinhart MF:n patches, each lit step's sun
+ *     in the nearest one, as gendaymtx -5 0.533 -d -m n puts it; only the
+ *     patches that receive a sun are rows.
+ * Rows: a sun axis with the directions (and mf=n).  Each column has at most
+ * one nonzero row; tiles without a sun are zero tiles.  so->mf, the sky and
+ * ground colours and sun_only / sky_only are not used. */
+LUMX_NODISCARD int lumx_sun_matrix_new(lumx_source **out, const lumx_weather *w,
+                                       const lumx_sky_opts *so, int suns_mf, const lumx_opts *o);
+
 /* ---- one moment: sky vectors ------------------------------------------------ */
 
 typedef enum lumx_skyvec_type {

@@ -41,7 +41,8 @@ typedef enum lumx_axis_kind {
     LUMX_AXIS_SKY,       /* Tregenza/Reinhart sky patches */
     LUMX_AXIS_SENSOR,    /* sensor points */
     LUMX_AXIS_PIXEL,     /* image pixels, scanlines top to bottom */
-    LUMX_AXIS_TIME       /* time steps */
+    LUMX_AXIS_TIME,      /* time steps */
+    LUMX_AXIS_SUN        /* sun positions (directions towards the sun) */
 } lumx_axis_kind;
 
 typedef enum lumx_klems {
@@ -76,7 +77,10 @@ typedef struct lumx_axis {
     int mf;
     lumx_ground ground;
 
-    /* SENSOR: optional positions and directions, 6 doubles per sensor. */
+    /* SENSOR: optional positions and directions, 6 doubles per sensor.
+     * SUN: nbins suns, `points` their unit directions towards the sun (3
+     * doubles per sun, x east, y north, z up), npoints of them once read;
+     * mf > 0 when they are the centres of Reinhart MF:mf patches. */
     double *points;
     uint64_t npoints;
 
