@@ -330,7 +330,8 @@ liblumx_core_la_SOURCES += \
 	src/trace/trace_internal.h \
 	src/trace/trace_sample.c \
 	src/trace/trace_geom.c \
-	src/trace/trace_run.c
+	src/trace/trace_run.c \
+	src/trace/trace_sun.c
 lumxinclude_HEADERS += src/include/lumx/lumx_trace.h
 lumx_SOURCES += src/cli/cmd_trace.c
 unit_tests += tests/unit/test_trace
@@ -341,7 +342,7 @@ unit_tests += tests/unit/test_trace_ref
 tests_unit_test_trace_ref_SOURCES = tests/unit/test_trace_ref.c tests/unit/testutil.h
 tests_unit_test_trace_ref_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_trace_ref_LDADD = $(UNIT_LDADD)
-cli_tests += tests/cli/trace.tst
+cli_tests += tests/cli/trace.tst tests/cli/suns_trace.sh
 EXTRA_DIST += bench/bench_trace.sh bench/trace_err.c
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_scene

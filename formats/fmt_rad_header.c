@@ -268,7 +268,17 @@ int rad_hdr_write(lumx_stream *s, const lumx_header *h, const char *vars, const 
                       (n == 10 && !strncmp(p, "cols=index", 10)) ||
                       (n == 13 && !strncmp(p, "units=unknown", 13)) ||
                       (n == 18 && !strncmp(p, "components=unknown", 18));
-        if (structural && !trivial && n < 2000) {
+        /* a sun axis is nothing without its directions: when they do not
+         * fit a header line the axis goes too (it reads back as an index) */
+        int lost = 0;
+        if (n > 8 && (!strncmp(p, "rows=sun ", 9) || !strncmp(p, "cols=sun ", 9))) {
+            char key[16];
+            snprintf(key, sizeof key, "\n%.4s.suns=", p);
+            const char *d = strstr(meta, key);
+            const char *dn = d ? strchr(d + 1, '\n') : NULL;
+            lost = !d || (size_t)((dn ? dn : end) - (d + 1)) >= 2000;
+        }
+        if (structural && !trivial && !lost && n < 2000) {
             lumx_sbuf_puts(&b, "lumx.");
             lumx_sbuf_add(&b, p, n);
             lumx_sbuf_putc(&b, '\n');

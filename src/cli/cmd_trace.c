@@ -74,7 +74,7 @@ bad:
 typedef struct trace_args {
     lumx_trace_opts to;
     int daylight, resume;
-    const char *sensors, *view, *outp, *fmt;
+    const char *sensors, *view, *outp, *fmt, *suns;
     uint32_t res[2];
     win_arg win[MAXWIN];
     size_t nwin;
@@ -118,6 +118,12 @@ static const cli_opt trace_opts[] = {
      "V: rows pixels of a view (a .vf file or options such as\n"
      "\"-vf room.vf -vh 60\"), scanlines top to bottom; radiance\n"
      "per unit window radiance, averaged over each pixel"},
+    {"suns", 0, CLI_STR, CLI_AT(trace_args, suns), "SUNS",
+     "with --sensors: C_ds, direct sun only: rows sensors,\n"
+     "columns the suns of SUNS (lumx sky --suns); irradiance\n"
+     "per unit sun radiance through glass and trans, shadowed\n"
+     "by everything else; no --window; --samples = directions\n"
+     "over each sun disc [64]"},
     {"res", 0, CLI_CALL, CLI_AT(trace_args, res), "WxH",
      "image size for --view [512x512, reduced to the view's\naspect as vwrays -x -y does]",
      .parse = parse_res, .expect = "WxH (1..16384)"},
@@ -177,7 +183,8 @@ static const cli_opt trace_opts[] = {
 
 void usage_trace(FILE *f)
 {
-    fputs("Usage: lumx trace MODE --window SPEC [options] -o OUT SCENE...\n\n"
+    fputs("Usage: lumx trace MODE --window SPEC [options] -o OUT SCENE...\n"
+          "       lumx trace --sensors FILE --suns SUNS [--samples N] -o OUT SCENE...\n\n"
           "Trace a Radiance scene (polygon ring sphere cylinder cone and their inverses;\n"
           "plastic metal trans glass glow light source alias; !genbox and !xform lines\n"
           "are interpreted, nothing is executed) into matrices with a Monte Carlo error\n"
@@ -246,6 +253,53 @@ static int view_ray(void *ud, uint32_t x, uint32_t y, double u, double v, double
     return lumx_view_ray(&vu->v, ix, iy, org, dir, NULL) ? 0 : 1;
 }
 
+/* lumx trace --sensors F --suns SUNS: the direct sun coefficients. */
+static int trace_suns(cli_state *st, const trace_args *a, lumx_format f)
+{
+    lumx_scene *sc = NULL;
+    lumx_source *sun = NULL, *src = NULL;
+    double *pts = NULL;
+    uint64_t npts = 0;
+    lumx_trace_sun_stats ts;
+    if (a->to.samples > 65536)
+        return cli_usage_error(st, usage_trace, "--samples: with --suns at most 65536 a sun");
+    int rc = lumx_scene_new(&sc);
+    for (int k = 0; k < st->nops && rc == 0; k++)
+        rc = lumx_scene_load(sc, st->ops[k], &st->opts);
+    if (rc == 0)
+        rc = lumx_points_read(a->sensors, &pts, &npts, &st->opts);
+    int ret = 0;
+    if (rc == 0 && (ret = cli_open_input(st, a->suns, &sun)) != 0)
+        goto out;
+    if (rc == 0) {
+        rc = lumx_trace_suns(&src, &ts, sc, pts, npts, &lumx_source_header(sun)->rows,
+                             a->to.samples ? (unsigned)a->to.samples : 64, &st->opts);
+        if (rc == LUMX_EARG) {
+            char why[512];
+            snprintf(why, sizeof why, "%s", lumx_errmsg());
+            rc = lumx_fail(LUMX_EFORMAT, "%s: %s", a->suns, why);
+        }
+    }
+    if (rc < 0) {
+        ret = cli_fail(st, rc);
+        goto out;
+    }
+    if (f == LUMX_FMT_AUTO && (f = lumx_format_from_name(a->outp)) == LUMX_FMT_AUTO)
+        f = LUMX_FMT_LMX;
+    ret = cli_emit(st, src, a->outp, f);
+    if (ret == 0 && !st->quiet)
+        fprintf(stderr,
+                "lumx trace: suns: %llu sensors x %llu suns, %u directions a disc, %.2f s, "
+                "%.3g rays; %llu sensor-suns lit, %llu of them in a penumbra\n",
+                (unsigned long long)ts.rows, (unsigned long long)ts.cols, ts.disc, ts.seconds,
+                (double)ts.rays, (unsigned long long)ts.lit, (unsigned long long)ts.partial);
+out:
+    lumx_source_free(sun);
+    lumx_scene_free(sc);
+    free(pts);
+    return ret;
+}
+
 static int out_name(char *buf, size_t n, const char *pat, const char *name)
 {
     const char *p = strstr(pat, "%s");
@@ -280,6 +334,20 @@ int cmd_trace(int argc, char **argv)
         goto out;
     }
     int mode = a.daylight ? MODE_DAYLIGHT : sensors ? MODE_SENSORS : view ? MODE_VIEW : 0;
+    if (a.suns) {
+        if (mode != MODE_SENSORS || nwin || !outp || st.nops < 1 || resume || cli_mpi_wanted(0)) {
+            ret = cli_usage_error(&st, usage_trace, "--suns takes --sensors, -o OUT and scene "
+                                                    "files, no --window (and no MPI)");
+            goto out;
+        }
+        lumx_format f = LUMX_FMT_AUTO;
+        if (fmt && lumx_format_parse(fmt, &f) < 0) {
+            ret = cli_usage_error(&st, usage_trace, "%s", lumx_errmsg());
+            goto out;
+        }
+        ret = trace_suns(&st, &a, f);
+        goto out;
+    }
     if (!mode || !nwin || !outp || st.nops < 1) {
         ret = cli_usage_error(&st, usage_trace, "expected a mode (--daylight, --sensors, --view), --window, -o OUT and scene files");
         goto out;

@@ -53,6 +53,20 @@ static inline double v_maxabs(const double *a)
     return fmax(fabs(a[0]), fmax(fabs(a[1]), fabs(a[2])));
 }
 
+/* An orthonormal basis around unit n without branches on near-axis cases
+ * (Duff et al., "Building an orthonormal basis, revisited", JCGT 2017). */
+static inline void tr_tangent_frame(const double *n, double *u, double *w)
+{
+    double sg = copysign(1.0, n[2]);
+    double a = -1.0 / (sg + n[2]), b = n[0] * n[1] * a;
+    u[0] = 1 + sg * n[0] * n[0] * a;
+    u[1] = sg * b;
+    u[2] = -sg * n[0];
+    w[0] = b;
+    w[1] = sg + n[1] * n[1] * a;
+    w[2] = -n[1];
+}
+
 /* ---- primitives and the BVH -------------------------------------------------------- */
 
 enum {
@@ -122,6 +136,12 @@ void tr_prim_normal(const tr_prim *p, const double *q, double *n);
 /* Intersect one primitive (for window pdf evaluation); 1 = hit, *t set. */
 int tr_prim_hit(const tr_geom *g, const tr_prim *p, const double *o, const double *d, double tmin,
                 double tmax, double *t);
+
+/* Materials (trace_run.c): whether shadow rays pass m (glass, pure specular
+ * trans), and the straight-through transmission of m for direction d at a
+ * surface of geometric normal gn (Radiance's glass.c / normal.c). */
+int tr_mat_transparent(const sc_material *m);
+void tr_transmission(const sc_material *m, const double *d, const double *gn, double ts[3]);
 
 /* ---- sampling ------------------------------------------------------------------------ */
 

@@ -186,20 +186,6 @@ typedef struct bsdf {
 
 static double avg3(const double *c) { return (c[0] + c[1] + c[2]) / 3; }
 
-/* An orthonormal basis around unit n without branches on near-axis cases
- * (Duff et al., "Building an orthonormal basis, revisited", JCGT 2017). */
-static void tangent_frame(const double *n, double *u, double *w)
-{
-    double sg = copysign(1.0, n[2]);
-    double a = -1.0 / (sg + n[2]), b = n[0] * n[1] * a;
-    u[0] = 1 + sg * n[0] * n[0] * a;
-    u[1] = sg * b;
-    u[2] = -sg * n[0];
-    w[0] = b;
-    w[1] = sg + n[1] * n[1] * a;
-    w[2] = -n[1];
-}
-
 /* Set up the BSDF of material m for a ray with direction d hitting geometric
  * normal gn. */
 static void bsdf_setup(bsdf *b, const sc_material *m, const double *d, const double *gn)
@@ -272,7 +258,7 @@ static void bsdf_setup(bsdf *b, const sc_material *m, const double *d, const dou
         }
         b->rs_pure = b->ts_pure = pure;
         if (!pure)
-            tangent_frame(b->n, b->u, b->w);
+            tr_tangent_frame(b->n, b->u, b->w);
         break;
     }
     }
@@ -287,6 +273,19 @@ static void bsdf_setup(bsdf *b, const sc_material *m, const double *d, const dou
     }
     for (int k = 0; k < 4; k++)
         b->p[k] /= s;
+}
+
+int tr_mat_transparent(const sc_material *m)
+{
+    return m && (m->type == SM_GLASS || (m->type == SM_TRANS && m->a[4] * m->a[4] <= FTINY &&
+                                         m->a[5] > 0 && m->a[6] > 0));
+}
+
+void tr_transmission(const sc_material *m, const double *d, const double *gn, double ts[3])
+{
+    bsdf b;
+    bsdf_setup(&b, m, d, gn);
+    memcpy(ts, b.ts, sizeof b.ts);
 }
 
 static int bsdf_has_smooth(const bsdf *b)
@@ -354,7 +353,7 @@ static void bsdf_eval(const bsdf *b, const double *l, double *fc, double *pdf)
 static void cos_hemi(const double *n, double u0, double u1, double *d)
 {
     double u[3], w[3];
-    tangent_frame(n, u, w);
+    tr_tangent_frame(n, u, w);
     double r = sqrt(u0), ph = 2 * M_PI * u1;
     double x = r * cos(ph), y = r * sin(ph), z = sqrt(fmax(0, 1 - u0));
     for (int k = 0; k < 3; k++)
@@ -1639,9 +1638,7 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
     for (size_t i = 0; i < c->geom.nprim; i++) {
         tr_prim *pr = &c->geom.prim[i];
         const sc_material *m = mat_of(c, pr->mat);
-        if (pr->group < 0 && m &&
-            (m->type == SM_GLASS || (m->type == SM_TRANS && m->a[4] * m->a[4] <= FTINY &&
-                                     m->a[5] > 0 && m->a[6] > 0)))
+        if (pr->group < 0 && tr_mat_transparent(m))
             pr->flags |= TP_TRANSP;
     }
     size_t col = 0;

@@ -46,3 +46,10 @@
 2 | --res: expected WxH | $LUMX trace --view v.vf --res 0x5 --window g -o i.lmx s.rad
 # D for two windows in one run: each its own matrix and frame; cosine sampling (rfluxmtx) runs too
 0 | rows:        klems full (145 bins) normal=-1,0,0 up=0,0,1 | printf 'void polygon ws 0 0 12 .5 0 1 .5 0 2 3.5 0 2 3.5 0 1\nvoid polygon we 0 0 12 4 1 1 4 1 2 4 5 2 4 5 1\n' > d.rad && $LUMX trace -q --daylight --window ws --window we --klems-sampling cosine --samples 16 -o 'd_%s.lmx' d.rad && $LUMX info d_ws.lmx | grep normal=0,1,0 > /dev/null && $LUMX info d_we.lmx
+
+# direct sun coefficients (--suns; the values are checked against the analytic sun in suns_trace.sh)
+0 | sun (13 positions) | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX trace -q --sensors f.pts --suns s.lmx -o c.lmx w.rad && $LUMX info c.lmx
+2 | --suns takes --sensors, -o OUT and scene files, no --window | printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX trace --sensors f.pts --suns s.lmx --window w -o c.lmx x.rad
+1 | not a sun axis with directions | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX sky -q -m 1 $FIX/ok-day.epw s.lmx && $LUMX trace --sensors f.pts --suns s.lmx -o c.lmx w.rad
+# same bytes for any thread count (no random numbers)
+0 | same | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n1 2 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX trace -q --threads 1 --sensors f.pts --suns s.lmx -o a.lmx w.rad && $LUMX trace -q --threads 2 --sensors f.pts --suns s.lmx -o b.lmx w.rad && $LUMX cmp --exact a.lmx b.lmx

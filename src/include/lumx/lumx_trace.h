@@ -191,6 +191,30 @@ LUMX_NODISCARD int lumx_trace_pixels(lumx_trace_result **out, const lumx_scene *
                                      const lumx_window_spec *win, size_t nwin,
                                      const lumx_trace_opts *to, const lumx_opts *o);
 
+/* Direct sun coefficients C_ds (the five-phase method, ASE): rows = sensors
+ * (6 doubles each), columns = the suns of `suns` (a sun axis: lumx sky
+ * --suns), the irradiance at a sensor per unit radiance of a sun disc of
+ * 0.533 deg: pi r^2 (r = 0.2665 deg, the solid angle gendaymtx -5 0.533 and
+ * lumx sky --suns divide by) x the mean over `disc` directions spread evenly
+ * over the disc (a Vogel spiral, the same for every sun) of
+ * transmission x max(0, n.d), a direction counting only when nothing opaque
+ * is in the way: light passes glass and pure specular trans (their angular
+ * transmission, as Radiance's shadow rays), nothing else, and nothing is
+ * reflected.  So C_ds . S_sun is the direct-sun irradiance (RGB), penumbrae
+ * resolved to 1/disc.  Deterministic: no random numbers; the same bytes for
+ * any thread count (o->threads). */
+typedef struct lumx_trace_sun_stats {
+    uint64_t rows, cols;
+    unsigned disc;     /* directions per sensor and sun */
+    uint64_t rays;     /* shadow rays cast */
+    uint64_t lit;      /* elements with some sun */
+    uint64_t partial;  /* of them, partly shaded (a penumbra) */
+    double seconds;
+} lumx_trace_sun_stats;
+LUMX_NODISCARD int lumx_trace_suns(lumx_source **out, lumx_trace_sun_stats *st,
+                                   const lumx_scene *sc, const double *pts, uint64_t npts,
+                                   const lumx_axis *suns, unsigned disc, const lumx_opts *o);
+
 size_t lumx_trace_ngroups(const lumx_trace_result *r);
 const char *lumx_trace_group_name(const lumx_trace_result *r, size_t g);
 /* Header of group g's matrix (axes, units coefficient, rgb, and the error
