@@ -26,3 +26,11 @@ summary() {
         [ -e "$f" ] && printf '  %-26s %10s bytes\n' "$f" "$(wc -c < "$f")"
     done
 }
+# glass_rad TVIS: a Radiance glass pane in the bundled room's opening with
+# normal transmittance TVIS (transmissivity by the Radiance reference
+# manual's conversion), for the direct sun of `lumx trace --suns`
+glass_rad() {
+    awk -v T="$1" 'BEGIN { tn = (sqrt(.8402528435 + .0072522239 * T * T) - .9166530661) / .0036261119 / T
+        printf "void glass pane_glass\n0\n0\n3 %.6f %.6f %.6f\n\n", tn, tn, tn
+        print "pane_glass polygon pane\n0\n0\n12  0.5 0 1   0.5 0 2   3.5 0 2   3.5 0 1" }'
+}

@@ -6,7 +6,9 @@
 # glazing lumx makes itself (TVIS, 0.7).  It traces D and V, computes the
 # annual illuminance at 15 workplane sensors and the annual metrics (with a
 # heat map), renders one moment as HDR, EXR and a false-colour PNG, and says
-# where everything went and how long each step took.
+# where everything went and how long each step took.  sDA comes from
+# V.T.D.S; ASE from the direct sun alone at sun resolution, C_ds.S_sun (lumx
+# sky --suns, lumx trace --suns through the same pane as Radiance glass).
 #
 #   examples/default/run.sh path/to/lumx [OUTDIR]
 #   environment: WEATHER, LAT, LON, TZ, TVIS, MOMENT ("MM DD HH:MM"), SAMPLES
@@ -42,8 +44,14 @@ step "V: window -> the pixels of room.vf, 160x120" \
     -o Vimg.lmx "$R/room.mat" "$R/room.rad" "$R/window.rad"
 step "annual illuminance: V.T.D.S, then lux (15 sensors x 8760 h)" \
     sh -c "'$L' timestep V.lmx T.lmx D.lmx sky.lmx | '$L' lux - -o illuminance.lmx"
-step "annual metrics: DA300, cDA, UDI, sDA300/50% over 08-18 h, heat map" \
-    "$L" metrics illuminance.lmx -o metrics.txt --heatmap heatmap.png
+step "sun: the sun alone, one row per lit hour, 0.533 deg discs" \
+    "$L" sky -q --suns weather.in suns.lmx
+glass_rad "$TVIS" > glass.rad
+step "C_ds: the direct sun at the 15 sensors through the glass (64 rays a disc)" \
+    "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx -o Cds.lmx \
+    "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
+step "annual metrics: DA300, cDA, UDI, sDA300/50% over 08-18 h; ASE1000,250 from C_ds.S_sun; heat map" \
+    "$L" metrics illuminance.lmx --suns Cds.lmx,suns.lmx -o metrics.txt --heatmap heatmap.png
 step "one moment ($MOMENT): a CIE clear sky at the site, MF:4" \
     "$L" sky -q --at "$MOMENT" -m 4 --lat "$LAT" --lon "$LON" --tz "$TZ" moment_sky.lmx
 step "rendering of the moment: Vimg.T.D.s as HDR, EXR and a false-colour PNG" \
@@ -54,5 +62,5 @@ step "rendering of the moment: Vimg.T.D.s as HDR, EXR and a false-colour PNG" \
 
 echo
 cat metrics.txt | sed -n '1p;$p'
-summary weather.in sky.lmx T.lmx glazing.xml D.lmx V.lmx Vimg.lmx illuminance.lmx metrics.txt \
+summary weather.in sky.lmx T.lmx glazing.xml D.lmx V.lmx Vimg.lmx illuminance.lmx suns.lmx Cds.lmx metrics.txt \
     heatmap.png moment_sky.lmx moment.lmx moment.hdr moment.exr moment.png

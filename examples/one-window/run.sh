@@ -63,6 +63,15 @@ fi
 step "one sky: Dec 21 15:00, CIE clear with sun, MF:4" \
     "$L" sky -q --at "12 21 15:00" -m 4 dec21.lmx
 step "a year of skies: $(basename "$WEA"), MF:4" "$L" sky -q -m 4 "$WEA" year.lmx
+# ASE (LM-83) counts the direct sun alone, at sun resolution and without
+# operable shades: through the clear pane as Radiance glass, whichever T
+step "the year's suns: one row per lit hour, 0.533 deg discs" "$L" sky -q --suns "$WEA" suns.lmx
+glass_rad 0.7 > glass.rad
+step "C_ds: the direct sun at the 5 workplane sensors through the clear pane" \
+    "$L" trace -q --sensors "$here/sensors.pts" --suns suns.lmx -o Cds.lmx \
+    "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
+step "the direct sun alone: C_ds.S_sun in lux (5 sensors x 8760 h), for ASE" \
+    sh -c "'$L' timestep Cds.lmx suns.lmx | '$L' lux - -o direct.lmx"
 
 # columns of the 21st of each month at 12:30 (a typical year, hour 12 = step 12)
 frames=$(awk 'BEGIN { split("0 31 59 90 120 151 181 212 243 273 304 334", f);
@@ -76,7 +85,7 @@ for F in clear blinds fabric; do
         sh -c "'$L' timestep V.lmx T_$F.lmx D.lmx dec21.lmx | '$L' lux - --to ascii -o dec21_$F.txt"
     step "$F: annual illuminance (5 sensors x 8760 h) and metrics" \
         sh -c "'$L' timestep V.lmx T_$F.lmx D.lmx year.lmx | '$L' lux - -o year_$F.lmx &&
-               '$L' metrics year_$F.lmx -o metrics_$F.txt"
+               '$L' metrics year_$F.lmx --direct direct.lmx -o metrics_$F.txt"
     step "$F: rendering of Dec 21 15:00" \
         sh -c "'$L' timestep Vimg.lmx T_$F.lmx D.lmx dec21.lmx -o moment_$F.lmx &&
                '$L' image convert moment_$F.lmx moment_$F.hdr &&
@@ -99,5 +108,5 @@ paste dec21_clear.txt dec21_blinds.txt dec21_fabric.txt | sed '1,/^[[:space:]]*$
 for F in clear blinds fabric; do
     printf '%-7s %s\n' "$F:" "$(tail -1 metrics_$F.txt | sed 's/^# grid: //')"
 done
-summary DC_roof.lmx D.lmx V.lmx Vimg.lmx T_clear.lmx T_blinds.lmx T_fabric.lmx dec21.lmx year.lmx \
+summary DC_roof.lmx D.lmx V.lmx Cds.lmx suns.lmx direct.lmx Vimg.lmx T_clear.lmx T_blinds.lmx T_fabric.lmx dec21.lmx year.lmx \
     year_clear.lmx year_blinds.lmx year_fabric.lmx moment_clear.png sheet_clear.png

@@ -6,10 +6,11 @@
 
 #include "cli.h"
 #include "lumx/lumx_image.h"
+#include "lumx/lumx_ops.h"
 
 typedef struct metrics_args {
     lumx_metrics_opts mo;
-    const char *outp, *occf, *directf, *weightf, *heatmap;
+    const char *outp, *occf, *directf, *weightf, *heatmap, *sunsf;
     int csv;
     double hmax;
 } metrics_args;
@@ -52,6 +53,33 @@ static int parse_ase(const cli_opt *o, void *m, const char *s)
     return 0;
 }
 
+/* --suns CDS,SUNS: the direct-sun irradiance C_ds . S_sun, as a product
+ * (streamed into the metrics; the axes must chain: the same suns). */
+static int direct_sun(cli_state *st, const char *arg, lumx_source **out)
+{
+    const char *comma = strchr(arg, ','); /* checked by the caller */
+    char *cds = cli_strdup(arg);
+    if (!cds)
+        return cli_fail(st, LUMX_ENOMEM);
+    cds[comma - arg] = 0;
+    lumx_source *ops[2] = {NULL, NULL};
+    int ret = cli_open_input(st, cds, &ops[0]);
+    if (ret == 0 && (ret = cli_open_input(st, comma + 1, &ops[1])) != 0) {
+        lumx_source_free(ops[0]);
+        ops[0] = NULL;
+    }
+    free(cds);
+    if (ret)
+        return ret;
+    int sensor_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_SENSOR;
+    lumx_matmul_opts mo = {0};
+    int rc = lumx_matmul_new(out, ops, 2, &mo, &st->opts);
+    /* sensor coefficients times radiance: irradiance, as timestep makes it */
+    if (rc == 0 && sensor_rows && lumx_source_header(*out)->units == LUMX_UNITS_RADIANCE)
+        rc = lumx_source_set_units(*out, LUMX_UNITS_IRRADIANCE);
+    return rc < 0 ? cli_fail(st, rc) : 0;
+}
+
 static const cli_opt metrics_opts[] = {
     CLI_COL(23),
     {"occupied", 0, CLI_CALL, CLI_AT(metrics_args, mo), "H0-H1", "occupied hours of the day [8-18]",
@@ -68,7 +96,11 @@ static const cli_opt metrics_opts[] = {
     {"ase", 0, CLI_CALL, CLI_AT(metrics_args, mo), "LUX,HOURS", "ASE [1000,250]",
      .parse = parse_ase, .expect = "LUX,HOURS"},
     {"direct", 0, CLI_STR, CLI_AT(metrics_args, directf), "FILE",
-     "direct-sun-only illuminance, for ASE"},
+     "direct-sun-only illuminance (or RGB irradiance), for ASE"},
+    {"suns", 0, CLI_STR, CLI_AT(metrics_args, sunsf), "CDS,SUNS",
+     "for ASE: the direct sun is C_ds . S_sun, the sun\n"
+     "coefficients of lumx trace --suns times the sun matrix of\n"
+     "lumx sky --suns (instead of --direct)"},
     {"weights", 0, CLI_STR, CLI_AT(metrics_args, weightf), "FILE",
      "area per sensor (N x 1 matrix) for sDA and ASE"},
     {"strict", 0, CLI_FLAG, CLI_AT(metrics_args, mo.strict), NULL,
@@ -104,7 +136,12 @@ void usage_metrics(FILE *f)
           "         (UDI-a), above HI (exceeded)  [Nabil & Mardaljevic, 100-3000 lux]\n"
           "  sDA    fraction of sensors (area-weighted) with DA >= 50 % [IES LM-83]\n"
           "  ASE    fraction of sensors with more than 250 h of direct sun >= 1000 lux\n"
-          "         [LM-83]; needs --direct, the direct-sun-only illuminance\n\n"
+          "         [LM-83]; needs the direct-sun-only illuminance: --direct, or\n"
+          "         --suns C_ds,S_sun to form it here\n"
+          "Which matrix feeds which metric: ILLUMINANCE (V.T.D.S, DC.S or the\n"
+          "five-phase total: all light, the sun smeared or not) gives DA, cDA, UDI,\n"
+          "sDA; ASE counts only the sun at sun resolution, C_ds.S_sun (LM-83 asks\n"
+          "for it without operable shades: trace C_ds through the bare glazing).\n\n"
           "Options:\n",
           f);
     cli_help(f, metrics_opts);
@@ -190,6 +227,15 @@ int cmd_metrics(int argc, char **argv)
         ret = cli_usage_error(&st, usage_metrics, "expected one illuminance matrix");
         goto out;
     }
+    if (directf && a.sunsf) {
+        ret = cli_usage_error(&st, usage_metrics, "give --direct or --suns, not both");
+        goto out;
+    }
+    const char *comma = a.sunsf ? strchr(a.sunsf, ',') : NULL;
+    if (a.sunsf && (!comma || comma == a.sunsf || !comma[1] || strchr(comma + 1, ','))) {
+        ret = cli_usage_error(&st, usage_metrics, "--suns: expected CDS,SUNS");
+        goto out;
+    }
     lumx_source *ill = NULL, *dir = NULL;
     double *occv = NULL, *wv = NULL;
     uint8_t *occ = NULL;
@@ -197,6 +243,8 @@ int cmd_metrics(int argc, char **argv)
         goto out;
     uint64_t N = lumx_source_header(ill)->ncols;
     if (directf && (ret = cli_open_input(&st, directf, &dir)) != 0)
+        goto done;
+    if (a.sunsf && (ret = direct_sun(&st, a.sunsf, &dir)) != 0)
         goto done;
     if (occf) {
         if ((ret = read_vector(&st, occf, N, &occv)) != 0)
@@ -297,7 +345,7 @@ int cmd_metrics(int argc, char **argv)
             fprintf(t.f, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
                              100 * m.ase);
         else
-            fputs("; ASE not computed (needs --direct)", t.f);
+            fputs("; ASE not computed (needs --direct or --suns)", t.f);
         fputc('\n', t.f);
     }
     size_t tlen;

@@ -25,7 +25,9 @@
 #    ../shared/reference/room1 (the same room, traced by Radiance), the blind
 #    on Dec 21 15:00 against the product of Radiance's matrices with its
 #    high-quality V (photocells_uhq.vmx, blinds30.xml, window_mf4_nr.dmx,
-#    dec21_15h_mf4.vec: 1998 / 1028 / 371 / 242 / 173 lux), within 9 %.  The
+#    dec21_15h_mf4.vec: 1998 / 1028 / 371 / 242 / 173 lux), within 9 %.
+#    ASE from the example's own C_ds.S_sun: more direct-sun hours at 1 m than
+#    at 5 m, and the same ASE for the three fenestrations (bare glazing).  The
 #    README's 1962 / 1016 / 371 / 219 / 175 come from photocells.vmx, whose
 #    noise puts sensor 4 9 % low: against them our result was 11 % high on
 #    average over 40 seeds.  Our D with 4096 samples a bin and V with 16384
@@ -116,6 +118,17 @@ if DSAMPLES=4096 VSAMPLES=16384 QUICK=1 RES=48x36 SAMPLES=16 sh "$E/one-window/r
     else
         skip "example 1 against Radiance (room1): ../shared/ is not present (expected at ${SHARED:-?})"
     fi
+    # ASE from lumx alone (C_ds.S_sun through the bare pane, the same for every
+    # fenestration): computed, and the sensor 1 m from the window gets more
+    # hours of direct sun >= 1000 lux than the one at 5 m (the opening,
+    # z 1-2 m, seen from 0.8 m high: the sun must stand 11-50 deg high at 1 m,
+    # 2-14 deg at 5 m); deterministic (no noise in C_ds)
+    awk '!/^#/ { print $12 }' metrics_clear.txt > ase.v
+    check "example 1: ASE hours fall from 1 m to 5 m ($(tr '\n' ' ' < ase.v))" \
+        'NR == 1 { a = $1 } { b = $1 } END { exit !(NR == 5 && a > b && a > 250) }' ase.v
+    check "example 1: ASE reported for every fenestration, the same (bare glazing)" \
+        'FNR == 1 { nf++ } /^# grid:/ { if (!match($0, /ASE1000,250 [0-9.]+ %/)) bad = 1; a[nf] = substr($0, RSTART, RLENGTH) }
+         END { exit bad || nf != 3 || a[1] != a[2] || a[2] != a[3] }' metrics_clear.txt metrics_blinds.txt metrics_fabric.txt
     # the frames are named by their time step in the year (Jan 21 12:30 is step 492, Dec 21 12:30 step 8508)
     for f in moment_clear.hdr moment_clear.png sheet_clear.png seq_clear_0492.hdr seq_clear_8508.hdr; do
         [ -s "$f" ] || bad "example 1: $f missing"

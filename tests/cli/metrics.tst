@@ -27,3 +27,10 @@
 # bad weights are data errors; an image (radiance) is not an illuminance matrix
 1 | weight 1 is -1 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48x1 --range 500:500 --cols "$T" a.lmx && printf '#?RADIANCE\nNROWS=2\nNCOLS=1\nNCOMP=1\nFORMAT=ascii\n\n1\n-1\n' > w.txt && $LUMX metrics --weights w.txt a.lmx
 1 | not illuminance or irradiance | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48 --units radiance --cols "$T" a.lmx && $LUMX metrics a.lmx
+
+# ASE from the sun matrices: --suns C_ds,S_sun forms the direct sun itself, the same table as
+# --direct with the product made by timestep; other suns do not chain; one of the two only
+0 | same | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon roof 0 0 12 -100 -100 1 100 -100 1 100 100 1 -100 100 1\n' > w.rad && printf '2 1 0.05 0 0 1\n500 0 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX trace -q --sensors f.pts --suns s.lmx -o c.lmx w.rad && $LUMX timestep c.lmx s.lmx -o d.lmx && $LUMX metrics --occupied 0-24 --ase 1000,1 --direct d.lmx d.lmx -o a.txt && $LUMX metrics --occupied 0-24 --ase 1000,1 --suns c.lmx,s.lmx d.lmx -o b.txt && cmp a.txt b.txt && grep -q 'ASE1000,1 50.0 %' b.txt && echo same
+1 | bases do not chain | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX sky -q --suns -m 1 $FIX/ok-day.epw p.lmx && $LUMX trace -q --sensors f.pts --suns s.lmx -o c.lmx w.rad && $LUMX timestep c.lmx s.lmx -o d.lmx && $LUMX metrics --suns c.lmx,p.lmx d.lmx
+2 | give --direct or --suns, not both | $LUMX metrics --suns c.lmx,s.lmx --direct d.lmx d.lmx
+2 | --suns: expected CDS,SUNS | $LUMX metrics --suns c.lmx d.lmx
