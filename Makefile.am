@@ -209,6 +209,7 @@ liblumx_core_la_SOURCES += \
 	src/kern/kern.h \
 	src/kern/kern_gemm.c \
 	src/ops/op_matmul.c \
+	src/ops/op_sunprod.c \
 	src/ops/ops_internal.h \
 	src/ops/op_arith.c \
 	src/ops/op_comp.c \

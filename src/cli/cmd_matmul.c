@@ -98,6 +98,12 @@ static int make_product(cli_state *st, const product_args *a, char **names, size
     int sensor_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_SENSOR;
     int pixel_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_PIXEL;
     lumx_units sky = lumx_source_header(ops[n - 1])->units;
+    /* a sun matrix (one sun a column) times its coefficients: kept sparse */
+    if (timestep && n == 2 && !a->mo.force &&
+        lumx_source_header(ops[1])->rows.kind == LUMX_AXIS_SUN) {
+        rc = lumx_sun_product_new(out, ops[0], ops[1], &st->opts);
+        return rc < 0 ? cli_fail(st, rc) : 0;
+    }
     rc = lumx_matmul_new(out, ops, n, &a->mo, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);

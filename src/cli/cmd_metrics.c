@@ -53,8 +53,8 @@ static int parse_ase(const cli_opt *o, void *m, const char *s)
     return 0;
 }
 
-/* --suns CDS,SUNS: the direct-sun irradiance C_ds . S_sun, as a product
- * (streamed into the metrics; the axes must chain: the same suns). */
+/* --suns CDS,SUNS: the direct-sun irradiance C_ds . S_sun (the axes must
+ * chain: the same suns). */
 static int direct_sun(cli_state *st, const char *arg, lumx_source **out)
 {
     const char *comma = strchr(arg, ','); /* checked by the caller */
@@ -71,12 +71,7 @@ static int direct_sun(cli_state *st, const char *arg, lumx_source **out)
     free(cds);
     if (ret)
         return ret;
-    int sensor_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_SENSOR;
-    lumx_matmul_opts mo = {0};
-    int rc = lumx_matmul_new(out, ops, 2, &mo, &st->opts);
-    /* sensor coefficients times radiance: irradiance, as timestep makes it */
-    if (rc == 0 && sensor_rows && lumx_source_header(*out)->units == LUMX_UNITS_RADIANCE)
-        rc = lumx_source_set_units(*out, LUMX_UNITS_IRRADIANCE);
+    int rc = lumx_sun_product_new(out, ops[0], ops[1], &st->opts);
     return rc < 0 ? cli_fail(st, rc) : 0;
 }
 

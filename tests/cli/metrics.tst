@@ -34,3 +34,6 @@
 1 | bases do not chain | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX sky -q --suns -m 1 $FIX/ok-day.epw p.lmx && $LUMX trace -q --sensors f.pts --suns s.lmx -o c.lmx w.rad && $LUMX timestep c.lmx s.lmx -o d.lmx && $LUMX metrics --suns c.lmx,p.lmx d.lmx
 2 | give --direct or --suns, not both | $LUMX metrics --suns c.lmx,s.lmx --direct d.lmx d.lmx
 2 | --suns: expected CDS,SUNS | $LUMX metrics --suns c.lmx d.lmx
+# the direct-sun product keeps the sun matrix sparse (timestep and metrics --suns): the values
+# of the general matmul, bit for bit, and a year of hourly suns fits in 64 MiB
+0 | same | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon roof 0 0 12 -1 -1 1 1 -1 1 1 1 1 -1 1 1\n' > w.rad && printf '0 0 0.05 0 0 1\n0.9 0.9 0.05 0 0 1\n500 0 0.05 0 0 1\n' > f.pts && $LUMX weather --clear y.wea && $LUMX sky -q --suns y.wea s.lmx && $LUMX trace -q --sensors f.pts --suns s.lmx --samples 16 -o c.lmx w.rad && $LUMX timestep --mem 64M c.lmx s.lmx -o a.lmx && $LUMX matmul c.lmx s.lmx -o b.lmx && $LUMX cmp --exact a.lmx b.lmx && $LUMX info a.lmx | grep 'units:       irradiance' > /dev/null && echo same

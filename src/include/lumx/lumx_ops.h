@@ -93,6 +93,17 @@ typedef struct lumx_matmul_info {
  * the first operand may have an unknown row count (it is streamed). */
 LUMX_NODISCARD int lumx_matmul_new(lumx_source **out, lumx_source **ops, size_t n,
                                    const lumx_matmul_opts *mo, const lumx_opts *o);
+/* C_ds . S_sun for a sun matrix (lumx sky --suns): at most one nonzero row
+ * in each column of `sun`, so column c of the product is column r(c) of
+ * `cds` times the sun's value, one float64 product rounded once (the bytes
+ * matmul gives, without holding S_sun dense: a year of hourly suns is
+ * ~4400 x 8760).  Memory: cds and the output, as float64 and float32.
+ * Takes ownership of both (even on failure).  The axes must chain; a column
+ * with two suns is an error (use matmul).  Units as timestep gives them:
+ * sensor rows times radiance are irradiance. */
+LUMX_NODISCARD int lumx_sun_product_new(lumx_source **out, lumx_source *cds, lumx_source *sun,
+                                        const lumx_opts *o);
+
 /* What the product did (complete after the source has ended). */
 LUMX_NODISCARD int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info);
 
