@@ -720,6 +720,32 @@ static int parse_doubles(const char *s, double **out, uint64_t *n, uint64_t limi
     return 0;
 }
 
+/* rows.points / cols.points (6 numbers a sensor) and rows.suns / cols.suns
+ * (3 a sun, as many as the axis's n=) into the axis. */
+static int parse_point_list(lumx_axis *ax, const char *key, const char *val, int line)
+{
+    int sun = !strcmp(key + 4, ".suns");
+    unsigned per = sun ? 3 : 6;
+    double *d;
+    uint64_t nd;
+    int rc = parse_doubles(val, &d, &nd, LUMX_MAX_DIM);
+    if (rc == LUMX_ENOMEM)
+        return rc;
+    if (rc < 0)
+        return lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
+    if (ax->kind != (sun ? LUMX_AXIS_SUN : LUMX_AXIS_SENSOR) || nd % per ||
+        (sun && nd != 3 * ax->nbins)) {
+        free(d);
+        return lumx_fail(LUMX_EFORMAT, "metadata line %d: %s needs a %s axis and %u numbers a %s",
+                         line, key, sun ? "sun" : "sensor", per, sun ? "sun" : "point");
+    }
+    free(ax->points);
+    ax->points = d;
+    ax->npoints = nd / per;
+    return 0;
+}
+
+
 static int axis_fail(const char *name, const char *desc, const char *why)
 {
     return lumx_fail(LUMX_EFORMAT, "metadata: %s=\"%s\": %s", name, desc, why);
@@ -895,38 +921,8 @@ int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len)
                                                                                      : NULL;
         if (ax && key[4] == 0) {
             rc = parse_axis(ax, key, val);
-        } else if (ax && !strcmp(key + 4, ".points")) {
-            double *pts;
-            uint64_t np;
-            rc = parse_doubles(val, &pts, &np, LUMX_MAX_DIM);
-            if (rc == 0 && (ax->kind != LUMX_AXIS_SENSOR || np % 6)) {
-                free(pts);
-                rc = lumx_fail(LUMX_EFORMAT,
-                               "metadata line %d: %s needs a sensor axis and 6 numbers a point",
-                               line, key);
-            } else if (rc == 0) {
-                free(ax->points);
-                ax->points = pts;
-                ax->npoints = np / 6;
-            } else if (rc != LUMX_ENOMEM) {
-                rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
-            }
-        } else if (ax && !strcmp(key + 4, ".suns")) {
-            double *d;
-            uint64_t nd;
-            rc = parse_doubles(val, &d, &nd, LUMX_MAX_DIM);
-            if (rc == 0 && (ax->kind != LUMX_AXIS_SUN || nd != 3 * ax->nbins)) {
-                free(d);
-                rc = lumx_fail(LUMX_EFORMAT,
-                               "metadata line %d: %s needs a sun axis and 3 numbers a sun", line,
-                               key);
-            } else if (rc == 0) {
-                free(ax->points);
-                ax->points = d;
-                ax->npoints = nd / 3;
-            } else if (rc != LUMX_ENOMEM) {
-                rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
-            }
+        } else if (ax && (!strcmp(key + 4, ".points") || !strcmp(key + 4, ".suns"))) {
+            rc = parse_point_list(ax, key, val, line);
         } else if (ax && !strcmp(key + 4, ".view")) {
             if (ax->kind != LUMX_AXIS_PIXEL)
                 rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: %s needs a pixel axis", line, key);

@@ -68,6 +68,24 @@ typedef struct sky_col {
     float sun_add[4][3];
 } sky_col;
 
+/* The tile of h's grid at cursor (*ti, *tj) in canonical order: its corner
+ * and size, the cursor moved on; 0 past the last tile. */
+static inline int sky_tile_step(const lumx_header *h, uint64_t *ti, uint64_t *tj, uint64_t *r0,
+                                uint64_t *c0, uint32_t *nr, uint32_t *nc)
+{
+    if (*ti >= lumx_header_tile_nrow(h))
+        return 0;
+    *r0 = *ti * h->tile_rows;
+    *c0 = *tj * h->tile_cols;
+    *nr = (uint32_t)LUMX_MIN((uint64_t)h->tile_rows, h->nrows - *r0);
+    *nc = (uint32_t)LUMX_MIN((uint64_t)h->tile_cols, h->ncols - *c0);
+    if (++*tj == lumx_header_tile_ncol(h)) {
+        *tj = 0;
+        ++*ti;
+    }
+    return 1;
+}
+
 /* The steps of every record of w (gendaymtx's sequential state resolved),
  * the "unusually bright" warnings counted into info (sky_matrix.c). */
 void sky_steps_prepare(const lumx_weather *w, const lumx_sky_opts *so, sky_step *all,

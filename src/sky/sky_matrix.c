@@ -130,23 +130,16 @@ static int compute(sky_src *s, uint64_t r0, uint64_t c0, uint32_t nr, uint32_t n
 static int sky_next(lumx_source *base, const lumx_chunk **out)
 {
     sky_src *s = (sky_src *)base;
-    const lumx_header *h = &base->hdr;
-    uint64_t ntr = lumx_header_tile_nrow(h), ntc = lumx_header_tile_ncol(h);
-    if (s->ti >= ntr)
+    uint64_t r0, c0;
+    uint32_t nr, nc;
+    if (!sky_tile_step(&base->hdr, &s->ti, &s->tj, &r0, &c0, &nr, &nc))
         return 0;
-    uint64_t r0 = s->ti * h->tile_rows, c0 = s->tj * h->tile_cols;
-    uint32_t nr = (uint32_t)LUMX_MIN((uint64_t)h->tile_rows, h->nrows - r0);
-    uint32_t nc = (uint32_t)LUMX_MIN((uint64_t)h->tile_cols, h->ncols - c0);
     LUMX_TRY(compute(s, r0, c0, nr, nc, s->tile, (size_t)nc * 3));
     int zero = 1;
     for (uint32_t j = 0; j < nc && zero; j++)
         zero = s->steps[c0 + j].dir + s->steps[c0 + j].dif <= 1e-4;
     s->chunk = (lumx_chunk){.row0 = r0, .col0 = c0, .nrows = nr, .ncols = nc, .ncomp = 3,
                             .dtype = LUMX_F32, .zero = zero, .data = s->tile};
-    if (++s->tj == ntc) {
-        s->tj = 0;
-        s->ti++;
-    }
     *out = &s->chunk;
     return 1;
 }

@@ -64,20 +64,13 @@ static int fill(const sun_src *s, uint64_t r0, uint64_t c0, uint64_t nr, uint64_
 static int sun_next(lumx_source *base, const lumx_chunk **out)
 {
     sun_src *s = (sun_src *)base;
-    const lumx_header *h = &base->hdr;
-    uint64_t ntr = lumx_header_tile_nrow(h), ntc = lumx_header_tile_ncol(h);
-    if (s->ti >= ntr)
+    uint64_t r0, c0;
+    uint32_t nr, nc;
+    if (!sky_tile_step(&base->hdr, &s->ti, &s->tj, &r0, &c0, &nr, &nc))
         return 0;
-    uint64_t r0 = s->ti * h->tile_rows, c0 = s->tj * h->tile_cols;
-    uint32_t nr = (uint32_t)LUMX_MIN((uint64_t)h->tile_rows, h->nrows - r0);
-    uint32_t nc = (uint32_t)LUMX_MIN((uint64_t)h->tile_cols, h->ncols - c0);
     int zero = fill(s, r0, c0, nr, nc, s->tile);
     s->chunk = (lumx_chunk){.row0 = r0, .col0 = c0, .nrows = nr, .ncols = nc, .ncomp = 3,
                             .dtype = LUMX_F32, .zero = zero, .data = s->tile};
-    if (++s->tj == ntc) {
-        s->tj = 0;
-        s->ti++;
-    }
     *out = &s->chunk;
     return 1;
 }

@@ -97,6 +97,30 @@ static void test_axes_roundtrip(void **state)
     assert_near(lumx_axis_time(&b.cols, 2), 1e5, 0, 0);
     lumx_header_free(&b);
     lumx_header_free(&h);
+
+    /* suns with their directions (and the MF they are patch centres of) chain
+     * only with the same directions */
+    lumx_header_init(&h);
+    h.rows.kind = LUMX_AXIS_INDEX;
+    h.cols.kind = LUMX_AXIS_SUN;
+    h.cols.nbins = h.cols.npoints = 2;
+    h.cols.mf = 6;
+    h.cols.points = calloc(6, sizeof(double));
+    h.cols.points[2] = 1;
+    h.cols.points[3] = 0.6;
+    h.cols.points[5] = 0.8;
+    h.ncols = 2;
+    roundtrip(&h, &b);
+    assert_int_equal(b.cols.kind, LUMX_AXIS_SUN);
+    assert_int_equal(lumx_axis_count(&b.cols), 2);
+    assert_int_equal(b.cols.mf, 6);
+    assert_true(b.cols.points[3] == 0.6 && b.cols.points[5] == 0.8);
+    assert_ok(lumx_axis_chain(&h.cols, 2, &b.cols, 2));
+    b.cols.points[3] = 0.8;
+    b.cols.points[5] = 0.6;
+    assert_true(lumx_axis_chain(&h.cols, 2, &b.cols, 2) < 0);
+    lumx_header_free(&b);
+    lumx_header_free(&h);
 }
 
 static void test_bad_metadata(void **state)
@@ -118,6 +142,10 @@ static void test_bad_metadata(void **state)
         "k=bad\\qescape\n",
         "units=parsecs\n",
         "rows=index\nrows.points=1 2 3\n", /* points on a non-sensor axis */
+        "rows=sun\n",                       /* no n= */
+        "rows=sun n=2 mf=0\n",
+        "rows=sun n=2\nrows.suns=0 0 1\n", /* fewer directions than suns */
+        "rows=sensor\nrows.suns=0 0 1\n",  /* suns on a sensor axis */
         "rows=time n=3 start=01-01T00:00 step=60\nrows.select=2-1\n",
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
