@@ -267,7 +267,7 @@ tests_unit_test_bsdf_SOURCES = tests/unit/test_bsdf.c tests/unit/testutil.h
 tests_unit_test_bsdf_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_bsdf_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/bsdf.tst tests/cli/bsdf_golden.sh
-EXTRA_DIST += bench/bench_sky.sh tests/fuzz/fuzz_weather.h tests/fuzz/fuzz_bsdf_xml.dict \
+EXTRA_DIST += bench/bench_sky.sh bench/bench_suns.sh tests/fuzz/fuzz_weather.h tests/fuzz/fuzz_bsdf_xml.dict \
 	tests/fuzz/fuzz_epw.dict tests/fuzz/fuzz_wea.dict
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_bsdf_xml tests/fuzz/fuzz_epw tests/fuzz/fuzz_wea
