@@ -226,6 +226,7 @@ liblumx_core_la_SOURCES += \
 	src/kern/kern.h \
 	src/kern/kern_gemm.c \
 	src/ops/op_matmul.c \
+	src/ops/op_sunprod.c \
 	src/ops/ops_internal.h \
 	src/ops/op_arith.c \
 	src/ops/op_comp.c \
@@ -264,6 +265,7 @@ liblumx_core_la_SOURCES += \
 	src/sky/sky_sun.c \
 	src/sky/sky_perez.c \
 	src/sky/sky_matrix.c \
+	src/sky/sky_suns.c \
 	src/sky/sky_vec.c
 liblumx_core_la_SOURCES += \
 	formats/fmt_bsdf_xml.c \
@@ -276,13 +278,13 @@ unit_tests += tests/unit/test_sky
 tests_unit_test_sky_SOURCES = tests/unit/test_sky.c tests/unit/testutil.h
 tests_unit_test_sky_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_sky_LDADD = $(UNIT_LDADD)
-cli_tests += tests/cli/sky.tst tests/cli/sky_golden.sh
+cli_tests += tests/cli/sky.tst tests/cli/sky_golden.sh tests/cli/suns.sh
 unit_tests += tests/unit/test_bsdf
 tests_unit_test_bsdf_SOURCES = tests/unit/test_bsdf.c tests/unit/testutil.h
 tests_unit_test_bsdf_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_bsdf_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/bsdf.tst tests/cli/bsdf_golden.sh
-EXTRA_DIST += bench/bench_sky.sh tests/fuzz/fuzz_weather.h tests/fuzz/fuzz_bsdf_xml.dict \
+EXTRA_DIST += bench/bench_sky.sh bench/bench_suns.sh tests/fuzz/fuzz_weather.h tests/fuzz/fuzz_bsdf_xml.dict \
 	tests/fuzz/fuzz_epw.dict tests/fuzz/fuzz_wea.dict
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_bsdf_xml tests/fuzz/fuzz_epw tests/fuzz/fuzz_wea
@@ -348,7 +350,8 @@ liblumx_core_la_SOURCES += \
 	src/trace/trace_internal.h \
 	src/trace/trace_sample.c \
 	src/trace/trace_geom.c \
-	src/trace/trace_run.c
+	src/trace/trace_run.c \
+	src/trace/trace_sun.c
 lumxinclude_HEADERS += src/include/lumx/lumx_trace.h
 lumx_SOURCES += src/cli/cmd_trace.c
 unit_tests += tests/unit/test_trace
@@ -359,7 +362,7 @@ unit_tests += tests/unit/test_trace_ref
 tests_unit_test_trace_ref_SOURCES = tests/unit/test_trace_ref.c tests/unit/testutil.h
 tests_unit_test_trace_ref_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_trace_ref_LDADD = $(UNIT_LDADD)
-cli_tests += tests/cli/trace.tst
+cli_tests += tests/cli/trace.tst tests/cli/suns_trace.sh
 EXTRA_DIST += bench/bench_trace.sh bench/trace_err.c
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_scene

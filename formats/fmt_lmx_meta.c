@@ -72,6 +72,11 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
     case LUMX_AXIS_PIXEL:
         lumx_sbuf_printf(&tmp, "pixel width=%u height=%u", a->width, a->height);
         break;
+    case LUMX_AXIS_SUN:
+        lumx_sbuf_printf(&tmp, "sun n=%llu", (unsigned long long)a->nbins);
+        if (a->mf)
+            lumx_sbuf_printf(&tmp, " mf=%d", a->mf);
+        break;
     case LUMX_AXIS_TIME:
         lumx_sbuf_printf(&tmp, "time n=%llu", (unsigned long long)a->nfull);
         /* without a positive step there is no regular series to write (a
@@ -99,6 +104,12 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
         snprintf(key, sizeof key, "%s.points", name);
         lumx_sbuf_printf(b, "%s=", key);
         for (uint64_t i = 0; i < a->npoints * 6; i++)
+            lumx_sbuf_printf(b, i ? " %.17g" : "%.17g", a->points[i]);
+        lumx_sbuf_putc(b, '\n');
+    }
+    if (a->kind == LUMX_AXIS_SUN && a->points) {
+        lumx_sbuf_printf(b, "%s.suns=", name);
+        for (uint64_t i = 0; i < a->npoints * 3; i++)
             lumx_sbuf_printf(b, i ? " %.17g" : "%.17g", a->points[i]);
         lumx_sbuf_putc(b, '\n');
     }
@@ -224,6 +235,32 @@ static int parse_doubles(const char *s, double **out, uint64_t *n, uint64_t limi
     return 0;
 }
 
+/* rows.points / cols.points (6 numbers a sensor) and rows.suns / cols.suns
+ * (3 a sun, as many as the axis's n=) into the axis. */
+static int parse_point_list(lumx_axis *ax, const char *key, const char *val, int line)
+{
+    int sun = !strcmp(key + 4, ".suns");
+    unsigned per = sun ? 3 : 6;
+    double *d;
+    uint64_t nd;
+    int rc = parse_doubles(val, &d, &nd, LUMX_MAX_DIM);
+    if (rc == LUMX_ENOMEM)
+        return rc;
+    if (rc < 0)
+        return lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
+    if (ax->kind != (sun ? LUMX_AXIS_SUN : LUMX_AXIS_SENSOR) || nd % per ||
+        (sun && nd != 3 * ax->nbins)) {
+        free(d);
+        return lumx_fail(LUMX_EFORMAT, "metadata line %d: %s needs a %s axis and %u numbers a %s",
+                         line, key, sun ? "sun" : "sensor", per, sun ? "sun" : "point");
+    }
+    free(ax->points);
+    ax->points = d;
+    ax->npoints = nd / per;
+    return 0;
+}
+
+
 static int axis_fail(const char *name, const char *desc, const char *why)
 {
     return lumx_fail(LUMX_EFORMAT, "metadata: %s=\"%s\": %s", name, desc, why);
@@ -272,6 +309,14 @@ static int parse_axis(lumx_axis *a, const char *name, const char *desc)
             return axis_fail(name, desc, "ground= is first, last or none");
     } else if (kl == 6 && !strncmp(desc, "sensor", 6)) {
         a->kind = LUMX_AXIS_SENSOR;
+    } else if (kl == 3 && !strncmp(desc, "sun", 3)) {
+        a->kind = LUMX_AXIS_SUN;
+        if (!desc_get(desc, "n", v, sizeof v) || lumx_parse_u64(v, &a->nbins) < 0 ||
+            a->nbins > LUMX_MAX_DIM)
+            return axis_fail(name, desc, "sun needs n=");
+        if (desc_get(desc, "mf", v, sizeof v) &&
+            (lumx_parse_int(v, &a->mf) < 0 || a->mf < 1 || a->mf > 100))
+            return axis_fail(name, desc, "sun mf= is 1..100");
     } else if (kl == 5 && !strncmp(desc, "pixel", 5)) {
         a->kind = LUMX_AXIS_PIXEL;
         char w[32], hh[32];
@@ -391,22 +436,8 @@ int lumx_header_meta_parse(lumx_header *h, const char *text, size_t len)
                                                                                      : NULL;
         if (ax && key[4] == 0) {
             rc = parse_axis(ax, key, val);
-        } else if (ax && !strcmp(key + 4, ".points")) {
-            double *pts;
-            uint64_t np;
-            rc = parse_doubles(val, &pts, &np, LUMX_MAX_DIM);
-            if (rc == 0 && (ax->kind != LUMX_AXIS_SENSOR || np % 6)) {
-                free(pts);
-                rc = lumx_fail(LUMX_EFORMAT,
-                               "metadata line %d: %s needs a sensor axis and 6 numbers a point",
-                               line, key);
-            } else if (rc == 0) {
-                free(ax->points);
-                ax->points = pts;
-                ax->npoints = np / 6;
-            } else if (rc != LUMX_ENOMEM) {
-                rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: bad number in %s", line, key);
-            }
+        } else if (ax && (!strcmp(key + 4, ".points") || !strcmp(key + 4, ".suns"))) {
+            rc = parse_point_list(ax, key, val, line);
         } else if (ax && !strcmp(key + 4, ".view")) {
             if (ax->kind != LUMX_AXIS_PIXEL)
                 rc = lumx_fail(LUMX_EFORMAT, "metadata line %d: %s needs a pixel axis", line, key);
