@@ -562,8 +562,14 @@ int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_
         lumx_sbuf_printf(&v, "BigEndian=%d\n", lumx_host_big_endian());
     if (sh->comps == LUMX_COMPS_SPECTRAL || sh->ncomp > 3) {
         const double *w = sh->wavelengths;
-        if (w[0] != 780 || w[1] != 588 || w[2] != 480 || w[3] != 380)
-            lumx_sbuf_printf(&v, "WAVELENGTH_SPLITS= %g %g %g %g\n", w[0], w[1], w[2], w[3]);
+        if (w[0] != 780 || w[1] != 588 || w[2] != 480 || w[3] != 380) {
+            lumx_sbuf_puts(&v, "WAVELENGTH_SPLITS=");
+            for (int k = 0; k < 4; k++) {
+                lumx_sbuf_putc(&v, ' ');
+                lumx_sbuf_putnum(&v, w[k]);
+            }
+            lumx_sbuf_putc(&v, '\n');
+        }
     }
     char *vars = lumx_sbuf_take(&v, NULL);
     if (!vars)

@@ -525,9 +525,10 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
         else
             lumx_sbuf_printf(&tmp, "klems basis=%llu", (unsigned long long)a->nbins);
         if (a->has_frame)
-            lumx_sbuf_printf(&tmp, " normal=%.17g,%.17g,%.17g up=%.17g,%.17g,%.17g",
-                             a->normal[0], a->normal[1], a->normal[2], a->up[0], a->up[1],
-                             a->up[2]);
+            for (int k = 0; k < 6; k++) {
+                lumx_sbuf_puts(&tmp, k == 0 ? " normal=" : k == 3 ? " up=" : ",");
+                lumx_sbuf_putnum(&tmp, k < 3 ? a->normal[k] : a->up[k - 3]);
+            }
         break;
     case LUMX_AXIS_SKY:
         lumx_sbuf_printf(&tmp, "sky mf=%d ground=%s", a->mf, ground_name(a->ground));
@@ -546,13 +547,19 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
          * header that lumx_header_check refuses; formatting stays parseable) */
         if (!a->times && a->step > 0) {
             lumx_time_format(a->start, a->year, t0, sizeof t0);
-            lumx_sbuf_printf(&tmp, " start=%s step=%.17g", t0, a->step);
+            lumx_sbuf_printf(&tmp, " start=%s step=", t0);
+            lumx_sbuf_putnum(&tmp, a->step);
         }
         if (a->year)
             lumx_sbuf_printf(&tmp, " year=%d", a->year);
-        if (a->has_site)
-            lumx_sbuf_printf(&tmp, " tz=%.17g lat=%.17g lon=%.17g elev=%.17g", a->tz, a->lat,
-                             a->lon, a->elev);
+        if (a->has_site) {
+            const char *k[] = {" tz=", " lat=", " lon=", " elev="};
+            const double v[] = {a->tz, a->lat, a->lon, a->elev};
+            for (int i = 0; i < 4; i++) {
+                lumx_sbuf_puts(&tmp, k[i]);
+                lumx_sbuf_putnum(&tmp, v[i]);
+            }
+        }
         break;
     }
     char *v = lumx_sbuf_take(&tmp, NULL);
@@ -566,8 +573,11 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
     if (a->kind == LUMX_AXIS_SENSOR && a->points) {
         snprintf(key, sizeof key, "%s.points", name);
         lumx_sbuf_printf(b, "%s=", key);
-        for (uint64_t i = 0; i < a->npoints * 6; i++)
-            lumx_sbuf_printf(b, i ? " %.17g" : "%.17g", a->points[i]);
+        for (uint64_t i = 0; i < a->npoints * 6; i++) {
+            if (i)
+                lumx_sbuf_putc(b, ' ');
+            lumx_sbuf_putnum(b, a->points[i]);
+        }
         lumx_sbuf_putc(b, '\n');
     }
     if (a->kind == LUMX_AXIS_PIXEL && a->view) {
@@ -576,8 +586,11 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
     }
     if (a->kind == LUMX_AXIS_TIME && a->times) {
         lumx_sbuf_printf(b, "%s.times=", name);
-        for (uint64_t i = 0; i < a->nfull; i++)
-            lumx_sbuf_printf(b, i ? " %.17g" : "%.17g", a->times[i]);
+        for (uint64_t i = 0; i < a->nfull; i++) {
+            if (i)
+                lumx_sbuf_putc(b, ' ');
+            lumx_sbuf_putnum(b, a->times[i]);
+        }
         lumx_sbuf_putc(b, '\n');
     }
     if (a->kind == LUMX_AXIS_TIME && a->sel) {
@@ -595,9 +608,13 @@ int lumx_header_meta_format(const lumx_header *h, char **text, size_t *len)
     format_axis(&b, "cols", &h->cols);
     put_kv(&b, "units", lumx_units_name(h->units));
     put_kv(&b, "components", lumx_comps_name(h->comps));
-    if (h->comps == LUMX_COMPS_SPECTRAL)
-        lumx_sbuf_printf(&b, "wavelengths=%.17g %.17g %.17g %.17g\n", h->wavelengths[0],
-                         h->wavelengths[1], h->wavelengths[2], h->wavelengths[3]);
+    if (h->comps == LUMX_COMPS_SPECTRAL) {
+        lumx_sbuf_puts(&b, "wavelengths=");
+        for (int k = 0; k < 4; k++) {
+            lumx_sbuf_putnum(&b, h->wavelengths[k]);
+            lumx_sbuf_putc(&b, k < 3 ? ' ' : '\n');
+        }
+    }
     for (size_t i = 0; i < h->meta.n; i++) {
         /* what a reader accepts (lumx_header_meta_parse): refuse to write
          * a file that could not be read back */

@@ -64,6 +64,28 @@ int lumx_sbuf_printf(lumx_sbuf *b, const char *fmt, ...)
     return 0;
 }
 
+char *lumx_num_shortest(double v, char buf[LUMX_NUM_BUF])
+{
+    /* The fewest significant digits that read back as the same double, as
+     * a person would write the value (0.8, not %.17g's 0.80000000000000004):
+     * at most 17 tries, each exact by strtod's correct rounding.  At least
+     * the digits of the integer part while %g would print one (below
+     * 1e17), so that 60 is not "6e+01". */
+    int e = isfinite(v) && v != 0 ? (int)floor(log10(fabs(v))) : 0;
+    for (int p = e >= 0 && e < 17 ? e + 1 : 1; p <= 17; p++) {
+        snprintf(buf, LUMX_NUM_BUF, "%.*g", p, v);
+        if (!isfinite(v) || strtod(buf, NULL) == v)
+            break;
+    }
+    return buf;
+}
+
+int lumx_sbuf_putnum(lumx_sbuf *b, double v)
+{
+    char t[LUMX_NUM_BUF];
+    return lumx_sbuf_puts(b, lumx_num_shortest(v, t));
+}
+
 char *lumx_sbuf_take(lumx_sbuf *b, size_t *len)
 {
     if (b->err) {

@@ -56,7 +56,8 @@ static int year_days(int year) { return lumx_is_leap(year) ? 366 : 365; }
 void lumx_time_format(double minutes, int year, char *buf, size_t size)
 {
     if (!(fabs(minutes) <= TIME_SANE)) {
-        snprintf(buf, size, "%.17g min", minutes);
+        char num[LUMX_NUM_BUF];
+        snprintf(buf, size, "%s min", lumx_num_shortest(minutes, num));
         return;
     }
     /* Whole microseconds, so that rounding carries into seconds, minutes,

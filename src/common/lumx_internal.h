@@ -107,6 +107,12 @@ int lumx_sbuf_printf(lumx_sbuf *b, const char *fmt, ...) LUMX_PRINTF(2, 3);
 int lumx_sbuf_putc(lumx_sbuf *b, char c);
 /* take the string (NUL-terminated, caller frees); leaves b empty */
 char *lumx_sbuf_take(lumx_sbuf *b, size_t *len);
+/* A double in the fewest %g digits that read back exactly (0.8, 1e-05,
+ * 0.1 + 0.2 as 0.30000000000000004): the form of numbers in headers.
+ * Returns buf. */
+#define LUMX_NUM_BUF 32
+char *lumx_num_shortest(double v, char buf[LUMX_NUM_BUF]);
+int lumx_sbuf_putnum(lumx_sbuf *b, double v);
 
 /* ---- parsing (and lumx/lumx_parse.h) ---------------------------------------- */
 /* Fast text-to-double for ASCII matrices: parses a number at *p (skipping

@@ -593,13 +593,22 @@ int lumx_view_pixel_ray(const lumx_view *v, uint32_t width, uint32_t height, uin
 
 size_t lumx_view_format(const lumx_view *v, char *buf, size_t size)
 {
-    int n = snprintf(buf, size,
-                     "-vt%c -vp %.15g %.15g %.15g -vd %.15g %.15g %.15g -vu %.15g %.15g %.15g "
-                     "-vh %.15g -vv %.15g -vo %.15g -va %.15g -vs %.15g -vl %.15g",
-                     (char)v->type, v->vp[0], v->vp[1], v->vp[2], v->vdir[0] * v->vdist,
-                     v->vdir[1] * v->vdist, v->vdir[2] * v->vdist, v->vup[0], v->vup[1], v->vup[2],
-                     v->horiz, v->vert, v->vfore, v->vaft, v->hoff, v->voff);
-    return n < 0 ? 0 : (size_t)n;
+    /* numbers in their shortest exact form, as everywhere in headers */
+    const double x[] = {v->vp[0],   v->vp[1],   v->vp[2],   v->vdir[0] * v->vdist,
+                        v->vdir[1] * v->vdist,  v->vdir[2] * v->vdist, v->vup[0],
+                        v->vup[1],  v->vup[2],  v->horiz,   v->vert,   v->vfore,
+                        v->vaft,    v->hoff,    v->voff};
+    static const char *const key[] = {" -vp ", " ", " ", " -vd ", " ", " ", " -vu ", " ", " ",
+                                      " -vh ", " -vv ", " -vo ", " -va ", " -vs ", " -vl "};
+    char num[LUMX_NUM_BUF];
+    size_t n = 0;
+    int k = snprintf(buf, size, "-vt%c", (char)v->type);
+    for (size_t i = 0; k >= 0 && i < sizeof x / sizeof x[0]; i++) {
+        n += (size_t)k;
+        k = snprintf(n < size ? buf + n : NULL, n < size ? size - n : 0, "%s%s", key[i],
+                     lumx_num_shortest(x[i], num));
+    }
+    return k < 0 ? 0 : n + (size_t)k;
 }
 
 int lumx_view_locate(const lumx_view *v, const double p[3], double ip[3])

@@ -1,4 +1,6 @@
 # lumx view and lumx image: rays, pictures <-> matrices, previews, bad input.
+# view numbers in their shortest exact form (%.15g lost the last digit of 1/3)
+0 | VIEW= -vtv -vp 0.3333333333333333 0.2 0.3 -vd 0 1 0 -vu 0 0 1 -vh 45 | $LUMX view show -vp 0.3333333333333333 0.2 0.3
 # view rays: Radiance's pixel order and aspect rule; -d prints the size as vwrays -d
 0 | -x 20 -y 15 | $LUMX view rays -vts -vh 160 -vv 130 -vd .358 -.8851 1.152 -vu 0 -1 0 -x 20 -y 20 -d
 0 | -x 512 -y 256 | $LUMX view rays -vtl -vh 4 -vv 2 -d

@@ -225,6 +225,48 @@ static void test_alloc_failure(void **state)
     assert_int_equal(lumx_mul_ok(UINT64_MAX / 2, 3, &r), LUMX_ELIMIT);
 }
 
+/* Header numbers: the shortest digits that read back exactly. */
+static void test_num_shortest(void **state)
+{
+    (void)state;
+    char b[LUMX_NUM_BUF];
+    assert_string_equal(lumx_num_shortest(0.8, b), "0.8");
+    assert_string_equal(lumx_num_shortest(0.6, b), "0.6");
+    assert_string_equal(lumx_num_shortest(0.1 + 0.2, b), "0.30000000000000004");
+    assert_string_equal(lumx_num_shortest(-122.22, b), "-122.22");
+    assert_string_equal(lumx_num_shortest(60, b), "60");
+    assert_string_equal(lumx_num_shortest(1000, b), "1000");
+    assert_string_equal(lumx_num_shortest(1e20, b), "1e+20");
+    assert_string_equal(lumx_num_shortest(123456789012, b), "123456789012");
+    assert_string_equal(lumx_num_shortest(1e-5, b), "1e-05");
+    assert_string_equal(lumx_num_shortest(-0.0, b), "-0");
+    assert_string_equal(lumx_num_shortest(1.0 / 3, b), "0.3333333333333333");
+    assert_string_equal(lumx_num_shortest(DBL_MAX, b), "1.7976931348623157e+308");
+    assert_string_equal(lumx_num_shortest(5e-324, b), "5e-324");
+    /* exact for any double: random bit patterns read back bit for bit */
+    uint64_t x = 0x9E3779B97F4A7C15u;
+    for (int i = 0; i < 100000; i++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double v;
+        memcpy(&v, &x, sizeof v);
+        if (!isfinite(v))
+            continue;
+        double back = strtod(lumx_num_shortest(v, b), NULL);
+        assert_memory_equal(&back, &v, sizeof v);
+        /* and no digit too many: one fewer does not read back (in
+         * exponent form, where the integer-part rule does not apply) */
+        if (strchr(b, 'e')) {
+            int digits = 0;
+            for (const char *q = b; *q && *q != 'e'; q++)
+                digits += *q >= '0' && *q <= '9';
+            char c[LUMX_NUM_BUF];
+            snprintf(c, sizeof c, "%.*e", digits - 2, v);
+            if (digits > 1 && strtod(c, NULL) == v)
+                fail_msg("%s has a digit too many (%s reads back)", b, c);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -232,6 +274,7 @@ int main(void)
         cmocka_unit_test(test_parse),         cmocka_unit_test(test_pool),
         cmocka_unit_test(test_calendar),      cmocka_unit_test(test_values),
         cmocka_unit_test(test_shuffle),       cmocka_unit_test(test_alloc_failure),
+        cmocka_unit_test(test_num_shortest),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     tmp_cleanup();

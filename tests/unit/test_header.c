@@ -206,6 +206,33 @@ static void test_header_check(void **state)
     lumx_header_free(&h);
 }
 
+/* Numbers in headers in their shortest exact form; files written before
+ * (with %.17g) read to the same doubles and are rewritten short. */
+static void test_short_numbers(void **state)
+{
+    (void)state;
+    static const char old[] =
+        "rows=sensor n=1\n"
+        "rows.points=0.10000000000000001 0.20000000000000001 0.80000000000000004 0 0 1\n"
+        "cols=time n=2 start=01-01T00:30 step=60 tz=-8 lat=37.719999999999999 "
+        "lon=-122.22 elev=2\n"
+        "units=radiance\ncomponents=spectral\n"
+        "wavelengths=780 588.10000000000002 480 380\n";
+    lumx_header h;
+    lumx_header_init(&h);
+    h.nrows = 1, h.ncols = 2, h.ncomp = 4;
+    assert_ok(lumx_header_meta_parse(&h, old, sizeof old - 1));
+    assert_true(h.rows.points[2] == 0.8 && h.cols.lat == 37.72 && h.wavelengths[1] == 588.1);
+    char *text;
+    size_t len;
+    assert_ok(lumx_header_meta_format(&h, &text, &len));
+    assert_non_null(strstr(text, "rows.points=0.1 0.2 0.8 0 0 1\n"));
+    assert_non_null(strstr(text, " lat=37.72 lon=-122.22 elev=2"));
+    assert_non_null(strstr(text, "wavelengths=780 588.1 480 380\n"));
+    free(text);
+    lumx_header_free(&h);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -213,6 +240,7 @@ int main(void)
         cmocka_unit_test(test_bad_metadata),
         cmocka_unit_test(test_chain),
         cmocka_unit_test(test_header_check),
+        cmocka_unit_test(test_short_numbers),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     tmp_cleanup();
