@@ -155,8 +155,14 @@ void cli_error(const cli_state *st, const char *fmt, ...)
     va_end(ap);
 }
 
+int cli_broken_pipe;
+
 int cli_fail(const cli_state *st, int rc)
 {
+    if (rc == LUMX_EPIPE) {
+        cli_broken_pipe = 1;
+        return EXIT_DATA;
+    }
     const char *m = lumx_errmsg();
     cli_error(st, "%s", *m ? m : lumx_strerror(rc));
     return EXIT_DATA;

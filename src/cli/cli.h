@@ -199,8 +199,12 @@ extern const cli_opt cli_out_opts[], cli_out_ext_opts[];
 
 /* Print "lumx <cmd>: <msg>" to stderr (stdout flushed first). */
 void cli_error(const cli_state *st, const char *fmt, ...) LUMX_PRINTF(2, 3);
-/* Print the library's message for code rc; returns EXIT_DATA. */
+/* Print the library's message for code rc; returns EXIT_DATA.  A reader
+ * that went away (LUMX_EPIPE) is no message: cli_broken_pipe is set and
+ * main dies of SIGPIPE once the command has cleaned up, as coreutils and
+ * Radiance's filters do. */
 int cli_fail(const cli_state *st, int rc);
+extern int cli_broken_pipe;
 /* Print a usage complaint and the usage; returns EXIT_USAGE. */
 int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt, ...)
     LUMX_PRINTF(3, 4);

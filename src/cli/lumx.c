@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /* lumx: one front end, dispatched from one command table. */
+#include <errno.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -72,8 +73,10 @@ static int lumx_main(int argc, char **argv);
 
 int main(int argc, char **argv)
 {
-    /* A closed pipe must become an error we report (EPIPE), not a silent
-     * death halfway through a write. */
+    /* A closed pipe must become an error (EPIPE) that stops the command
+     * cleanly (temporaries removed, no half-written output renamed);
+     * main then dies of SIGPIPE quietly, the status a shell expects of a
+     * filter whose reader went away (141 under pipefail). */
     signal(SIGPIPE, SIG_IGN);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -88,6 +91,11 @@ int main(int argc, char **argv)
         return EXIT_DATA;
     int rc = lumx_main(argc, argv);
     cli_mpi_end();
+    if (cli_broken_pipe) {
+        fflush(stderr);
+        signal(SIGPIPE, SIG_DFL);
+        raise(SIGPIPE);
+    }
     return rc;
 }
 
@@ -134,6 +142,10 @@ static int lumx_main(int argc, char **argv)
     }
     int rc = cmd->main(argc - 1, argv + 1);
     if (fflush(stdout) != 0 || ferror(stdout)) {
+        if (errno == EPIPE) {
+            cli_broken_pipe = 1;
+            return EXIT_DATA;
+        }
         fprintf(stderr, "lumx %s: error writing to stdout\n", cmd->name);
         return EXIT_DATA;
     }

@@ -17,8 +17,15 @@
 1 | command failed | $LUMX convert '!exit 3' x.lmx
 # the previous file under the output name is untouched by a failed write
 1 | checksum mismatch | echo keep > x.mtx && $LUMX convert $FIX/bad-checksum.lmx x.mtx
-# a reader that goes away is an error we report, not a silent death
-1 | lumx gen: stdout: write failed: broken pipe | $LUMX gen --shape 3000x3000 --to float - | head -c 100 > /dev/null
+# a reader that goes away stops a filter quietly, dying of SIGPIPE as coreutils
+# and Radiance's filters do (128 + 13: what a shell shows under pipefail), in
+# every writer: Radiance binary and ascii, LMX, .npy, CSV, and text (metrics)
+141 | quiet | $LUMX gen --shape 3000x3000 --to float - 2>e | head -c 100 > /dev/null && [ ! -s e ] && echo quiet
+141 | quiet | $LUMX gen --shape 3000x300 --to ascii - 2>e | head -c 100 > /dev/null && [ ! -s e ] && echo quiet
+141 | quiet | $LUMX gen --shape 3000x3000 - 2>e | head -c 100 > /dev/null && [ ! -s e ] && echo quiet
+141 | quiet | $LUMX gen --shape 3000x3000 --to npy - 2>e | head -c 100 > /dev/null && [ ! -s e ] && echo quiet
+141 | quiet | $LUMX gen --shape 3000x300 --to csv - 2>e | head -c 100 > /dev/null && [ ! -s e ] && echo quiet
+0 | quiet | $LUMX gen --shape 3000x146 g.lmx && $LUMX sky --mf 1 $FIX/ok-day.epw s.lmx && $LUMX timestep -o t.lmx g.lmx s.lmx && $LUMX lux -o l.lmx t.lmx && want 141 $LUMX metrics -o - l.lmx 2>e | head -c 10 > /dev/null && [ ! -s e ] && echo quiet
 # out of memory, through the library's hook that LUMX_FAIL_ALLOC=N arms from
 # the environment (tests/fault/fault_mem.sh sweeps it): a message, exit 1
 1 | lumx gen: out of memory | LUMX_FAIL_ALLOC=1 $LUMX gen --shape 3x3 x.lmx
