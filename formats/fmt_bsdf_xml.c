@@ -453,6 +453,12 @@ int lumx_bsdf_read(lumx_bsdf **out, const char *path, int layer, const lumx_opts
     *out = NULL;
     lumx_stream *s;
     LUMX_TRY(lumx_stream_open_read(&s, path, 0));
+    return lumx_bsdf_read_stream(out, s, layer, o);
+}
+
+int lumx_bsdf_read_stream(lumx_bsdf **out, lumx_stream *s, int layer, const lumx_opts *o)
+{
+    *out = NULL;
     /* the whole file in memory (libxml2 builds a tree anyway) */
     size_t cap = 1 << 16, len = 0, got;
     int64_t size = lumx_stream_size(s);

@@ -67,18 +67,47 @@ lumx_format lumx_format_from_name(const char *path)
 
 int lumx_format_is_binary(lumx_format f) { return f != LUMX_FMT_RAD_ASCII && f != LUMX_FMT_CSV; }
 
-int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
+/* A WINDOW6 BSDF: XML (an optional byte-order mark and white space, then
+ * "<?xml" or the root element), what no matrix format starts with. */
+static int xml_sniff(const uint8_t *p, size_t n)
+{
+    size_t i = 0;
+    if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF)
+        i = 3;
+    while (i < n && (p[i] == ' ' || p[i] == '\t' || p[i] == '\r' || p[i] == '\n'))
+        i++;
+    static const char *const starts[] = {"<?xml", "<WindowElement"};
+    for (size_t k = 0; k < 2; k++) {
+        size_t l = strlen(starts[k]);
+        if (n - i >= l && !memcmp(p + i, starts[k], l))
+            return 1;
+    }
+    return 0;
+}
+
+/* Peek as much as tells the format apart.  Look at as little as decides: a
+ * peek waits until that many bytes came (or the input ended), and a slow
+ * "!command" may take long to write 4 KiB.  Only a Radiance header without
+ * "#?" (or an XML file) needs the longer look. */
+static int peek_format(lumx_stream *s, const uint8_t **p, size_t *n)
+{
+    int rc = lumx_stream_peek(s, 4, p, n);
+    if (rc == 0 && !(*n >= 4 && (!memcmp(*p, LMX_MAGIC, 4) || !memcmp(*p, NPY_MAGIC, 4))) &&
+        !(*n >= 2 && (*p)[0] == '#' && (*p)[1] == '?'))
+        rc = lumx_stream_peek(s, 4096, p, n);
+    return rc;
+}
+
+static int open_bsdf(lumx_source **out, lumx_stream *s, const lumx_axis *frame,
+                     lumx_bsdf_band band, const lumx_opts *o);
+
+static int open_any(lumx_source **out, lumx_stream *s, const lumx_axis *frame,
+                    lumx_bsdf_band band, const lumx_opts *o)
 {
     *out = NULL;
     const uint8_t *p;
     size_t n;
-    /* Look at as little as decides: a peek waits until that many bytes came
-     * (or the input ended), and a slow "!command" may take long to write
-     * 4 KiB.  Only a Radiance header without "#?" needs the longer look. */
-    int rc = lumx_stream_peek(s, 4, &p, &n);
-    if (rc == 0 && !(n >= 4 && (!memcmp(p, LMX_MAGIC, 4) || !memcmp(p, NPY_MAGIC, 4))) &&
-        !(n >= 2 && p[0] == '#' && p[1] == '?'))
-        rc = lumx_stream_peek(s, 4096, &p, &n);
+    int rc = peek_format(s, &p, &n);
     if (rc < 0) {
         lumx_stream_close(s);
         return rc;
@@ -92,14 +121,21 @@ int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
         lumx_stream_close(s);
         return rc;
     }
+    if (xml_sniff(p, n))
+        return open_bsdf(out, s, frame, band, o);
     if (rad_sniff(p, n))
         return lumx_rad_open(out, s, o);
     rc = lumx_fail(LUMX_EFORMAT, "%s: unknown format: neither LMX (magic \\x89LMX), NumPy .npy "
-                                 "(magic \\x93NUMPY) nor a Radiance matrix (header starting "
-                                 "\"#?\")",
+                                 "(magic \\x93NUMPY), a Radiance matrix (header starting "
+                                 "\"#?\") nor a BSDF XML file",
                    lumx_stream_name(s));
     lumx_stream_close(s);
     return rc;
+}
+
+int lumx_open_stream(lumx_source **out, lumx_stream *s, const lumx_opts *o)
+{
+    return open_any(out, s, NULL, LUMX_BSDF_VISIBLE, o);
 }
 
 int lumx_open(lumx_source **out, const char *path, unsigned flags, const lumx_opts *o)
@@ -110,19 +146,13 @@ int lumx_open(lumx_source **out, const char *path, unsigned flags, const lumx_op
     return lumx_open_stream(out, s, o);
 }
 
-int lumx_operand_is_bsdf(const char *path)
-{
-    size_t n = strlen(path);
-    return n > 4 && !strcasecmp(path + n - 4, ".xml") && path[0] != '!';
-}
-
 /* An XML operand is what rmtxop and dctimestep make of it: its T matrix,
  * with the window frame its Klems neighbour records (formats/radiance.md §6). */
-static int open_bsdf(lumx_source **out, const char *path, const lumx_axis *frame,
+static int open_bsdf(lumx_source **out, lumx_stream *s, const lumx_axis *frame,
                      lumx_bsdf_band band, const lumx_opts *o)
 {
     lumx_bsdf *b;
-    LUMX_TRY(lumx_bsdf_read(&b, path, 0, o));
+    LUMX_TRY(lumx_bsdf_read_stream(&b, s, 0, o));
     lumx_bsdf_mopts mo;
     lumx_bsdf_mopts_init(&mo);
     mo.band = band;
@@ -139,9 +169,9 @@ int lumx_open_operand(lumx_source **out, const char *path, const lumx_axis *fram
                       lumx_bsdf_band band, unsigned flags, const lumx_opts *o)
 {
     *out = NULL;
-    if (lumx_operand_is_bsdf(path))
-        return open_bsdf(out, path, frame, band, o);
-    return lumx_open(out, path, flags, o);
+    lumx_stream *s;
+    LUMX_TRY(lumx_stream_open_read(&s, path, flags));
+    return open_any(out, s, frame, band, o);
 }
 
 int lumx_open_operands(lumx_source **ops, const char *const *paths, size_t n,
@@ -149,24 +179,43 @@ int lumx_open_operands(lumx_source **ops, const char *const *paths, size_t n,
 {
     for (size_t i = 0; i < n; i++)
         ops[i] = NULL;
+    lumx_stream **xml = lumx_calloc(n ? n : 1, sizeof *xml);
+    if (!xml)
+        return LUMX_ENOMEM;
     int rc = 0;
-    /* the matrices first: an XML operand takes its frame from a neighbour */
-    for (size_t i = 0; i < n && rc == 0; i++)
-        if (!lumx_operand_is_bsdf(paths[i]))
-            rc = lumx_open(&ops[i], paths[i], flags, o);
+    /* the matrices first: an XML operand (known by its content) takes its
+     * frame from a neighbour */
     for (size_t i = 0; i < n && rc == 0; i++) {
-        if (!lumx_operand_is_bsdf(paths[i]))
+        lumx_stream *s;
+        const uint8_t *p;
+        size_t got;
+        if ((rc = lumx_stream_open_read(&s, paths[i], flags)) < 0)
+            break;
+        if ((rc = peek_format(s, &p, &got)) < 0)
+            lumx_stream_close(s);
+        else if (xml_sniff(p, got))
+            xml[i] = s;
+        else
+            rc = open_any(&ops[i], s, NULL, band, o);
+    }
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        if (!xml[i])
             continue;
         const lumx_axis *fr = i > 0 && ops[i - 1]       ? &ops[i - 1]->hdr.cols
                               : i + 1 < n && ops[i + 1] ? &ops[i + 1]->hdr.rows
                                                         : NULL;
-        rc = open_bsdf(&ops[i], paths[i], fr, band, o);
+        rc = open_bsdf(&ops[i], xml[i], fr, band, o);
+        xml[i] = NULL;
     }
-    if (rc < 0)
-        for (size_t i = 0; i < n; i++) {
+    for (size_t i = 0; i < n; i++) {
+        if (xml[i])
+            lumx_stream_close(xml[i]);
+        if (rc < 0) {
             lumx_source_free(ops[i]);
             ops[i] = NULL;
         }
+    }
+    free(xml);
     return rc;
 }
 

@@ -75,6 +75,8 @@ static int info_one(cli_state *st, const char *path, int stats)
         printf("format:      LMX %u.%u\n", li.version_major, li.version_minor);
     else if (f == LUMX_FMT_NPY)
         printf("format:      NumPy .npy\n");
+    else if (f == LUMX_FMT_AUTO && lumx_meta_get(&h->meta, "meta.bsdf"))
+        printf("format:      BSDF XML (as its Klems matrix)\n");
     else
         printf("format:      Radiance %s\n", lumx_format_name(f));
     if (h->nrows == LUMX_UNKNOWN)

@@ -19,6 +19,11 @@
 0 | same | $LUMX bsdf --glazing 0.8 --xml pane.xml g.lmx && $LUMX bsdf pane.xml g2.lmx && $LUMX cmp --exact g.lmx g2.lmx
 0 | dimensions:  41 x 41 x 3 | $LUMX bsdf --glazing 0.7 --index 1.6 --basis quarter g.lmx && $LUMX info g.lmx
 0 | Visible  Reflection Back    145 x 145 | $LUMX bsdf --glazing 0.8 --xml pane.xml g.lmx && $LUMX bsdf --list pane.xml
+# a BSDF XML is known by its content, as every format: any name, stdin, a
+# !command; as an operand it takes its neighbour's window frame (-1,0,0 here)
+0 | same | K='klems basis=9 normal=-1,0,0 up=0,0,1'; $LUMX gen --shape 4x9 --cols "$K" v.lmx && $LUMX bsdf --normal -1,0,0 $FIX/ok-nine-front.xml t.lmx && $LUMX matmul v.lmx t.lmx -o c.lmx && cp $FIX/ok-nine-front.xml t.dat && $LUMX matmul v.lmx t.dat -o d.lmx && $LUMX cmp --exact d.lmx c.lmx && $LUMX matmul v.lmx - -o e.lmx < t.dat && $LUMX cmp --exact e.lmx c.lmx && $LUMX matmul v.lmx "!cat t.dat" | $LUMX cmp --exact - c.lmx
+0 | format:      BSDF XML (as its Klems matrix) | $LUMX info - < $FIX/ok-nine-back.xml
+0 | same | cp $FIX/ok-nine-front.xml t && $LUMX convert t t.lmx && $LUMX bsdf $FIX/ok-nine-front.xml b.lmx && $LUMX cmp --exact t.lmx b.lmx
 # bad input: file, line, exit 1, no output left behind
 1 | bsdf-count-mismatch.xml: line 40: ScatteringData has 80 values, its bases need 81 (9 outgoing x 9 incident) | $LUMX bsdf $FIX/bsdf-count-mismatch.xml x.lmx
 1 | bsdf-not-numeric.xml: line 41: ScatteringData value 1 is not a number: "0.1x" | $LUMX bsdf $FIX/bsdf-not-numeric.xml x.lmx

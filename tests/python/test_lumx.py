@@ -189,7 +189,9 @@ def refuses(path, c_msg, what):
 
 @check
 def check_fixtures():
-    names = sorted(os.listdir(FIX))
+    # BSDF XML files are no matrix files: the C reader makes a Klems matrix of
+    # them (as rmtxop does), which is `lumx bsdf`'s work, not the module's
+    names = sorted(n for n in os.listdir(FIX) if not n.endswith(".xml"))
     assert names, "no fixtures"
     read = 0
     for n in names:

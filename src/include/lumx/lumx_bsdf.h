@@ -60,6 +60,9 @@ typedef struct lumx_bsdf {
  * blocks are kept; other wavelengths (NIR, CIE-X/Z colour) are ignored. */
 LUMX_NODISCARD int lumx_bsdf_read(lumx_bsdf **out, const char *path, int layer,
                                   const lumx_opts *o);
+/* The same from an open stream (a pipe, a "!command"), which it closes. */
+LUMX_NODISCARD int lumx_bsdf_read_stream(lumx_bsdf **out, lumx_stream *s, int layer,
+                                         const lumx_opts *o);
 LUMX_NODISCARD int lumx_bsdf_read_mem(lumx_bsdf **out, const void *buf, size_t len,
                                       const char *name, int layer, const lumx_opts *o);
 void lumx_bsdf_free(lumx_bsdf *b);

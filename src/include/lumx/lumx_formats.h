@@ -97,7 +97,9 @@ LUMX_NODISCARD int lumx_csv_write(lumx_source *src, lumx_stream *s, const lumx_h
 
 /* ---- any format ----------------------------------------------------------- */
 
-/* Open an input by content: LMX magic, .npy magic, or a Radiance header.  `path` may be
+/* Open an input by content: LMX magic, .npy magic, a Radiance header, or a
+ * BSDF XML (its T matrix in the visible band, as lumx_open_operand with no
+ * frame).  `path` may be
  * "-" (stdin), or "!cmd" when flags has LUMX_STREAM_ALLOW_CMD. */
 LUMX_NODISCARD int lumx_open(lumx_source **out, const char *path, unsigned flags,
                              const lumx_opts *o);
@@ -105,13 +107,9 @@ LUMX_NODISCARD int lumx_open_stream(lumx_source **out, lumx_stream *s, const lum
 
 /* ---- operands of a product ------------------------------------------------ */
 
-/* 1 when path names a BSDF XML operand: it ends in ".xml" (any case) and is
- * not a "!command". */
-int lumx_operand_is_bsdf(const char *path);
-
 /* Open one operand of a matrix product, as rmtxop and dctimestep do: a
- * matrix by content (lumx_open, with flags), or a WINDOW6 BSDF XML file
- * (lumx_operand_is_bsdf) as its T matrix (lumx_bsdf_matrix_new: transmission
+ * matrix by content (lumx_open, with flags), or a WINDOW6 BSDF XML (known
+ * by its content too, from any name, "-" or "!command") as its T matrix (lumx_bsdf_matrix_new: transmission
  * into the room, in `band`) in the window frame of `frame`, the Klems axis
  * of the operand it multiplies: its normal and up vectors when the axis is
  * Klems and records them, else (or for a NULL frame) Radiance's kbinS frame,
