@@ -7,20 +7,25 @@
 #include "cli.h"
 
 typedef struct info_args {
-    int stats;
+    int stats, check;
 } info_args;
 
 static const cli_opt info_opts[] = {
     CLI_COL(13),
     {"stats", 0, CLI_FLAG, CLI_AT(info_args, stats), NULL,
      "also min/max/mean and counts of zeros, NaN and Inf per component"},
+    {"check", 0, CLI_FLAG, CLI_AT(info_args, check), NULL,
+     "read and verify every tile (every value): one line per file, \"ok\" or\n"
+     "what is damaged and where; exit 1 if any file is"},
     {0}};
 
 void usage_info(FILE *f)
 {
     fputs("Usage: lumx info [options] FILE...\n\n"
           "Print dimensions, element type, axes, units, components, history, the\n"
-          "Radiance header lines kept, and for LMX the tile grid and compression.\n\n"
+          "Radiance header lines kept, and for LMX the tile grid and compression.\n"
+          "What it reads it verifies: an LMX file's header, index and end record\n"
+          "(its tiles only with --check or --stats, or on a pipe).\n\n"
           "Options:\n",
           f);
     cli_help(f, info_opts);
@@ -140,6 +145,31 @@ static int info_one(cli_state *st, const char *path, int stats)
     return 0;
 }
 
+/* --check: read everything, as samtools quickcheck (but every tile, not only
+ * the ends); a damaged file is named with the position the reader reports. */
+static int check_one(cli_state *st, const char *path)
+{
+    lumx_source *s;
+    int ret = cli_open_input(st, path, &s);
+    if (ret)
+        return ret;
+    const lumx_chunk *c;
+    int rc;
+    while ((rc = lumx_source_next(s, &c)) > 0)
+        ;
+    const lumx_header *h = lumx_source_header(s);
+    lumx_lmx_info li;
+    if (rc == 0 && lumx_source_format(s) == LUMX_FMT_LMX && lumx_lmx_info_get(s, &li) == 0)
+        printf("%s: ok, %llu tiles verified (%llu x %llu x %u)\n", path,
+               (unsigned long long)li.ntiles, (unsigned long long)h->nrows,
+               (unsigned long long)h->ncols, h->ncomp);
+    else if (rc == 0)
+        printf("%s: ok, %llu x %llu x %u values read\n", path, (unsigned long long)h->nrows,
+               (unsigned long long)h->ncols, h->ncomp);
+    lumx_source_free(s);
+    return rc < 0 ? cli_fail(st, rc) : 0;
+}
+
 int cmd_info(int argc, char **argv)
 {
     cli_state st;
@@ -151,10 +181,14 @@ int cmd_info(int argc, char **argv)
         ret = cli_usage_error(&st, usage_info, "expected a file");
         goto out;
     }
+    if (a.check && a.stats) {
+        ret = cli_usage_error(&st, usage_info, "--check and --stats are separate runs");
+        goto out;
+    }
     for (int i = 0; i < st.nops; i++) {
-        if (i > 0)
+        if (i > 0 && !a.check)
             printf("\n");
-        int r = info_one(&st, st.ops[i], a.stats);
+        int r = a.check ? check_one(&st, st.ops[i]) : info_one(&st, st.ops[i], a.stats);
         if (r)
             ret = r;
     }

@@ -15,6 +15,15 @@
 1 | No such file | $LUMX info does-not-exist.lmx
 1 | is a directory | $LUMX info .
 1 | command failed | $LUMX convert '!exit 3' x.lmx
+# plain info verifies what it reads (header, index, end record); --check
+# reads every tile and names the damaged file and where, checking the rest
+0 | ok-small.lmx: ok, 9 tiles verified | $LUMX info --check $FIX/ok-small.lmx
+1 | bad-checksum.lmx: tile 0,0 (2 x 3) at byte 119: checksum mismatch | $LUMX info --check $FIX/bad-checksum.lmx
+1 | ok-small.lmx: ok | $LUMX info --check $FIX/bad-checksum.lmx $FIX/ok-small.lmx
+1 | stdin: tile 0,0 (2 x 3) at byte 119: checksum mismatch | $LUMX info --check - < $FIX/bad-checksum.lmx
+1 | values read | $LUMX info --check $FIX/ok-ascii-2x3.mtx $FIX/bad-checksum.lmx
+1 | no end record | head -c 1000 $FIX/ok-small.lmx > t.lmx && $LUMX info t.lmx
+1 | index record: checksum mismatch | $LUMX gen --shape 300x300 --tile 100x100 g.lmx && printf Z | dd of=g.lmx bs=1 seek=$(($(wc -c < g.lmx) - 60)) conv=notrunc 2>/dev/null && $LUMX info g.lmx
 # the previous file under the output name is untouched by a failed write
 1 | checksum mismatch | echo keep > x.mtx && $LUMX convert $FIX/bad-checksum.lmx x.mtx
 # a reader that goes away stops a filter quietly, dying of SIGPIPE as coreutils
