@@ -351,6 +351,15 @@ int cli_keys_apply(const cli_keys *k, lumx_header *h)
     return rc;
 }
 
+lumx_format cli_tty_format(const cli_state *st, const char *outp, lumx_format f)
+{
+    /* what Radiance's tools show a person: the numbers, not bytes that
+     * garble the terminal; redirected, the same command writes f */
+    if (!strcmp(outp, "-") && lumx_format_is_binary(f) && !st->force && isatty(1))
+        return LUMX_FMT_RAD_ASCII;
+    return f;
+}
+
 int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f)
 {
     *f = lumx_format_from_name(outp);
@@ -358,6 +367,7 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
         return cli_usage_error(st, NULL, "%s", lumx_errmsg());
     if (*f == LUMX_FMT_AUTO)
         *f = LUMX_FMT_LMX;
+    *f = cli_tty_format(st, outp, *f);
     return 0;
 }
 
@@ -368,6 +378,7 @@ int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
     if (ret)
         return ret;
     lumx_stream *os;
+    f = cli_tty_format(st, outp, f);
     if ((ret = cli_open_output(st, outp, lumx_format_is_binary(f), &os)) == 0)
         ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
     lumx_header_free(&oh);

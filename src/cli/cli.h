@@ -234,6 +234,9 @@ int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out);
 
 /* Output format from --to or the name (stdout: LMX); 0 or an exit code. */
 int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f);
+/* f, or Radiance ascii when f is binary and outp is "-" on a terminal
+ * (without -f): binary data are shown as text. */
+lumx_format cli_tty_format(const cli_state *st, const char *outp, lumx_format f);
 /* Write a source to outp in format f with this command in its history.
  * Returns an exit code; cli_emit frees src, cli_write leaves it to the
  * caller. */

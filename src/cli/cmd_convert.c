@@ -64,6 +64,7 @@ int cmd_convert(int argc, char **argv)
         if (f == LUMX_FMT_AUTO)
             f = lumx_source_format(src) == LUMX_FMT_LMX ? LUMX_FMT_RAD_FLOAT : LUMX_FMT_LMX;
     }
+    f = cli_tty_format(&st, outp, f);
     int rc = 0;
     /* tile grid and element type requests the reader did not honour */
     if (st.opts.dtype && lumx_source_header(src)->dtype != st.opts.dtype)

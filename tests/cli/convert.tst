@@ -40,7 +40,12 @@
 0 | same | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX cmp x.lmx $FIX/nan.mtx
 # stats
 0 | zeros | $LUMX info --stats $FIX/ok-night.lmx
-# binary is not written to a terminal (script gives one; without a pseudo-terminal: SKIP)
-1 | lumx convert: refusing to write binary data to a terminal | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null
+# binary for a terminal is shown as Radiance ascii (script gives one; without
+# a pseudo-terminal: SKIP), by every writer; redirected it stays binary
+0 | FORMAT=ascii | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null
+0 | FORMAT=ascii | need_pty && script -qec "$LUMX gen --shape 2x3 -" /dev/null
+0 | FORMAT=ascii | need_pty && $LUMX gen --shape 2x3 g.lmx && script -qec "$LUMX scale -s 2 -o - g.lmx" /dev/null
+0 | FORMAT=ascii | need_pty && $LUMX gen --shape 2x3 g.lmx && $LUMX gen --shape 3x2 h.lmx && script -qec "$LUMX matmul -o - g.lmx h.lmx --to float" /dev/null
+0 | FORMAT=float | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx - > x.mtx" /dev/null && head -c 200 x.mtx
 # a spectral matrix with its own wavelength splits reads back (an emptied input line ended the header)
 0 | WAVELENGTH_SPLITS= 780 600 500 380 | printf '#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=4\nWAVELENGTH_SPLITS= 780 600 500 380\nFORMAT=ascii\n\n1 2 3 4 5 6 7 8\n' > sp.txt && $LUMX convert sp.txt sp.mtx && $LUMX cmp --exact sp.mtx sp.txt && $LUMX convert --to ascii sp.mtx -

@@ -53,8 +53,8 @@
 # any command writes them: gen, slice
 0 | dimensions:  3 x 4 x 1 | $LUMX gen --shape 3x4x1 g.npy && $LUMX info g.npy
 0 | dimensions:  2 x 24 x 1 | $LUMX gen --shape 2x48x1 --cols 'time n=48 start=01-01T00:30 step=60' g.lmx && $LUMX slice --dates 01-01..01-01 g.lmx -o s.npy && $LUMX info s.npy
-# binary: not to a terminal (script gives one; without a pseudo-terminal: SKIP)
-1 | refusing to write binary data to a terminal | need_pty && script -qec "$LUMX convert --to npy $FIX/ok-small.lmx -" /dev/null
+# binary: shown as text on a terminal (script gives one; without a pseudo-terminal: SKIP)
+0 | FORMAT=ascii | need_pty && script -qec "$LUMX convert --to npy $FIX/ok-small.lmx -" /dev/null
 #
 # numpy reads what lumx writes (the shape and dtype the header says) with the values lumx prints
 0 | numpy (37, 53, 3) float32 same | py=$(sh $SRCDIR/tests/python/findpy.sh) || skip "no python3 with numpy"; $LUMX gen --shape 37x53x3 --tile 8x16 g.lmx && $LUMX convert g.lmx g.npy && $LUMX convert --to ascii g.lmx g.txt && $py -c 'import numpy as np; a = np.load("g.npy"); t = open("g.txt").read().split("\n\n", 1)[1]; b = np.array(t.split(), dtype=np.float64).astype(np.float32).reshape(a.shape); print("numpy", a.shape, a.dtype, "same" if np.array_equal(a, b) else "DIFFER")'
