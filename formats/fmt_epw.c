@@ -160,6 +160,17 @@ int lumx_epw_parse(weather_build *b, lumx_stream *s, const char *first)
     }
     w->per_hour = nper;
     const double step = 60.0 / nper;
+    /* one period from M/D to M/D: how many records it promises, so that a
+     * file cut short is said (the records themselves are all well-formed) */
+    int m0, d0, m1, d1;
+    if (nperiods == 1 && nf >= 7 && sscanf(f[5], " %d/%d", &m0, &d0) == 2 &&
+        sscanf(f[6], " %d/%d", &m1, &d1) == 2 && weather_date_ok(m0, d0) &&
+        weather_date_ok(m1, d1)) {
+        static const int cum[12] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334};
+        int a = cum[m0 - 1] + d0, z = cum[m1 - 1] + d1;
+        int days = z >= a ? z - a + 1 : 365 - a + z + 1;
+        w->nexpected = (size_t)days * 24 * (size_t)nper;
+    }
     while ((rc = next_line(s, &lineno, &buf, &cap)) > 0) {
         if (is_blank(buf))
             continue;
@@ -226,6 +237,8 @@ int lumx_epw_parse(weather_build *b, lumx_stream *s, const char *first)
             (rc = weather_push(b, &r)) < 0)
             break;
     }
+    if (rc == 0 && b->leap_year && w->nexpected)
+        w->nexpected += 24 * (size_t)nper;
 out:
     free(buf);
     return rc < 0 ? rc : 0;

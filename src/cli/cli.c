@@ -224,7 +224,8 @@ const cli_opt cli_common_opts[] = {
     {"force", 'f', CLI_FLAG, CLI_AT(cli_state, force), NULL, "write binary data to a terminal"},
     {"progress", 0, CLI_FLAG, CLI_AT(cli_state, progress), NULL,
      "progress on stderr (commands that report it: trace)"},
-    {"quiet", 'q', CLI_FLAG, CLI_AT(cli_state, quiet), NULL, "no report on stderr"},
+    {"quiet", 'q', CLI_COUNT, CLI_AT(cli_state, quiet), NULL,
+     "no report on stderr; warnings about the data stay (-qq: none)"},
     {"help", 0, CLI_HELP_OPT, .help = "this text"},
     {0}};
 

@@ -57,7 +57,8 @@ extern const size_t cli_ncommands;
 typedef struct cli_state {
     const char *cmd; /* command name for messages */
     lumx_opts opts;
-    int force, quiet, no_history, progress;
+    int force, no_history, progress;
+    int quiet; /* -q: 1, no reports; -qq: 2, no warnings about the data either */
     char *cmdline; /* history line: "lumx <cmd> args...", without --threads */
     /* for the history line: the arguments in their order before getopt_long
      * permuted argv, and those to leave out */
@@ -120,6 +121,7 @@ typedef struct cli_name {
 typedef enum cli_kind {
     CLI_END = 0,
     CLI_FLAG,     /* no value: the int member becomes 1 */
+    CLI_COUNT,    /* no value: the int member goes up by 1 (-qq) */
     CLI_SET,      /* no value: the integer member becomes ival */
     CLI_OR,       /* no value: ival is or-ed into the unsigned member */
     CLI_STR,      /* const char *: the value itself (borrowed from argv) */

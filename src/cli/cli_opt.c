@@ -31,7 +31,7 @@ static int is_option(cli_kind k)
 
 static int takes_arg(cli_kind k)
 {
-    return k != CLI_FLAG && k != CLI_SET && k != CLI_OR && k != CLI_HELP_OPT;
+    return k != CLI_FLAG && k != CLI_COUNT && k != CLI_SET && k != CLI_OR && k != CLI_HELP_OPT;
 }
 
 /* A table entry whose member cannot hold its kind: a mistake in this
@@ -43,7 +43,8 @@ static const char *table_error(const cli_opt *o)
     if (!o->name && !o->letter)
         return "an option without a name";
     switch (o->kind) {
-    case CLI_FLAG: return z == sizeof(int) ? NULL : "a flag's member is not an int";
+    case CLI_FLAG:
+    case CLI_COUNT: return z == sizeof(int) ? NULL : "a flag's member is not an int";
     case CLI_STR: return z == sizeof(char *) ? NULL : "a string's member is not a pointer";
     case CLI_DOUBLE: return z == sizeof(double) ? NULL : "a double's member is not a double";
     case CLI_SIZE: return z == sizeof(size_t) ? NULL : "a size's member is not a size_t";
@@ -150,6 +151,7 @@ static int apply(cli_state *st, const flat_opt *fo, const char *typed, const cha
     int rc = 0;
     switch (o->kind) {
     case CLI_FLAG: *(int *)m = 1; break;
+    case CLI_COUNT: *(int *)m += *(int *)m < 9; break;
     case CLI_SET: store_int(m, o->size, (uint64_t)(int64_t)o->ival); break;
     case CLI_OR: store_int(m, o->size, load_uint(m, o->size) | (uint64_t)(int64_t)o->ival); break;
     case CLI_STR: *(const char **)m = arg; break;

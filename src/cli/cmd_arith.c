@@ -104,7 +104,7 @@ static int run(int argc, char **argv, const char *name, lumx_arith op, void (*us
     /* the count of zero divides is known once the source is drained */
     ret = cli_write(&st, r, a.out.path, f);
     uint64_t z = lumx_arith_zero_divides(r);
-    if (z && !st.quiet)
+    if (z && st.quiet < 2)
         cli_error(&st, "warning: %llu division%s by zero gave 0", (unsigned long long)z,
                   z == 1 ? "" : "s");
     lumx_source_free(r);

@@ -194,10 +194,10 @@ int cmd_bsdf(int argc, char **argv)
         ret = cli_fail(&st, rc);
         goto out;
     }
-    if (!st.quiet && nneg)
+    if (st.quiet < 2 && nneg)
         cli_error(&st, "%s: warning: %llu negative BSDF values made 0", st.ops[0],
                   (unsigned long long)nneg);
-    if (!st.quiet && mi.nneg)
+    if (st.quiet < 2 && mi.nneg)
         cli_error(&st, "%s: warning: %llu values fell below the extracted diffuse part and were "
                   "set to it (as Radiance does)",
                   st.ops[0], (unsigned long long)mi.nneg);

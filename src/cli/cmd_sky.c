@@ -169,8 +169,13 @@ void usage_sky(FILE *f)
 
 static void report(cli_state *st, const lumx_weather *w, const lumx_sky_info *si)
 {
-    if (st->quiet)
+    if (st->quiet > 1)
         return;
+    if (w->nexpected && w->n < w->nexpected)
+        cli_error(st, "%s: warning: %zu time steps read of the %zu its DATA PERIODS promise "
+                  "(the file ends at line %llu: cut short?)",
+                  w->name, w->n, w->nexpected,
+                  w->n ? (unsigned long long)w->rec[w->n - 1].line : 0ULL);
     if (w->nfilled)
         cli_error(st, "%s: warning: %llu missing values made 0 (first at %s)", w->name,
                   (unsigned long long)w->nfilled, w->first_problem);

@@ -69,8 +69,19 @@ static int sel_dates(const cli_opt *o, void *m, const char *arg)
     int ma, da, mb, db, n1 = 0, n2 = 0;
     if (sscanf(a, "%d-%d%n", &ma, &da, &n1) != 2 || a[n1] ||
         sscanf(b, "%d-%d%n", &mb, &db, &n2) != 2 || b[n2] || ma < 1 || ma > 12 || mb < 1 ||
-        mb > 12 || da < 1 || da > 31 || db < 1 || db > 31)
-        return LUMX_EARG;
+        mb > 12 || da < 1 || db < 1)
+        return lumx_fail(LUMX_EARG, "expected MM-DD..MM-DD (inclusive), got \"%s\"", arg);
+    /* a day the month does not have would select nothing where the user
+     * meant something (02-29 is kept: it is there in leap years) */
+    static const int mdays[12] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    static const char *const mname[12] = {"January", "February", "March",     "April",
+                                          "May",     "June",     "July",      "August",
+                                          "September", "October", "November", "December"};
+    if (da > mdays[ma - 1] || db > mdays[mb - 1]) {
+        int bad = da > mdays[ma - 1], mo = bad ? ma : mb;
+        return lumx_fail(LUMX_EARG, "no such date %02d-%02d: %s has %d days", mo, bad ? da : db,
+                         mname[mo - 1], mdays[mo - 1]);
+    }
     s->d0 = ma * 100 + da;
     s->d1 = mb * 100 + db;
     return 0;
@@ -90,7 +101,7 @@ const cli_opt cli_sel_opts[] = {
      CLI_SEEN(cli_sel, has_months), .expect = "M0-M1 within 1-12"},
     {"dates", 0, CLI_CALL, CLI_WHOLE(cli_sel), "MM-DD..MM-DD",
      "time steps in this date range (inclusive; may wrap the year)", .parse = sel_dates,
-     CLI_SEEN(cli_sel, has_dates), .expect = "MM-DD..MM-DD (inclusive)"},
+     CLI_SEEN(cli_sel, has_dates)},
     {"daylight", 0, CLI_FLAG, CLI_AT(cli_sel, daylight), NULL,
      "columns that are not all zero (night steps dropped)"},
     {0}};

@@ -36,6 +36,8 @@
 0 | dimensions:  2 x 2208 x 3 | $LUMX gen --shape 2x8760 --cols 'time n=8760 start=01-01T00:30 step=60' g.lmx && $LUMX slice --months 6-8 g.lmx | $LUMX info -
 0 | dimensions:  2 x 3650 x 3 | $LUMX gen --shape 2x8760 --cols 'time n=8760 start=01-01T00:30 step=60' g.lmx && $LUMX slice --hours 8-18 g.lmx | $LUMX info -
 0 | dimensions:  2 x 48 x 3 | $LUMX gen --shape 2x8760 --cols 'time n=8760 start=01-01T00:30 step=60' g.lmx && $LUMX slice --dates 12-31..01-01 g.lmx | $LUMX info -
+2 | --dates: no such date 02-30: February has 29 days | $LUMX gen --shape 2x24 g.lmx && $LUMX slice --dates 02-30 g.lmx
+2 | --dates: no such date 04-31: April has 30 days | $LUMX gen --shape 2x24 g.lmx && $LUMX slice --dates 01-01..04-31 g.lmx
 0 | 01-01T08:30 | $LUMX gen --shape 2x8760 --cols 'time n=8760 start=01-01T00:30 step=60' g.lmx && $LUMX slice --hours 8-9 g.lmx | $LUMX info -
 0 | dimensions:  2 x 4380 x 3 | $LUMX gen --shape 2x8760 --night --cols 'time n=8760 start=01-01T00:30 step=60' g.lmx && $LUMX slice --daylight g.lmx | $LUMX info -
 0 | dimensions:  2 x 4380 x 3 | $LUMX gen --shape 2x8760 --night --cols 'time n=8760 start=01-01T00:30 step=60' g.lmx && cat g.lmx | $LUMX slice --daylight - | $LUMX info -
@@ -78,3 +80,6 @@
 # orders (the chain's worst case, the sum of (k + 2) 2^-24 over 3 products, is 2.6e-5).
 0 | same | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 6x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 4 --rows "$K" d.lmx && $LUMX gen --shape 146x3000 --seed 5 --night s.lmx && $LUMX timestep --exact v.lmx t.lmx d.lmx s.lmx -o e.lmx && for tile in 146x4 146x16 20x3000 7x100; do for mem in 8M 256M; do $LUMX convert --to lmx --tile $tile s.lmx - | $LUMX timestep --mem $mem v.lmx t.lmx d.lmx - | $LUMX cmp --rtol 3e-6 - e.lmx || exit 1; done; done
 0 | 250 zero blocks skipped | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 6x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 4 --rows "$K" d.lmx && $LUMX gen --shape 146x3000 --seed 5 --night --tile 146x4 s.lmx && $LUMX timestep -v --mem 8M v.lmx t.lmx d.lmx s.lmx -o r.lmx
+# -q keeps a warning about the data (1 x 3 x 3 divisions by zero), -qq hides it
+0 | warning: 9 divisions by zero gave 0 | $LUMX gen --shape 1x3 g.lmx && $LUMX scale -s 0 -o z.lmx g.lmx && $LUMX div -q -o d.lmx g.lmx z.lmx
+0 | silent | $LUMX gen --shape 1x3 g.lmx && $LUMX scale -s 0 -o z.lmx g.lmx && $LUMX div -qq -o d.lmx g.lmx z.lmx 2> e && [ ! -s e ] && echo silent

@@ -53,3 +53,9 @@
 0 | . | $LUMX sky -q --clamp -m 1 $FIX/epw-dew-80.epw s.lmx && $LUMX min --over cols s.lmx | $LUMX min --over rows - --to ascii | tail -1 | awk 'NR == 1 { ok = $1 >= 0 && $2 >= 0 && $3 >= 0 } END { exit !(NR == 1 && ok) }'
 # found by fuzzing (UBSan): a month of 1e300 reached an int conversion
 1 | bad date | printf 'place x\nlatitude 37.7\nlongitude 122.2\ntime_zone 120\nsite_elevation 0\nweather_data_file_units 1\n1e300 1 12.5 100 100\n' > w.wea && $LUMX sky -m 1 w.wea s.lmx
+# an EPW cut short is said, with how many steps of how many its DATA PERIODS
+# promise; -q keeps warnings about the data, -qq hides them
+0 | cut.epw: warning: 12 time steps read of the 24 its DATA PERIODS promise (the file ends at line 20 | head -20 $FIX/ok-day.epw > cut.epw && $LUMX sky --mf 1 cut.epw x.lmx
+0 | 12 time steps read of the 24 | head -20 $FIX/ok-day.epw > cut.epw && $LUMX sky -q --mf 1 cut.epw x.lmx
+0 | silent | head -20 $FIX/ok-day.epw > cut.epw && $LUMX sky -qq --mf 1 cut.epw x.lmx 2> e && [ ! -s e ] && echo silent
+0 | silent | $LUMX sky --mf 1 $FIX/ok-day.epw x.lmx 2> e && [ ! -s e ] && echo silent

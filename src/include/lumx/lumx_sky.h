@@ -63,6 +63,8 @@ typedef struct lumx_weather {
     double step;      /* minutes between time stamps when regular, else 0 */
     lumx_weather_rec *rec;
     size_t n;
+    size_t nexpected; /* records the EPW's DATA PERIODS promise (one period, a
+                       * non-leap year; more with a Feb 29 record); 0 unknown */
     /* Problems counted instead of failing (see lumx_weather_opts). */
     uint64_t nfilled;   /* missing values replaced by 0 */
     uint64_t nclamped;  /* negative or impossible values clamped */
