@@ -232,6 +232,10 @@ int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lum
         h->ncomp = 3;
         h->dtype = LUMX_F32;
         h->comps = xyz ? LUMX_COMPS_XYZ : LUMX_COMPS_RGB;
+        /* the units lumx wrote (lumx.units=), as the picture reader keeps them */
+        const char *u = lumx_meta_get(&rh->lumx, "units");
+        if (!u || lumx_units_parse(u, &h->units) < 0)
+            h->units = LUMX_UNITS_UNKNOWN;
         h->rows.kind = LUMX_AXIS_INDEX;
         h->meta = rh->keep;
         memset(&rh->keep, 0, sizeof rh->keep);

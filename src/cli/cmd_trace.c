@@ -313,6 +313,10 @@ int cmd_trace(int argc, char **argv)
             rc = lumx_view_setup(&vu.v);
         if (rc >= 0)
             rc = lumx_view_resolution(&vu.v, &asp, &resw, &resh);
+        if (rc >= 0 && (resw != a.res[0] || resh != a.res[1]) && !st.quiet)
+            cli_error(&st, "--res %ux%u gives %ux%u pixels: the view's aspect (height/width "
+                      "%.4g) with square pixels, as vwrays -x -y does",
+                      a.res[0], a.res[1], resw, resh, lumx_view_aspect(&vu.v));
         if (rc >= 0) {
             rc = 0;
             vu.w = resw;

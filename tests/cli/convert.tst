@@ -49,3 +49,5 @@
 0 | FORMAT=float | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx - > x.mtx" /dev/null && head -c 200 x.mtx
 # a spectral matrix with its own wavelength splits reads back (an emptied input line ended the header)
 0 | WAVELENGTH_SPLITS= 780 600 500 380 | printf '#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=4\nWAVELENGTH_SPLITS= 780 600 500 380\nFORMAT=ascii\n\n1 2 3 4 5 6 7 8\n' > sp.txt && $LUMX convert sp.txt sp.mtx && $LUMX cmp --exact sp.mtx sp.txt && $LUMX convert --to ascii sp.mtx -
+# a picture's units (lumx.units= in its header) are what info shows of it
+0 | units:       illuminance | $LUMX gen --shape 48x1 --rows 'pixel width=8 height=6' --units illuminance g.lmx && $LUMX image convert g.lmx m.hdr && $LUMX info m.hdr
