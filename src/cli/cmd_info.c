@@ -42,6 +42,46 @@ static void human(char *buf, size_t n, double bytes)
     snprintf(buf, n, k ? "%.2f %s" : "%.0f %s", bytes, u[k]);
 }
 
+/* A Radiance matrix records no axes: say what its count makes unambiguous,
+ * and that it is inferred (145: Klems full, as rmtxop and dctimestep take
+ * it; 144 mf^2 + 2: a Reinhart sky of that MF with its ground patch, as
+ * gendaymtx writes it; gendaymtx's LATLONG= and 8760 columns: an hourly
+ * year).  A header that records an axis (lumx.rows=) is shown as it is. */
+static const char *infer_axis(const lumx_header *h, const lumx_axis *a, uint64_t n, int cols,
+                              char *buf, size_t size)
+{
+    if (a->kind != LUMX_AXIS_INDEX || n == LUMX_UNKNOWN)
+        return lumx_axis_describe(a, buf, size);
+    lumx_axis t = {0};
+    if (n == LUMX_KLEMS_FULL) {
+        t.kind = LUMX_AXIS_KLEMS;
+        t.klems = LUMX_KLEMS_FULL;
+        t.nbins = n;
+    }
+    for (int mf = 1; mf <= 30 && !t.kind; mf++)
+        if (n == (uint64_t)144 * mf * mf + 2) {
+            t.kind = LUMX_AXIS_SKY;
+            t.mf = mf;
+            t.ground = LUMX_GROUND_FIRST;
+        }
+    if (t.kind) {
+        char d[256];
+        snprintf(buf, size, "%s, inferred from the count (the file records no axis)",
+                 lumx_axis_describe(&t, d, sizeof d));
+        return buf;
+    }
+    int latlong = 0;
+    for (size_t i = 0; i < h->meta.n; i++)
+        latlong |= !strcmp(h->meta.v[i].key, LUMX_KEY_RADIANCE) &&
+                   !strncmp(h->meta.v[i].val, "LATLONG=", 8);
+    if (cols && n == 8760 && latlong) {
+        snprintf(buf, size, "time 8760 hourly steps of a year, inferred from LATLONG= and the "
+                            "count (gendaymtx's; the file records no axis)");
+        return buf;
+    }
+    return lumx_axis_describe(a, buf, size);
+}
+
 static int info_one(cli_state *st, const char *path, int stats)
 {
     lumx_source *s;
@@ -91,8 +131,11 @@ static int info_one(cli_state *st, const char *path, int stats)
         printf("dimensions:  %llu x %llu x %u (rows x columns x components)\n",
                (unsigned long long)h->nrows, (unsigned long long)h->ncols, h->ncomp);
     printf("element:     %s\n", lumx_dtype_name(h->dtype));
-    printf("rows:        %s\n", lumx_axis_describe(&h->rows, d, sizeof d));
-    printf("columns:     %s\n", lumx_axis_describe(&h->cols, d, sizeof d));
+    int radiance = f != LUMX_FMT_LMX && f != LUMX_FMT_NPY;
+    printf("rows:        %s\n", radiance ? infer_axis(h, &h->rows, h->nrows, 0, d, sizeof d)
+                                          : lumx_axis_describe(&h->rows, d, sizeof d));
+    printf("columns:     %s\n", radiance ? infer_axis(h, &h->cols, h->ncols, 1, d, sizeof d)
+                                          : lumx_axis_describe(&h->cols, d, sizeof d));
     printf("units:       %s\n", lumx_units_name(h->units));
     printf("components:  %s\n", lumx_comps_name(h->comps));
     if (have_li) {

@@ -51,3 +51,11 @@
 0 | WAVELENGTH_SPLITS= 780 600 500 380 | printf '#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=4\nWAVELENGTH_SPLITS= 780 600 500 380\nFORMAT=ascii\n\n1 2 3 4 5 6 7 8\n' > sp.txt && $LUMX convert sp.txt sp.mtx && $LUMX cmp --exact sp.mtx sp.txt && $LUMX convert --to ascii sp.mtx -
 # a picture's units (lumx.units= in its header) are what info shows of it
 0 | units:       illuminance | $LUMX gen --shape 48x1 --rows 'pixel width=8 height=6' --units illuminance g.lmx && $LUMX image convert g.lmx m.hdr && $LUMX info m.hdr
+# info infers what a Radiance matrix's count makes unambiguous, and says so;
+# an LMX file's axes are what it records
+0 | rows:        klems full (145 bins), inferred from the count (the file records no axis) | $LUMX gen --shape 145x146 k.lmx && $LUMX convert k.lmx k.mtx && $LUMX info k.mtx
+0 | columns:     sky tregenza mf=1 (146 patches, ground first), inferred from the count | $LUMX gen --shape 145x146 k.lmx && $LUMX convert k.lmx k.mtx && $LUMX info k.mtx
+0 | columns:     sky reinhart mf=4 (2306 patches, ground first), inferred | $LUMX gen --shape 2x2306 k.lmx && $LUMX convert --to ascii k.lmx k.txt && $LUMX info k.txt
+0 | rows:        index | $LUMX gen --shape 145x2 k.lmx && $LUMX info k.lmx
+0 | columns:     time 8760 hourly steps of a year, inferred from LATLONG= and the count | $LUMX gen --shape 1x8760 g.lmx && $LUMX convert g.lmx g.mtx && { head -1 g.mtx && echo 'LATLONG= 37.72 -122.22' && tail -c +12 g.mtx; } > s.mtx && $LUMX info s.mtx
+0 | columns:     index | $LUMX gen --shape 1x8760 g.lmx && $LUMX convert g.lmx g.mtx && $LUMX info g.mtx
