@@ -45,6 +45,12 @@ same_3g t4.smx "$R/test_wea_mf4.smx" || fail "test_wea_mf4.smx: values do not pr
 "$LUMX" cmp --rtol 2.4e-7 --atol 1e-30 oak.smx "$R/oak8760_mf1_f.smx" || fail "oak8760 from the WEA"
 "$LUMX" sky -q --dew-point 11 "$SHARED/data/frads/USA_CA_Oakland.Intl.AP.724930_TMY3.epw" oake.lmx || fail "EPW"
 "$LUMX" cmp --rtol 2.4e-7 --atol 1e-30 oake.lmx "$R/oak8760_mf1_f.smx" || fail "oak8760 from the EPW"
+# by default the EPW's own dew point is used: not gendaymtx's sky then
+# (README: up to 28 % in single values at MF:1)
+"$LUMX" sky -qq "$SHARED/data/frads/USA_CA_Oakland.Intl.AP.724930_TMY3.epw" oakd.lmx || fail "EPW default"
+"$LUMX" cmp --rtol 2.4e-7 --atol 1e-30 oakd.lmx "$R/oak8760_mf1_f.smx" > cmp.txt
+[ $? = 1 ] || fail "the EPW's dew point is not used by default"
+grep -q 'max rel 0.28' cmp.txt || fail "EPW default: not the difference README states: $(cat cmp.txt)"
 "$LUMX" info oake.lmx | grep -q 'time 8760 of 8760 steps from 01-01T00:30 every 60 min (tz -8 h, lat 37.72, lon -122.22)' ||
     fail "EPW time axis"
 
