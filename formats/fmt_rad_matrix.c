@@ -471,6 +471,7 @@ int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
         if (!h->tile_rows || !h->tile_cols) {
             uint32_t tr = h->tile_rows, tc = h->tile_cols;
             lumx_header_default_tiles(h, 0);
+            lumx_header_fit_tiles(h, o ? o->mem : 0);
             if (tr)
                 h->tile_rows = tr;
             if (tc)

@@ -94,8 +94,10 @@ int cmd_gen(int argc, char **argv)
     h.dtype = st.opts.dtype ? st.opts.dtype : LUMX_F32;
     h.tile_rows = st.opts.tile_rows;
     h.tile_cols = st.opts.tile_cols;
-    if (!h.tile_rows)
+    if (!h.tile_rows) {
         lumx_header_default_tiles(&h, 0);
+        lumx_header_fit_tiles(&h, st.opts.mem);
+    }
     else if (h.tile_cols > h.ncols)
         h.tile_cols = (uint32_t)h.ncols;
     int rc = cli_keys_apply(&a.keys, &h);

@@ -237,6 +237,7 @@ static int per_step(cli_state *st, const product_args *a, char **names, size_t n
             ch.units = sh->units;
             ch.comps = sh->comps;
             lumx_header_default_tiles(&ch, 0);
+            lumx_header_fit_tiles(&ch, st->opts.mem);
             rc = lumx_axis_copy(&ch.rows, &sh->rows);
             lumx_range one = {k, 1};
             if (rc == 0)

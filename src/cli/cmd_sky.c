@@ -253,6 +253,7 @@ static int sensor_coeffs(cli_state *st, const char *path, int mf, const char *to
         h.cols.mf = mf;
         h.cols.ground = LUMX_GROUND_FIRST;
         lumx_header_default_tiles(&h, 0);
+        lumx_header_fit_tiles(&h, st->opts.mem);
         rc = lumx_mem_source_new(&src, &h, data, 1, path);
         if (rc == 0)
             data = NULL;

@@ -476,6 +476,20 @@ void lumx_header_default_tiles(lumx_header *h, size_t target_bytes)
     h->tile_cols = (uint32_t)tc;
 }
 
+void lumx_header_fit_tiles(lumx_header *h, size_t mem)
+{
+    uint64_t row = h->ncols * h->ncomp * (uint64_t)lumx_dtype_size(h->dtype);
+    if (!mem || !row || !h->tile_rows)
+        return;
+    uint64_t cap = mem / 4 / row;
+    if (cap < 1)
+        cap = 1;
+    if (cap > 16)
+        cap &= ~(uint64_t)15;
+    if (h->tile_rows > cap)
+        h->tile_rows = (uint32_t)cap;
+}
+
 /* ---- text form (formats/lmx.md §4) -------------------------------------------- */
 
 static int put_escaped(lumx_sbuf *b, const char *v)

@@ -59,3 +59,8 @@
 0 | rows:        index | $LUMX gen --shape 145x2 k.lmx && $LUMX info k.lmx
 0 | columns:     time 8760 hourly steps of a year, inferred from LATLONG= and the count | $LUMX gen --shape 1x8760 g.lmx && $LUMX convert g.lmx g.mtx && { head -1 g.mtx && echo 'LATLONG= 37.72 -122.22' && tail -c +12 g.mtx; } > s.mtx && $LUMX info s.mtx
 0 | columns:     index | $LUMX gen --shape 1x8760 g.lmx && $LUMX convert g.lmx g.mtx && $LUMX info g.mtx
+# a small --mem shrinks default tiles (a row of tiles within a quarter of it:
+# 1 MiB / 4 / (8760 x 3 x 4 bytes) = 2 rows) instead of failing
+0 | 2 x 1024 grid | $LUMX gen --shape 100x8760 --to float --mem 1M - | $LUMX convert --mem 1M - y.lmx && $LUMX info y.lmx
+0 | 2 x 1024 grid | $LUMX gen --shape 100x8760 --mem 1M g.lmx && $LUMX convert --mem 1M g.lmx g.mtx && $LUMX info g.lmx
+2 | --tile: expected ROWSxCOLS, 1..2^24 each | $LUMX gen --shape 3x3 --tile 0x5 x.lmx

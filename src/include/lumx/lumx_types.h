@@ -214,6 +214,10 @@ uint64_t lumx_header_tile_ncol(const lumx_header *h);
 /* Pick a tile grid for the header's shape: about `target_bytes` of raw data
  * per tile (0 = the default, 1 MiB), at most 1024 columns per tile. */
 void lumx_header_default_tiles(lumx_header *h, size_t target_bytes);
+/* Fewer tile rows, when needed, so that a whole row of tiles (what row-major
+ * readers and writers hold) takes at most a quarter of a memory budget of
+ * `mem` bytes (0: no budget given, nothing changes); at least one row. */
+void lumx_header_fit_tiles(lumx_header *h, size_t mem);
 
 /* Serialize the axis, units, components and meta into key=value text (the LMX
  * metadata block, formats/lmx.md §4) and back.  The text is malloc'd. */
