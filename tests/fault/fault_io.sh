@@ -83,11 +83,19 @@ for spec in EIO EXDEV ENOSPC EACCES; do
     expect_fail "rename $spec" 1 'rename into place failed' out.lmx out.lmx $INPUTS $REFS out.lmx
 done
 
-# --- stdout: ENOSPC and EPIPE are reported, nothing claims success ---------------
+# --- stdout: ENOSPC is reported, nothing claims success; EPIPE (the reader
+# went away) stops lumx quietly, dead of SIGPIPE (141 in sh) as coreutils --
 run_fi FI_WRITE=ENOSPC@2+ FI_PATH=/so.mtx -- sh -c "\"$LUMX\" convert big.lmx - > so.mtx"
 expect_fail "stdout ENOSPC" 1 'write failed: No space left on device' stdout - $INPUTS $REFS so.mtx
 run_fi FI_WRITE=EPIPE@1+ FI_PATH=/so.mtx -- sh -c "\"$LUMX\" convert --to ascii big.lmx - > so.mtx"
-expect_fail "stdout EPIPE" 1 'write failed: broken pipe' stdout - $INPUTS $REFS so.mtx
+checks=$((checks + 1))
+[ "$st" = 141 ] || fail "stdout EPIPE: exit $st, expected 141 (SIGPIPE) ($(head -c 300 err))"
+[ ! -s err ] || fail "stdout EPIPE: a message where none belongs: $(head -c 300 err)"
+n=$(nfaults)
+[ "$n" -gt 0 ] || fail "stdout EPIPE: no fault was injected (the test proves nothing)"
+injected=$((injected + n))
+left=$(leftovers $INPUTS $REFS so.mtx)
+[ -z "$left" ] || fail "stdout EPIPE: left behind: $left"
 rm -f so.mtx
 
 # --- inputs: read and pread errors, short and interrupted reads -----------------
