@@ -232,6 +232,10 @@ int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lum
         h->ncomp = 3;
         h->dtype = LUMX_F32;
         h->comps = xyz ? LUMX_COMPS_XYZ : LUMX_COMPS_RGB;
+        /* the units lumx wrote (lumx.units=), as the picture reader keeps them */
+        const char *u = lumx_meta_get(&rh->lumx, "units");
+        if (!u || lumx_units_parse(u, &h->units) < 0)
+            h->units = LUMX_UNITS_UNKNOWN;
         h->rows.kind = LUMX_AXIS_INDEX;
         h->meta = rh->keep;
         memset(&rh->keep, 0, sizeof rh->keep);
@@ -247,6 +251,7 @@ int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lum
         if (!h->tile_rows || !h->tile_cols) {
             uint32_t tr = h->tile_rows, tc = h->tile_cols;
             lumx_header_default_tiles(h, 0);
+            lumx_header_fit_tiles(h, o ? o->mem : 0);
             if (tr)
                 h->tile_rows = tr;
             if (tc)

@@ -471,6 +471,7 @@ int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
         if (!h->tile_rows || !h->tile_cols) {
             uint32_t tr = h->tile_rows, tc = h->tile_cols;
             lumx_header_default_tiles(h, 0);
+            lumx_header_fit_tiles(h, o ? o->mem : 0);
             if (tr)
                 h->tile_rows = tr;
             if (tc)
@@ -562,8 +563,14 @@ int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_
         lumx_sbuf_printf(&v, "BigEndian=%d\n", lumx_host_big_endian());
     if (sh->comps == LUMX_COMPS_SPECTRAL || sh->ncomp > 3) {
         const double *w = sh->wavelengths;
-        if (w[0] != 780 || w[1] != 588 || w[2] != 480 || w[3] != 380)
-            lumx_sbuf_printf(&v, "WAVELENGTH_SPLITS= %g %g %g %g\n", w[0], w[1], w[2], w[3]);
+        if (w[0] != 780 || w[1] != 588 || w[2] != 480 || w[3] != 380) {
+            lumx_sbuf_puts(&v, "WAVELENGTH_SPLITS=");
+            for (int k = 0; k < 4; k++) {
+                lumx_sbuf_putc(&v, ' ');
+                lumx_sbuf_putnum(&v, w[k]);
+            }
+            lumx_sbuf_putc(&v, '\n');
+        }
     }
     char *vars = lumx_sbuf_take(&v, NULL);
     if (!vars)

@@ -40,7 +40,27 @@
 0 | same | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX cmp x.lmx $FIX/nan.mtx
 # stats
 0 | zeros | $LUMX info --stats $FIX/ok-night.lmx
-# binary is not written to a terminal (script gives one; without a pseudo-terminal: SKIP)
-1 | lumx convert: refusing to write binary data to a terminal | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null
+# binary for a terminal is shown as Radiance ascii (script gives one; without
+# a pseudo-terminal: SKIP), by every writer; redirected it stays binary
+0 | FORMAT=ascii | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx -" /dev/null
+0 | FORMAT=ascii | need_pty && script -qec "$LUMX gen --shape 2x3 -" /dev/null
+0 | FORMAT=ascii | need_pty && $LUMX gen --shape 2x3 g.lmx && script -qec "$LUMX scale -s 2 -o - g.lmx" /dev/null
+0 | FORMAT=ascii | need_pty && $LUMX gen --shape 2x3 g.lmx && $LUMX gen --shape 3x2 h.lmx && script -qec "$LUMX matmul -o - g.lmx h.lmx --to float" /dev/null
+0 | FORMAT=float | need_pty && script -qec "$LUMX convert $FIX/ok-small.lmx - > x.mtx" /dev/null && head -c 200 x.mtx
 # a spectral matrix with its own wavelength splits reads back (an emptied input line ended the header)
 0 | WAVELENGTH_SPLITS= 780 600 500 380 | printf '#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=4\nWAVELENGTH_SPLITS= 780 600 500 380\nFORMAT=ascii\n\n1 2 3 4 5 6 7 8\n' > sp.txt && $LUMX convert sp.txt sp.mtx && $LUMX cmp --exact sp.mtx sp.txt && $LUMX convert --to ascii sp.mtx -
+# a picture's units (lumx.units= in its header) are what info shows of it
+0 | units:       illuminance | $LUMX gen --shape 48x1 --rows 'pixel width=8 height=6' --units illuminance g.lmx && $LUMX image convert g.lmx m.hdr && $LUMX info m.hdr
+# info infers what a Radiance matrix's count makes unambiguous, and says so;
+# an LMX file's axes are what it records
+0 | rows:        klems full (145 bins), inferred from the count (the file records no axis) | $LUMX gen --shape 145x146 k.lmx && $LUMX convert k.lmx k.mtx && $LUMX info k.mtx
+0 | columns:     sky tregenza mf=1 (146 patches, ground first), inferred from the count | $LUMX gen --shape 145x146 k.lmx && $LUMX convert k.lmx k.mtx && $LUMX info k.mtx
+0 | columns:     sky reinhart mf=4 (2306 patches, ground first), inferred | $LUMX gen --shape 2x2306 k.lmx && $LUMX convert --to ascii k.lmx k.txt && $LUMX info k.txt
+0 | rows:        index | $LUMX gen --shape 145x2 k.lmx && $LUMX info k.lmx
+0 | columns:     time 8760 hourly steps of a year, inferred from LATLONG= and the count | $LUMX gen --shape 1x8760 g.lmx && $LUMX convert g.lmx g.mtx && { head -1 g.mtx && echo 'LATLONG= 37.72 -122.22' && tail -c +12 g.mtx; } > s.mtx && $LUMX info s.mtx
+0 | columns:     index | $LUMX gen --shape 1x8760 g.lmx && $LUMX convert g.lmx g.mtx && $LUMX info g.mtx
+# a small --mem shrinks default tiles (a row of tiles within a quarter of it:
+# 1 MiB / 4 / (8760 x 3 x 4 bytes) = 2 rows) instead of failing
+0 | 2 x 1024 grid | $LUMX gen --shape 100x8760 --to float --mem 1M - | $LUMX convert --mem 1M - y.lmx && $LUMX info y.lmx
+0 | 2 x 1024 grid | $LUMX gen --shape 100x8760 --mem 1M g.lmx && $LUMX convert --mem 1M g.lmx g.mtx && $LUMX info g.lmx
+2 | --tile: expected ROWSxCOLS, 1..2^24 each | $LUMX gen --shape 3x3 --tile 0x5 x.lmx

@@ -62,3 +62,10 @@
 2 | --suns takes no --at, -g, -c or -s | $LUMX sky --suns -g .3 $FIX/ok-day.epw s.lmx
 # sun coefficients chain only with the same suns: a sky matrix or other suns are refused
 1 | bases do not chain | $LUMX sky --suns $FIX/ok-day.epw s.lmx && $LUMX sky --suns -m 1 $FIX/ok-day.epw p.lmx && $LUMX transpose s.lmx -o st.lmx && $LUMX matmul st.lmx p.lmx -o x.lmx
+
+# an EPW cut short is said, with how many steps of how many its DATA PERIODS
+# promise; -q keeps warnings about the data, -qq hides them
+0 | cut.epw: warning: 12 time steps read of the 24 its DATA PERIODS promise (the file ends at line 20 | head -20 $FIX/ok-day.epw > cut.epw && $LUMX sky --mf 1 cut.epw x.lmx
+0 | 12 time steps read of the 24 | head -20 $FIX/ok-day.epw > cut.epw && $LUMX sky -q --mf 1 cut.epw x.lmx
+0 | silent | head -20 $FIX/ok-day.epw > cut.epw && $LUMX sky -qq --mf 1 cut.epw x.lmx 2> e && [ ! -s e ] && echo silent
+0 | silent | $LUMX sky --mf 1 $FIX/ok-day.epw x.lmx 2> e && [ ! -s e ] && echo silent
