@@ -283,12 +283,13 @@ tests_fuzz_fuzz_wea_LDADD = liblumx_core.la $(DEP_LIBS)
 endif
 
 # ---- images: HDR, EXR, views, image assembly (src/image) ----------------------------
-DEP_CFLAGS += $(ZLIB_CFLAGS)
-DEP_LIBS += $(ZLIB_LIBS)
+DEP_CFLAGS += $(CAIRO_CFLAGS)
+DEP_LIBS += $(CAIRO_LIBS)
 liblumx_core_la_SOURCES += \
 	src/image/image_view.c \
 	src/image/image_core.c \
-	src/image/image_png.c \
+	src/image/image_plot.c \
+	src/image/plot_internal.h \
 	src/image/image_set.c \
 	src/image/image_rays.c \
 	formats/fmt_hdr_write.c \
@@ -305,6 +306,10 @@ unit_tests += tests/unit/test_image
 tests_unit_test_image_SOURCES = tests/unit/test_image.c tests/unit/testutil.h
 tests_unit_test_image_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_image_LDADD = $(UNIT_LDADD)
+unit_tests += tests/unit/test_plot
+tests_unit_test_plot_SOURCES = tests/unit/test_plot.c tests/unit/testutil.h
+tests_unit_test_plot_CFLAGS = $(UNIT_CFLAGS)
+tests_unit_test_plot_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/image.tst
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_hdr tests/fuzz/fuzz_exr tests/fuzz/fuzz_view

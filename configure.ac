@@ -42,8 +42,11 @@ LIBS=$exr_save_LIBS
 CFLAGS=$exr_save_CFLAGS
 AC_SUBST([OPENEXR_LIBS])
 
-# zlib: deflate for the PNG previews (images area)
-PKG_CHECK_MODULES([ZLIB], [zlib])
+# cairo: the drawn previews (PNG, SVG, PDF), heat maps and plans (images area).
+# Required: without it there would be no picture one can read.  The text is
+# drawn in the system's fonts (fontconfig); Debian's fonts-dejavu-core
+# provides DejaVu Sans.
+PKG_CHECK_MODULES([CAIRO], [cairo >= 1.14 cairo-png cairo-svg cairo-pdf])
 
 PKG_CHECK_MODULES([BLAS], [openblas], [],
   [PKG_CHECK_MODULES([BLAS], [cblas], [],

@@ -13,7 +13,7 @@ typedef struct img_args {
     int number; /* -1 auto, 0 column, 1 time */
     uint64_t count;
     uint32_t across, shrink, gap;
-    int part;
+    int part, no_labels;
     const char *to;
     lumx_frames_opts fo;
 } img_args;
@@ -74,20 +74,30 @@ static const cli_opt image_opts[] = {
     {"shrink", 0, CLI_UINT, CLI_AT(img_args, shrink), "K", .lo = 1, .hi = 1u << 16,
      .expect = "a positive factor"},
     {"gap", 0, CLI_UINT, CLI_AT(img_args, gap), "G", .lo = 0, .hi = 1u << 16, .expect = "pixels"},
-    CLI_LINE("PNG previews:"),
+    CLI_LINE("Previews (.png, .svg, .pdf):"),
     {"falsecolor", 0, CLI_FLAG, CLI_AT(img_args, fo.png.falsecolor), NULL,
      "false colour with a legend [tone-mapped]"},
     POSITIVE("scale", fo.png.scale, "V",
-             "top of the false colour scale [a round value above the\n99th percentile]"),
-    {"decades", 0, CLI_INT, CLI_AT(img_args, fo.png.decades), "N",
-     "log scale over N decades [linear]", .lo = 1, .hi = 20, .expect = "1..20"},
-    {"ndiv", 0, CLI_INT, CLI_AT(img_args, fo.png.ndiv), "N", "legend divisions [8]", .lo = 1,
+             "top of the false colour scale; values above it are\nwhite (the bar's \"over\" cap) [a "
+             "round value above\nthe 99th percentile]"),
+    {"log", 0, CLI_INT, CLI_AT(img_args, fo.png.decades), "N",
+     "log scale over N decades below the top [linear]", .lo = 1, .hi = 20, .expect = "1..20"},
+    {"decades", 0, CLI_INT, CLI_AT(img_args, fo.png.decades), "N", "the same as --log", .lo = 1,
+     .hi = 20, .expect = "1..20"},
+    {"steps", 0, CLI_INT, CLI_AT(img_args, fo.png.ndiv), "N",
+     "colour bands [a count giving round edges: 1, 2, 2.5\nor 5 times a power of ten; log: 1-2-5]",
+     .lo = 1, .hi = 64, .expect = "1..64"},
+    {"ndiv", 0, CLI_INT, CLI_AT(img_args, fo.png.ndiv), "N", "the same as --steps", .lo = 1,
      .hi = 64, .expect = "1..64"},
+    {"title", 0, CLI_STR, CLI_AT(img_args, fo.png.title), "TEXT", "a title above the picture"},
     POSITIVE("multiplier", fo.png.multiplier, "M",
              "value to lux or cd/m2 [179 for Radiance watts, else 1]"),
     {"label", 0, CLI_STR, CLI_AT(img_args, fo.png.label), "TEXT",
      "legend units [lux or cd/m2 from the units]"},
-    {"no-legend", 0, CLI_SET, CLI_AT(img_args, fo.png.legend), NULL, "no legend", .ival = -1},
+    {"no-legend", 0, CLI_SET, CLI_AT(img_args, fo.png.legend), NULL,
+     "no legend: the picture alone, pixel for pixel", .ival = -1},
+    {"no-labels", 0, CLI_FLAG, CLI_AT(img_args, no_labels), NULL,
+     "sheet: no label under each picture"},
     POSITIVE("png-exposure", fo.png.exposure, "E", "tone mapping exposure [automatic]"),
     {0}};
 
@@ -242,6 +252,8 @@ int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lum
     if (ret)
         return ret;
     lumx_image tmp = *im;
+    lumx_png_opts pv = po ? *po : (lumx_png_opts){0};
+    pv.format = f;
     lumx_meta m;
     int rc = lumx_meta_copy(&m, &im->meta);
     if (rc < 0)
@@ -250,8 +262,9 @@ int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lum
         rc = lumx_meta_add(&m, LUMX_KEY_HISTORY, st->cmdline);
     tmp.meta = m;
     if (rc == 0)
-        rc = f == LUMX_IMG_PNG ? lumx_png_write(os, &tmp, po, &st->opts)
-                               : lumx_image_write(os, &tmp, f, wo, &st->opts);
+        rc = f == LUMX_IMG_PNG || f == LUMX_IMG_SVG || f == LUMX_IMG_PDF
+                 ? lumx_png_write(os, &tmp, &pv, &st->opts)
+                 : lumx_image_write(os, &tmp, f, wo, &st->opts);
     lumx_meta_free(&m);
     return cli_finish_output(st, os, rc);
 }
@@ -261,14 +274,15 @@ static int write_picture(cli_state *st, const char *outp, const lumx_image *im,
 {
     lumx_image_format f = lumx_image_format_from_name(outp);
     if (a->to) {
-        f = !strcmp(a->to, "hdr") ? LUMX_IMG_HDR : !strcmp(a->to, "exr") ? LUMX_IMG_EXR
-            : !strcmp(a->to, "png")                                      ? LUMX_IMG_PNG
-                                                                         : LUMX_IMG_AUTO;
-        if (f == LUMX_IMG_AUTO)
-            return cli_usage_error(st, NULL, "--to: expected hdr, exr or png");
+        char dotted[16];
+        snprintf(dotted, sizeof dotted, "x.%s", a->to);
+        f = lumx_image_format_from_name(dotted);
+        if (f == LUMX_IMG_AUTO || strlen(a->to) > 4)
+            return cli_usage_error(st, NULL, "--to: expected hdr, exr, png, svg or pdf");
     }
     if (f == LUMX_IMG_AUTO)
-        return cli_usage_error(st, NULL, "%s: name the output .hdr, .exr or .png (or --to)", outp);
+        return cli_usage_error(st, NULL,
+                               "%s: name the output .hdr, .exr, .png, .svg or .pdf (or --to)", outp);
     return cli_write_picture(st, outp, im, f, &a->fo.w, &a->fo.png);
 }
 
@@ -366,6 +380,26 @@ static int do_join(cli_state *st, img_args *a, const char *outp, char **ins, int
     return cli_emit(st, src, outp, f);
 }
 
+/* What a picture of a sheet is: its time ("21 Dec 15:00") or its column. */
+static void column_label(const lumx_header *h, uint64_t col, char *buf, size_t size)
+{
+    static const char *const mon[12] = {"Jan", "Feb", "Mar", "Apr", "May", "Jun",
+                                        "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"};
+    if (h->cols.kind == LUMX_AXIS_TIME) {
+        double t = lumx_axis_time(&h->cols, col);
+        if (isfinite(t)) {
+            int month, day;
+            double hours;
+            lumx_time_split(t, h->cols.year, &month, &day, &hours);
+            long minutes = lround(hours * 60);
+            snprintf(buf, size, "%d %s %02ld:%02ld", day, mon[(month - 1) % 12], minutes / 60,
+                     minutes % 60);
+            return;
+        }
+    }
+    snprintf(buf, size, "column %llu", (unsigned long long)col);
+}
+
 static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp)
 {
     lumx_source *src;
@@ -391,10 +425,35 @@ static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp
         rc = lumx_sheet_make(&im, src, cols, k, a->width, a->height, a->across, a->shrink, a->gap,
                              &st->opts);
     }
-    if (rc < 0)
+    char (*names)[32] = NULL;
+    const char **labels = NULL;
+    if (rc == 0 && !a->no_labels) {
+        names = cli_calloc((size_t)total, sizeof *names);
+        labels = cli_calloc((size_t)total, sizeof *labels);
+        if (!names || !labels)
+            rc = LUMX_ENOMEM;
+        for (uint64_t i = 0; rc == 0 && i < total; i++) {
+            column_label(lumx_source_header(src), cols[i], names[i], sizeof names[i]);
+            labels[i] = names[i];
+        }
+    }
+    if (rc < 0) {
         ret = cli_fail(st, rc);
-    else
-        ret = write_picture(st, outp, im, a);
+    } else {
+        /* the sheet's layout, as lumx_sheet_make made it */
+        const lumx_header *h = lumx_source_header(src);
+        uint32_t pw = a->width ? a->width : h->rows.width, ph = a->width ? a->height : h->rows.height;
+        uint32_t sh = a->shrink ? a->shrink : 1;
+        uint32_t across = a->across ? a->across : (uint32_t)ceil(sqrt((double)total));
+        if (across > total)
+            across = (uint32_t)total;
+        lumx_png_panels pn = {(size_t)total, across, pw / sh, ph / sh, a->gap, labels};
+        img_args b = *a;
+        b.fo.png.panels = &pn;
+        ret = write_picture(st, outp, im, &b);
+    }
+    free(labels);
+    free(names);
     lumx_image_free(im);
     free(cols);
     free(sel);

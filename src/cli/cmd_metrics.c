@@ -9,8 +9,8 @@
 
 typedef struct metrics_args {
     lumx_metrics_opts mo;
-    const char *outp, *occf, *directf, *weightf, *heatmap;
-    int csv;
+    const char *outp, *occf, *directf, *weightf, *heatmap, *plan;
+    int csv, plan_metric;
     double hmax;
 } metrics_args;
 
@@ -82,12 +82,18 @@ static const cli_opt metrics_opts[] = {
     {"csv", 0, CLI_FLAG, CLI_AT(metrics_args, csv), NULL, "a comma-separated table"},
     {"output", 'o', CLI_STR, CLI_AT(metrics_args, outp), "FILE", "the table [- = stdout]",
      .label = "-o FILE"},
-    {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE.png",
+    {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE",
      "the grid's mean illuminance, day of year x hour of day,\n"
-     "in false colour with a legend in lux"},
+     "in false colour with a colour bar in lux (.png, .svg\nor .pdf)"},
     {"heatmap-max", 0, CLI_DOUBLE, CLI_AT(metrics_args, hmax), "LUX",
-     "top of the legend [automatic]", .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT,
-     .expect = "a positive illuminance"},
+     "top of the heat map's scale [a round value above the\n99th percentile]", .lo = 0,
+     .hi = HUGE_VAL, .flags = CLI_GT, .expect = "a positive illuminance"},
+    {"plan", 0, CLI_STR, CLI_AT(metrics_args, plan), "FILE",
+     "the sensors seen from above (their positions in the\nrows' sensor axis), each coloured "
+     "by --plan-metric\n(.png, .svg or .pdf)"},
+    {"plan-metric", 0, CLI_ENUM, CLI_AT(metrics_args, plan_metric), "da|udi-a|mean",
+     "what the plan shows: DA or UDI-a in % of the occupied\nsteps, or the mean illuminance [da]",
+     .names = (const cli_name[]){{"da", 0}, {"udi-a", 1}, {"mean", 2}, {NULL, 0}}},
     {0}};
 
 void usage_metrics(FILE *f)
@@ -132,13 +138,15 @@ static int read_vector(cli_state *st, const char *path, uint64_t want, double **
 static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const lumx_axis *ax,
                    uint64_t n, double top)
 {
-    /* days across, steps of the day down (midnight at the top) */
+    /* days across, steps of the day up */
     double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
     uint32_t per_day = (uint32_t)CLI_MAX(1, lround(1440.0 / step));
     uint32_t days = 366;
     double *cell = cli_calloc((size_t)days * per_day, sizeof *cell);
     if (!cell)
         return cli_fail(st, LUMX_ENOMEM);
+    for (size_t i = 0; i < (size_t)days * per_day; i++)
+        cell[i] = NAN; /* a step the input does not hold: grey */
     uint32_t maxday = 0;
     for (uint64_t c = 0; c < n; c++) {
         double t = ax->kind == LUMX_AXIS_TIME ? lumx_axis_time(ax, c) : 30 + 60.0 * (double)c;
@@ -151,25 +159,65 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
         if (d + 1 > maxday)
             maxday = d + 1;
     }
-    /* a readable picture: 2 pixels a day, about 200 pixels for the day */
-    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)CLI_MAX(1, 200 / per_day);
-    lumx_image *im;
-    int rc = lumx_image_new(&im, W * sx, per_day * sy, 1, &st->opts);
-    if (rc < 0) {
-        free(cell);
-        return cli_fail(st, rc);
-    }
-    im->units = LUMX_UNITS_ILLUMINANCE;
-    for (uint32_t y = 0; y < per_day * sy; y++)
-        for (uint32_t x = 0; x < W * sx; x++)
-            im->data[(size_t)y * W * sx + x] = (float)cell[(size_t)(y / sy) * days + x / sx];
-    free(cell);
-    lumx_png_opts po = {.falsecolor = 1, .multiplier = 1, .scale = top, .label = "lux"};
+    int year = ax->kind == LUMX_AXIS_TIME ? ax->year : 0;
+    uint32_t ndays = lumx_is_leap(year) ? 366 : 365;
+    if (maxday > ndays)
+        ndays = maxday;
+    if (ndays < days) /* the rows of `cell` are `days` long: pack them to ndays */
+        for (uint32_t k = 0; k < per_day; k++)
+            memmove(cell + (size_t)k * ndays, cell + (size_t)k * days, ndays * sizeof *cell);
+    char title[160];
+    snprintf(title, sizeof title,
+             "Mean illuminance of the grid (%llu sensor%s) by day and hour, local standard time",
+             (unsigned long long)m->nsensors, m->nsensors == 1 ? "" : "s");
+    lumx_png_opts po = {.scale = top, .label = "lux", .title = title,
+                        .format = lumx_image_format_from_name(path)};
     lumx_stream *os;
     int ret = cli_open_output(st, path, 0, &os);
     if (ret == 0)
-        ret = cli_finish_output(st, os, lumx_png_write(os, im, &po, &st->opts));
-    lumx_image_free(im);
+        ret = cli_finish_output(st, os,
+                                lumx_heatmap_write(os, cell, ndays, per_day, year, &po, &st->opts));
+    free(cell);
+    return ret;
+}
+
+/* The plan of the sensors coloured by one metric. */
+static int plan(cli_state *st, const char *path, const lumx_metrics *m, const lumx_header *h,
+                const lumx_metrics_opts *mo, int metric)
+{
+    if (h->rows.kind != LUMX_AXIS_SENSOR || h->rows.npoints < m->nsensors)
+        return cli_fail(st, lumx_fail(LUMX_EDIM, "%s: --plan: the rows are not sensors with "
+                                                 "positions (a sensor axis, as lumx trace writes)",
+                                      st->ops[0]));
+    double *xy = cli_calloc((size_t)m->nsensors * 2, sizeof *xy);
+    double *v = cli_calloc((size_t)m->nsensors, sizeof *v);
+    int ret = 0;
+    if (!xy || !v)
+        ret = cli_fail(st, LUMX_ENOMEM);
+    for (uint64_t q = 0; !ret && q < m->nsensors; q++) {
+        xy[2 * q] = h->rows.points[6 * q];
+        xy[2 * q + 1] = h->rows.points[6 * q + 1];
+        const lumx_metrics_row *r = &m->row[q];
+        v[q] = metric == 0 ? 100 * r->da : metric == 1 ? 100 * r->udi_a : r->mean;
+    }
+    char title[160];
+    if (metric == 0)
+        snprintf(title, sizeof title, "Daylight autonomy DA%g: %% of occupied hours at %g lux or more",
+                 mo->da, mo->da);
+    else if (metric == 1)
+        snprintf(title, sizeof title, "Useful daylight UDI-a: %% of occupied hours in %g-%g lux",
+                 mo->udi_split, mo->udi_hi);
+    else
+        snprintf(title, sizeof title, "Mean illuminance over the occupied hours");
+    lumx_png_opts po = {.scale = metric < 2 ? 100 : 0, .ndiv = metric < 2 ? 10 : 0,
+                        .label = metric < 2 ? "%" : "lux", .title = title,
+                        .format = lumx_image_format_from_name(path)};
+    lumx_stream *os;
+    if (!ret && (ret = cli_open_output(st, path, 0, &os)) == 0)
+        ret = cli_finish_output(st, os, lumx_plan_write(os, xy, v, (size_t)m->nsensors, &po,
+                                                        &st->opts));
+    free(xy);
+    free(v);
     return ret;
 }
 
@@ -310,6 +358,8 @@ int cmd_metrics(int argc, char **argv)
     free(text);
     if (ret == 0 && hm)
         ret = heatmap(&st, hm, &m, &ax, N, hmax);
+    if (ret == 0 && a.plan)
+        ret = plan(&st, a.plan, &m, &hcopy, &mo, a.plan_metric);
     lumx_axis_free(&ax);
     lumx_metrics_free(&m);
 done:

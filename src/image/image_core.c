@@ -84,6 +84,10 @@ lumx_image_format lumx_image_format_from_name(const char *path)
         return LUMX_IMG_EXR;
     if (!strcasecmp(dot, ".png"))
         return LUMX_IMG_PNG;
+    if (!strcasecmp(dot, ".svg"))
+        return LUMX_IMG_SVG;
+    if (!strcasecmp(dot, ".pdf"))
+        return LUMX_IMG_PDF;
     return LUMX_IMG_AUTO;
 }
 
@@ -93,6 +97,8 @@ const char *lumx_image_format_name(lumx_image_format f)
     case LUMX_IMG_HDR: return "hdr";
     case LUMX_IMG_EXR: return "exr";
     case LUMX_IMG_PNG: return "png";
+    case LUMX_IMG_SVG: return "svg";
+    case LUMX_IMG_PDF: return "pdf";
     default: return "auto";
     }
 }
@@ -127,9 +133,15 @@ int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
     switch (f) {
     case LUMX_IMG_HDR: return lumx_hdr_write(s, im, wo);
     case LUMX_IMG_EXR: return lumx_exr_write(s, im, wo, o);
-    case LUMX_IMG_PNG: return lumx_png_write(s, im, NULL, o);
+    case LUMX_IMG_PNG:
+    case LUMX_IMG_SVG:
+    case LUMX_IMG_PDF: {
+        lumx_png_opts po = {.format = f};
+        return lumx_png_write(s, im, &po, o);
+    }
     default:
-        return lumx_fail(LUMX_EARG, "%s: no picture format (name it .hdr, .exr or .png)",
+        return lumx_fail(LUMX_EARG, "%s: no picture format (name it .hdr, .exr, .png, .svg or "
+                                    ".pdf)",
                          lumx_stream_name(s));
     }
 }

@@ -490,8 +490,11 @@ static int write_one(const char *path, const lumx_image *im, lumx_image_format f
 {
     lumx_stream *s;
     LUMX_TRY(lumx_stream_open_write(&s, path, o ? o->stream_flags : 0));
-    int rc = f == LUMX_IMG_PNG ? lumx_png_write(s, im, &fo->png, o)
-                               : lumx_image_write(s, im, f, &fo->w, o);
+    lumx_png_opts po = fo->png;
+    po.format = f;
+    int rc = f == LUMX_IMG_PNG || f == LUMX_IMG_SVG || f == LUMX_IMG_PDF
+                 ? lumx_png_write(s, im, &po, o)
+                 : lumx_image_write(s, im, f, &fo->w, o);
     if (rc == 0)
         rc = lumx_stream_commit(s);
     lumx_stream_close(s);
@@ -505,7 +508,8 @@ int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo, const lumx_o
         *nwritten = 0;
     lumx_image_format f = fo->format ? fo->format : lumx_image_format_from_name(fo->pattern);
     if (f == LUMX_IMG_AUTO)
-        return lumx_fail(LUMX_EARG, "%s: name the pictures .hdr, .exr or .png", fo->pattern);
+        return lumx_fail(LUMX_EARG, "%s: name the pictures .hdr, .exr, .png, .svg or .pdf",
+                         fo->pattern);
     if (fo->multipart && f != LUMX_IMG_EXR)
         return lumx_fail(LUMX_EARG, "%s: a multi-part file is an EXR", fo->pattern);
     if (!fo->multipart)

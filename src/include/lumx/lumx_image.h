@@ -3,7 +3,7 @@
  * Images: Radiance HDR (RGBE/XYZE) and OpenEXR pictures in and out, image
  * sets as matrices (pixels x pictures), matrices as image sets (one picture
  * per column), contact sheets, and 8-bit PNG previews (tone-mapped or false
- * colour with a legend).
+ * colour with a legend), drawn heat maps and sensor plans.
  *
  * A lumx_image holds one picture in memory as float32, scanlines top to
  * bottom, pixels left to right, components interleaved (3 = RGB or XYZ,
@@ -60,11 +60,13 @@ typedef enum lumx_image_format {
     LUMX_IMG_AUTO = 0,
     LUMX_IMG_HDR, /* Radiance picture */
     LUMX_IMG_EXR, /* OpenEXR */
-    LUMX_IMG_PNG  /* 8-bit preview (write only) */
+    LUMX_IMG_PNG, /* 8-bit preview (write only) */
+    LUMX_IMG_SVG, /* the preview drawn as SVG (write only) */
+    LUMX_IMG_PDF  /* the preview drawn as PDF (write only) */
 } lumx_image_format;
 
 /* From a file name's extension: .hdr/.pic/.rgbe/.xyze = HDR, .exr = EXR,
- * .png = PNG, otherwise AUTO. */
+ * .png = PNG, .svg = SVG, .pdf = PDF, otherwise AUTO. */
 lumx_image_format lumx_image_format_from_name(const char *path);
 const char *lumx_image_format_name(lumx_image_format f);
 
@@ -153,27 +155,63 @@ LUMX_NODISCARD int lumx_image_read(lumx_image **out, const char *path, const lum
 LUMX_NODISCARD int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
                                     const lumx_image_wopts *wo, const lumx_opts *o);
 
-/* ---- PNG previews (src/image/image_png.c) ------------------------------------- */
+/* ---- drawn previews: PNG, SVG, PDF (src/image/image_plot.c, through cairo) ---------
+ * A preview is a figure on a white canvas: the picture tone-mapped, or in
+ * false colour with a colour bar beside it (units on top, the over cap for
+ * values above the scale, band edges labelled in one number format, never
+ * overlapping); small pictures are shown at an integer zoom (nearest
+ * neighbour) so that the legend is legible.  Text is antialiased in the
+ * system's sans-serif font (DejaVu Sans where present).  A picture written
+ * without legend, title or panel labels is the picture alone, pixel for
+ * pixel.  SVG and PDF canvases have one point per PNG pixel. */
+
+/* Pictures side by side in one image (what lumx_sheet_make assembles): n
+ * of w x h, `across` per row, `gap` pixels apart, a label under each. */
+typedef struct lumx_png_panels {
+    size_t n;
+    uint32_t across, w, h, gap;
+    const char *const *labels; /* n labels, or NULL */
+} lumx_png_panels;
 
 typedef struct lumx_png_opts {
     int falsecolor;    /* 1 = false colour with a legend, 0 = tone-mapped */
     double multiplier; /* value -> displayed quantity (179: Radiance watts -> lux or
                           cd/m2); 0 = 179 for radiance/irradiance units, else 1 */
-    double scale;      /* false colour: top of the legend; 0 = automatic */
+    double scale;      /* false colour: top of the legend; 0 = automatic (a round value
+                          above the 99th percentile) */
     int decades;       /* false colour: log scale over this many decades; 0 = linear */
-    int ndiv;          /* false colour: legend divisions; 0 = 8 */
+    int ndiv;          /* false colour: bands; 0 = a count giving round edges */
     const char *label; /* legend units ("lux", "cd/m2"); NULL = from the units */
     int legend;        /* 1 = draw the legend (false colour default), -1 = none */
     double exposure;   /* tone-mapped: multiplier before the curve; 0 = automatic */
+    const char *title; /* a line above the figure, or NULL */
+    lumx_image_format format;       /* PNG (also for AUTO), SVG or PDF */
+    const lumx_png_panels *panels;  /* a sheet, or NULL */
 } lumx_png_opts;
 
-/* Write an 8-bit RGB PNG preview of im. */
+/* Write the preview of im in po->format. */
 LUMX_NODISCARD int lumx_png_write(lumx_stream *s, const lumx_image *im, const lumx_png_opts *po,
                                   const lumx_opts *o);
 /* The preview as 8-bit RGB pixels (*rgb malloc'd, *w x *h x 3), legend
  * included. */
 LUMX_NODISCARD int lumx_png_render(const lumx_image *im, const lumx_png_opts *po, uint8_t **rgb,
                                    uint32_t *w, uint32_t *h, const lumx_opts *o);
+
+/* A day x hour heat map: days across (months marked), per_day steps up
+ * (midnight at the bottom), cell[k * days + d] the value of step k of day d
+ * (NaN: no value, drawn grey), in false colour with a colour bar (po: scale,
+ * decades, ndiv, label = units, title, format).  year: for the months'
+ * lengths (0 = a typical year). */
+LUMX_NODISCARD int lumx_heatmap_write(lumx_stream *s, const double *cell, uint32_t days,
+                                      uint32_t per_day, int year, const lumx_png_opts *po,
+                                      const lumx_opts *o);
+
+/* A plan of n sensors seen from above (x to the right, y up), xy[2i],
+ * xy[2i+1] the position of sensor i, each drawn as a cell of the grid's
+ * spacing coloured by value[i] (and the value printed in it when it fits),
+ * with a colour bar (po: scale, ndiv, label = units, title, format). */
+LUMX_NODISCARD int lumx_plan_write(lumx_stream *s, const double *xy, const double *value,
+                                   size_t n, const lumx_png_opts *po, const lumx_opts *o);
 
 /* ---- image sets as matrices (src/image/image_set.c) ---------------------------- */
 
