@@ -238,6 +238,20 @@ static void test_picture_layout(void **state)
             plot_fig_free(&f);
             lumx_image_free(im);
         }
+    /* 64 bands on a bar 240 pixels high: labels for some, none touching */
+    {
+        lumx_image *im = ramp_image(32, 21, 1000, 7);
+        lumx_png_opts po = {.falsecolor = 1, .scale = 1000, .ndiv = 64};
+        plot_fig f;
+        plot_scale sc;
+        assert_ok(plot_fig_init(&f));
+        assert_ok(plot_picture_fig(&f, im, &po, &sc, NULL));
+        check_fig(&f);
+        size_t nl = count_role(&f, PLOT_ROLE_BARLABEL);
+        assert_true(nl >= 5 && nl < 65);
+        plot_fig_free(&f);
+        lumx_image_free(im);
+    }
     /* without a legend, the picture alone, pixel for pixel */
     lumx_image *im = ramp_image(8, 3, 800, 9);
     lumx_png_opts po = {.falsecolor = 1, .scale = 800, .legend = -1};
