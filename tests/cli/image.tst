@@ -45,9 +45,25 @@
 0 | same | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 48x145 --seed 1 --rows "pixel width=8 height=6" --cols "$K" v.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 3 --rows "$K" d.lmx && $LUMX gen --shape 146x30 --seed 4 --night s.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx --cols 10-12 -o 'f_%02d.hdr' && test -f f_10.hdr && test -f f_12.hdr && ! test -f f_13.hdr && $LUMX timestep v.lmx t.lmx d.lmx s.lmx -o all.lmx && $LUMX image convert --col 12 all.lmx c12.hdr && $LUMX cmp --rtol 0 f_12.hdr c12.hdr > /dev/null && $LUMX timestep v.lmx t.lmx d.lmx s.lmx --cols 12 -o 'e_%02d.exr' && $LUMX image convert --col 12 all.lmx c12.exr && $LUMX image join e.lmx e_12.exr && $LUMX image join c.lmx c12.exr && $LUMX cmp --rtol 0 e.lmx c.lmx
 2 | pictures need an image view matrix | K='klems basis=full normal=0,1,0 up=0,0,1'; $LUMX gen --shape 5x145 --seed 1 --cols "$K" v.lmx && $LUMX gen --shape 145x145 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --rows "$K" d.lmx && $LUMX gen --shape 146x3 s.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx -o 'f_%02d.exr'
 
+# drawn previews (cairo): a picture shown small is zoomed by a whole factor so that the legend
+# beside it reads (160x107 x3, the tour's 32x21 x12: at least 240 pixels high), the legend
+# widens the canvas (a bar and its labels: 60 pixels at least); without a legend the PNG is
+# the picture, pixel for pixel
+0 | zoomed | $LUMX gen --shape 17120x1 --rows 'pixel width=160 height=107' --units illuminance g.lmx && $LUMX image convert --falsecolor g.lmx fc.png && od -An -tu1 -j16 -N8 fc.png | awk '{ w = (($1*256+$2)*256+$3)*256+$4; h = (($5*256+$6)*256+$7)*256+$8; if (w >= 3*160 + 60 && h >= 3*107) print "zoomed" }'
+0 | zoomed | $LUMX gen --shape 672x1 --rows 'pixel width=32 height=21' --units luminance g.lmx && $LUMX image convert --falsecolor --log 2 g.lmx fc.png && od -An -tu1 -j16 -N8 fc.png | awk '{ w = (($1*256+$2)*256+$3)*256+$4; h = (($5*256+$6)*256+$7)*256+$8; if (w >= 12*32 + 60 && h >= 240) print "zoomed" }'
+0 | 10x6 | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image convert --falsecolor --no-legend g.lmx fc.png && od -An -tu1 -j16 -N8 fc.png | awk '{ printf "%dx%d\n", (($1*256+$2)*256+$3)*256+$4, (($5*256+$6)*256+$7)*256+$8 }'
+# SVG and PDF by name or --to; falsecolor's options by their names; sheets and frames too
+0 | <?xml | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' --units illuminance g.lmx && $LUMX image convert --falsecolor --scale 2000 --log 2 --steps 4 --title 'noon' g.lmx fc.svg && head -c 5 fc.svg && grep -q '<svg' fc.svg
+0 | %PDF- | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' --units illuminance g.lmx && $LUMX image convert --falsecolor --to pdf g.lmx fc.out && head -c 5 fc.out
+0 | <?xml | $LUMX gen --shape 60x5 --rows 'pixel width=10 height=6' --cols 'time n=5 start=12-21T10:30 step=60' g.lmx && $LUMX image sheet --falsecolor --across 2 g.lmx s.svg && head -c 5 s.svg
+0 | 2 files written | $LUMX gen --shape 60x2 --rows 'pixel width=10 height=6' g.lmx && $LUMX image split --falsecolor g.lmx 'f_%d.pdf' && test -s f_0.pdf && test -s f_1.pdf
+2 | --to: expected hdr, exr, png, svg or pdf | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image convert --to jpg g.lmx x.jpg
+2 | name the output .hdr, .exr, .png, .svg or .pdf | $LUMX gen --shape 60x1 --rows 'pixel width=10 height=6' g.lmx && $LUMX image convert g.lmx x.jpg
+
 SHARED
 # the picture Radiance's dctimestep made reads, converts and comes back the same
 0 | same | $LUMX image join a.lmx $SHARED/reference/room1/results/dec21_15h.hdr && $LUMX image convert $SHARED/reference/room1/results/dec21_15h.hdr r.hdr && $LUMX image join b.lmx r.hdr && $LUMX cmp --rtol 0 a.lmx b.lmx
 0 | same | $LUMX image convert --float $SHARED/reference/room1/results/dec21_15h.hdr r.exr && $LUMX image join a.lmx r.exr && $LUMX image join b.lmx $SHARED/reference/room1/results/dec21_15h.hdr && $LUMX cmp --rtol 0 a.lmx b.lmx
 0 | -x 256 -y 256 | $LUMX view rays -vf $SHARED/reference/room1/scene/room.vf -x 256 -y 256 -d
+
 

@@ -27,3 +27,9 @@
 # bad weights are data errors; an image (radiance) is not an illuminance matrix
 1 | weight 1 is -1 | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48x1 --range 500:500 --cols "$T" a.lmx && printf '#?RADIANCE\nNROWS=2\nNCOLS=1\nNCOMP=1\nFORMAT=ascii\n\n1\n-1\n' > w.txt && $LUMX metrics --weights w.txt a.lmx
 1 | not illuminance or irradiance | T='time n=48 start=01-01T00:30 step=60'; $LUMX gen --shape 2x48 --units radiance --cols "$T" a.lmx && $LUMX metrics a.lmx
+
+# the heat map drawn as SVG; the plan of the sensors (their positions from lumx trace) as PNG
+# and PDF; a matrix whose rows carry no positions has no plan
+0 | <?xml | $LUMX gen --shape 3x8760x1 --night --range 0:2000 a.lmx && $LUMX metrics --heatmap map.svg a.lmx > /dev/null && head -c 5 map.svg
+0 | PNG %PDF- | K='klems basis=full normal=0,1,0 up=0,0,1'; printf 'void plastic w 0 0 5 .5 .5 .5 0 0\nw polygon floor 0 0 12 0 0 0 4 0 0 4 3 0 0 3 0\nvoid glow window 0 0 4 1 1 1 0\nwindow polygon pane 0 0 12 1 0 2 3 0 2 3 0 1 1 0 1\n' > r.rad && printf '1 1 0.8 0 0 1\n2 1 0.8 0 0 1\n3 1 0.8 0 0 1\n1 2 0.8 0 0 1\n2 2 0.8 0 0 1\n3 2 0.8 0 0 1\n' > g.pts && $LUMX trace -q --sensors g.pts --window window --samples 4 -o v.lmx r.rad && $LUMX weather --clear w.wea && $LUMX sky -q -m 1 w.wea s.lmx && $LUMX gen --shape 145x145 --seed 2 --range 0:0.01 --rows "$K" --cols "$K" t.lmx && $LUMX gen --shape 145x146 --seed 3 --range 0:0.05 --rows "$K" --cols "sky mf=1 ground=first" d.lmx && $LUMX timestep v.lmx t.lmx d.lmx s.lmx | $LUMX lux - -o e.lmx && $LUMX metrics --plan plan.png e.lmx > /dev/null && $LUMX metrics --plan plan.pdf --plan-metric mean e.lmx > /dev/null && printf '%s %s\n' "$(head -c 4 plan.png | tail -c 3)" "$(head -c 5 plan.pdf)"
+1 | the rows are not sensors with positions | $LUMX gen --shape 3x8760x1 --night --range 0:2000 a.lmx && $LUMX metrics --plan p.png a.lmx
