@@ -854,9 +854,12 @@ int plot_plan_fig(plot_fig *f, const double *xy, const double *value, size_t n,
 {
     if (!n)
         return lumx_fail(LUMX_EARG, "plan: no sensors");
-    double top = po->scale > 0 ? po->scale : auto_top(value, n);
-    if (!(top > 0))
-        return LUMX_ENOMEM;
+    /* a few values: the scale holds them all */
+    double vmax = 0;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(value[i]) && value[i] > vmax)
+            vmax = value[i];
+    double top = po->scale > 0 ? po->scale : nice_ceil(vmax);
     LUMX_TRY(plot_scale_make(sc, top, po->decades, po->ndiv));
     /* the grid's spacing: the median distance to the nearest other sensor
      * (of the first 2000, enough to know a grid's spacing) */
@@ -930,7 +933,7 @@ int plot_plan_fig(plot_fig *f, const double *xy, const double *value, size_t n,
             free(vt);
             return LUMX_ENOMEM;
         }
-        double q = tick_step(top, 100);
+        double q = tick_step(top, 1000);
         for (size_t i = 0; i < n; i++)
             rv[i] = round(value[i] / q) * q;
         plot_format_values(rv, n, 0, vt);
@@ -952,28 +955,31 @@ int plot_plan_fig(plot_fig *f, const double *xy, const double *value, size_t n,
             fig_push(f, &t);
     }
     free(vt);
-    /* axes in the positions' units */
-    double st = tick_step(x1 - x0, 5);
-    for (double v = ceil(x0 / st) * st; v <= x1 + 1e-9 * st; v += st) {
-        double x = px0 + (v - x0) * k_px;
-        char b[1][24];
-        double vv = tidy(v);
-        plot_format_values(&vv, 1, 0, b);
-        fig_line(f, x, py0 + ph, x, py0 + ph + 0.35 * fs, 1);
-        plot_item t = text_at(f, PLOT_ROLE_AXIS, b[0], fs, x, 0.5, py0 + ph + 1.2 * fs);
-        if (text_fits(f, &t, 0.3 * fs))
-            fig_push(f, &t);
-    }
-    st = tick_step(y1 - y0, 5);
-    for (double v = ceil(y0 / st) * st; v <= y1 + 1e-9 * st; v += st) {
-        double y = py0 + (y1 - v) * k_px;
-        char b[1][24];
-        double vv = tidy(v);
-        plot_format_values(&vv, 1, 0, b);
-        fig_line(f, px0 - 0.35 * fs, y, px0, y, 1);
-        plot_item t = text_at(f, PLOT_ROLE_AXIS, b[0], fs, px0 - 0.5 * fs, 1, y);
-        if (text_fits(f, &t, 0.3 * fs))
-            fig_push(f, &t);
+    /* axes in the positions' units: ticks some 4 labels' widths apart
+     * apart, printed in one format per axis */
+    for (int axis = 0; axis < 2; axis++) {
+        double lo = axis ? y0 : x0, hi = axis ? y1 : x1, len = axis ? ph : pw;
+        double st = tick_step(hi - lo, fmax(1, len / (4 * fs)));
+        double tv[64];
+        char tt[64][24];
+        size_t nt = 0;
+        for (double v = ceil(lo / st) * st; v <= hi + 1e-9 * st && nt < 64; v += st)
+            tv[nt++] = tidy(round(v / st) * st);
+        plot_format_values(tv, nt, 0, tt);
+        for (size_t q = 0; q < nt; q++) {
+            plot_item t;
+            if (axis) {
+                double y = py0 + (y1 - tv[q]) * k_px;
+                fig_line(f, px0 - 0.35 * fs, y, px0, y, 1);
+                t = text_at(f, PLOT_ROLE_AXIS, tt[q], fs, px0 - 0.5 * fs, 1, y);
+            } else {
+                double x = px0 + (tv[q] - x0) * k_px;
+                fig_line(f, x, py0 + ph, x, py0 + ph + 0.35 * fs, 1);
+                t = text_at(f, PLOT_ROLE_AXIS, tt[q], fs, x, 0.5, py0 + ph + 1.2 * fs);
+            }
+            if (text_fits(f, &t, 0.3 * fs))
+                fig_push(f, &t);
+        }
     }
     double bx = px0 + pw + 1.5 * fs, ybot = py0 + ph;
     if (ybot - py0 < 13 * fs)

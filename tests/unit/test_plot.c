@@ -380,7 +380,9 @@ static void test_plan_layout(void **state)
                         *c3 = find_role(&f, PLOT_ROLE_CELL, 3);
         assert_true(c1->box.x > c0->box.x && c1->box.y == c0->box.y);
         assert_true(c3->box.y < c0->box.y && c3->box.x == c0->box.x);
-        assert_string_equal(find_role(&f, PLOT_ROLE_VALUE, 1)->text, "94");
+        /* to a thousandth of the scale, one format for all */
+        assert_string_equal(find_role(&f, PLOT_ROLE_VALUE, 1)->text, "93.5");
+        assert_string_equal(find_role(&f, PLOT_ROLE_VALUE, 0)->text, "100.0");
         uint8_t *rgb;
         uint32_t W, H;
         assert_ok(plot_fig_rgb(&f, &rgb, &W, &H, NULL));
