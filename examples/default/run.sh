@@ -5,8 +5,9 @@
 # weather year lumx makes itself (or WEATHER=file.epw|file.wea), a clear
 # glazing lumx makes itself (TVIS, 0.7).  It traces D and V, computes the
 # annual illuminance at 15 workplane sensors and the annual metrics (with a
-# heat map), renders one moment as HDR, EXR and a false-colour PNG, and says
-# where everything went and how long each step took.
+# heat map and a plan of DA), renders one moment as HDR, EXR and a
+# false-colour PNG, and says where everything went and how long each step
+# took.
 #
 #   examples/default/run.sh path/to/lumx [OUTDIR]
 #   environment: WEATHER, LAT, LON, TZ, TVIS, MOMENT ("MM DD HH:MM"), SAMPLES
@@ -42,8 +43,8 @@ step "V: window -> the pixels of room.vf, 160x120" \
     -o Vimg.lmx "$R/room.mat" "$R/room.rad" "$R/window.rad"
 step "annual illuminance: V.T.D.S, then lux (15 sensors x 8760 h)" \
     sh -c "'$L' timestep V.lmx T.lmx D.lmx sky.lmx | '$L' lux - -o illuminance.lmx"
-step "annual metrics: DA300, cDA, UDI, sDA300/50% over 08-18 h, heat map" \
-    "$L" metrics illuminance.lmx -o metrics.txt --heatmap heatmap.png
+step "annual metrics: DA300, cDA, UDI, sDA300/50% over 08-18 h, heat map, plan of DA" \
+    "$L" metrics illuminance.lmx -o metrics.txt --heatmap heatmap.png --plan plan.png
 step "one moment ($MOMENT): a CIE clear sky at the site, MF:4" \
     "$L" sky -q --at "$MOMENT" -m 4 --lat "$LAT" --lon "$LON" --tz "$TZ" moment_sky.lmx
 step "rendering of the moment: Vimg.T.D.s as HDR, EXR and a false-colour PNG" \
@@ -55,4 +56,4 @@ step "rendering of the moment: Vimg.T.D.s as HDR, EXR and a false-colour PNG" \
 echo
 cat metrics.txt | sed -n '1p;$p'
 summary weather.in sky.lmx T.lmx glazing.xml D.lmx V.lmx Vimg.lmx illuminance.lmx metrics.txt \
-    heatmap.png moment_sky.lmx moment.lmx moment.hdr moment.exr moment.png
+    heatmap.png plan.png moment_sky.lmx moment.lmx moment.hdr moment.exr moment.png
