@@ -609,20 +609,7 @@ static void test_png(void **state)
         if (fc)
             assert_true(w > 40); /* the legend */
         free(rgb);
-        const char *p = tmp_path("prev.png");
-        lumx_stream *s;
-        assert_ok(lumx_stream_open_write(&s, p, 0));
-        assert_ok(lumx_png_write(s, im, &po, NULL));
-        assert_ok(lumx_stream_commit(s));
-        lumx_stream_close(s);
-        size_t len;
-        uint8_t *d = slurp_file(p, &len);
-        static const uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-        assert_memory_equal(d, sig, 8);
-        assert_memory_equal(d + 12, "IHDR", 4);
-        assert_int_equal((d[16] << 24 | d[17] << 16 | d[18] << 8 | d[19]), (int)w);
-        assert_memory_equal(d + len - 8, "IEND", 4);
-        free(d);
+        /* the files (PNG, SVG, PDF) are tests/unit/test_plot's */
     }
     /* false colour is monotone: brighter pixels land in higher bands */
     lumx_image *ramp;
