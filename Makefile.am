@@ -224,6 +224,7 @@ lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst tests/cli/shade.tst \
 	tests/cli/threads.sh
 cli_tests += tests/cli/lux.sh
+cli_tests += tests/cli/report.sh
 unit_tests += tests/unit/test_ops
 tests_unit_test_ops_SOURCES = tests/unit/test_ops.c tests/unit/testutil.h
 tests_unit_test_ops_CFLAGS = $(UNIT_CFLAGS)

@@ -1,15 +1,17 @@
 /* SPDX-License-Identifier: MIT */
 /* lumx metrics: annual daylight metrics of an illuminance matrix. */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "lumx/lumx_image.h"
 
 typedef struct metrics_args {
     lumx_metrics_opts mo;
-    const char *outp, *occf, *directf, *weightf, *heatmap, *plan;
+    const char *outp, *occf, *directf, *weightf, *heatmap, *plan, *report, *rpic;
     int csv, plan_metric;
     double hmax;
 } metrics_args;
@@ -94,6 +96,11 @@ static const cli_opt metrics_opts[] = {
     {"plan-metric", 0, CLI_ENUM, CLI_AT(metrics_args, plan_metric), "da|udi-a|mean",
      "what the plan shows: DA or UDI-a in % of the occupied\nsteps, or the mean illuminance [da]",
      .names = (const cli_name[]){{"da", 0}, {"udi-a", 1}, {"mean", 2}, {NULL, 0}}},
+    {"report", 0, CLI_STR, CLI_AT(metrics_args, report), "DIR",
+     "a one-page summary: DIR/index.html with the table, the\nplan (as --plan-metric), the heat "
+     "map and the picture\nof --report-picture, each an SVG or PNG file beside it"},
+    {"report-picture", 0, CLI_STR, CLI_AT(metrics_args, rpic), "FILE",
+     "a picture (.png or .svg) for the report, copied into DIR"},
     {0}};
 
 void usage_metrics(FILE *f)
@@ -218,6 +225,156 @@ static int plan(cli_state *st, const char *path, const lumx_metrics *m, const lu
                                                         &st->opts));
     free(xy);
     free(v);
+    return ret;
+}
+
+static void html_text(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '&': fputs("&amp;", f); break;
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '"': fputs("&quot;", f); break;
+        default: fputc(*s, f);
+        }
+}
+
+static const char *base_name(const char *p)
+{
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+/* Copy a file (a picture, at most 256 MiB) into dir under its own name. */
+static int copy_into(cli_state *st, const char *src, const char *dst)
+{
+    lumx_stream *in, *out;
+    int rc = lumx_stream_open_read(&in, src, 0);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    int ret = cli_open_output(st, dst, 0, &out);
+    if (ret) {
+        lumx_stream_close(in);
+        return ret;
+    }
+    size_t bs = (size_t)1 << 16, got, total = 0;
+    char *buf = cli_calloc(bs, 1);
+    if (!buf)
+        rc = LUMX_ENOMEM;
+    while (rc == 0 && (rc = lumx_stream_read(in, buf, bs, &got)) == 0 && got) {
+        total += got;
+        if (total > ((size_t)256 << 20)) {
+            rc = lumx_fail(LUMX_ELIMIT, "%s: a picture of more than 256 MiB", src);
+            break;
+        }
+        if ((rc = lumx_stream_write(out, buf, got)) < 0)
+            break;
+    }
+    free(buf);
+    lumx_stream_close(in);
+    return cli_finish_output(st, out, rc);
+}
+
+/* The one-page summary: DIR/index.html and the pictures it shows beside it,
+ * each written whole or not at all. */
+static int report(cli_state *st, const char *dir, const char *summary, const lumx_metrics *m,
+                  const lumx_axis *ax, uint64_t n, const lumx_header *h,
+                  const lumx_metrics_opts *mo, int metric, double hmax, const char *pic)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return cli_fail(st, lumx_fail(LUMX_EIO, "%s: cannot make the directory: %s", dir,
+                                      strerror(errno)));
+    const char *pn = pic ? base_name(pic) : NULL;
+    if (pn && (!*pn || !strcmp(pn, "index.html") || !strcmp(pn, "plan.svg") ||
+               !strcmp(pn, "heatmap.svg")))
+        return cli_usage_error(st, NULL, "--report-picture %s: a picture named otherwise", pic);
+    size_t dl = strlen(dir) + 32 + (pn ? strlen(pn) : 0);
+    char *path = cli_calloc(dl, 1);
+    if (!path)
+        return cli_fail(st, LUMX_ENOMEM);
+    int with_plan = h->rows.kind == LUMX_AXIS_SENSOR && h->rows.npoints >= m->nsensors;
+    int ret = 0;
+    snprintf(path, dl, "%s/heatmap.svg", dir);
+    ret = heatmap(st, path, m, ax, n, hmax);
+    if (ret == 0 && with_plan) {
+        snprintf(path, dl, "%s/plan.svg", dir);
+        ret = plan(st, path, m, h, mo, metric);
+    }
+    if (ret == 0 && pic) {
+        snprintf(path, dl, "%s/%s", dir, pn);
+        ret = copy_into(st, pic, path);
+    }
+    cli_text t;
+    if (ret == 0 && cli_text_open(&t) < 0)
+        ret = cli_fail(st, LUMX_ENOMEM);
+    if (ret) {
+        free(path);
+        return ret;
+    }
+    FILE *f = t.f;
+    const char *metric_name = metric == 0 ? "DA" : metric == 1 ? "UDI-a" : "mean illuminance";
+    fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+          "<meta name=\"viewport\" content=\"width=device-width\">\n<title>lumx metrics: ", f);
+    html_text(f, base_name(st->ops[0]));
+    fputs("</title>\n<style>\n"
+          "body { font-family: \"DejaVu Sans\", sans-serif; margin: 1.5em auto; max-width: 60em;\n"
+          "       padding: 0 1em; color: #1a1a1a; }\n"
+          "img { max-width: 100%; height: auto; display: block; }\n"
+          ".table { overflow-x: auto; }\n"
+          "table { border-collapse: collapse; font-size: 0.9em; }\n"
+          "th, td { padding: 0.2em 0.7em; text-align: right; border-bottom: 1px solid #ddd; }\n"
+          "figure { margin: 1em 0; }\n"
+          "</style>\n</head>\n<body>\n<h1>Annual daylight metrics</h1>\n<p id=\"summary\">", f);
+    html_text(f, base_name(st->ops[0]));
+    fputs(": ", f);
+    html_text(f, summary);
+    fputs("</p>\n<h2>Sensors</h2>\n<div class=\"table\"><table id=\"metrics\">\n<thead><tr>"
+          "<th>sensor</th>", f);
+    if (with_plan)
+        fputs("<th>x</th><th>y</th><th>z</th>", f);
+    fputs("<th>DA %</th><th>cDA %</th><th>UDI below %</th><th>UDI-s %</th><th>UDI-a %</th>"
+          "<th>UDI above %</th><th>mean lux</th></tr></thead>\n<tbody>\n", f);
+    for (uint64_t q = 0; q < m->nsensors; q++) {
+        const lumx_metrics_row *r = &m->row[q];
+        fprintf(f, "<tr><td>%llu</td>", (unsigned long long)q);
+        if (with_plan)
+            fprintf(f, "<td>%g</td><td>%g</td><td>%g</td>", h->rows.points[6 * q],
+                    h->rows.points[6 * q + 1], h->rows.points[6 * q + 2]);
+        fprintf(f, "<td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td>"
+                   "<td>%.0f</td></tr>\n",
+                100 * r->da, 100 * r->cda, 100 * r->udi_below, 100 * r->udi_s, 100 * r->udi_a,
+                100 * r->udi_above, r->mean);
+    }
+    fputs("</tbody>\n</table></div>\n", f);
+    if (with_plan)
+        fprintf(f, "<h2>Plan</h2>\n<figure><img id=\"plan\" src=\"plan.svg\" alt=\"the sensors "
+                   "seen from above, coloured by %s\"></figure>\n",
+                metric_name);
+    else
+        fputs("<p id=\"noplan\">No plan: the rows are not sensors with positions.</p>\n", f);
+    fputs("<h2>The year</h2>\n<figure><img id=\"heatmap\" src=\"heatmap.svg\" alt=\"the mean "
+          "illuminance by day and hour\"></figure>\n", f);
+    if (pn) {
+        fputs("<h2>A moment</h2>\n<figure><img id=\"picture\" src=\"", f);
+        html_text(f, pn);
+        fputs("\" alt=\"", f);
+        html_text(f, pn);
+        fputs("\"><figcaption>", f);
+        html_text(f, pn);
+        fputs("</figcaption></figure>\n", f);
+    }
+    fputs("</body>\n</html>\n", f);
+    size_t len;
+    char *text = cli_text_take(&t, &len);
+    lumx_stream *os;
+    snprintf(path, dl, "%s/index.html", dir);
+    if (!text)
+        ret = cli_fail(st, LUMX_ENOMEM);
+    else if ((ret = cli_open_output(st, path, 0, &os)) == 0)
+        ret = cli_finish_output(st, os, lumx_stream_write(os, text, len));
+    free(text);
+    free(path);
     return ret;
 }
 
@@ -360,6 +517,18 @@ int cmd_metrics(int argc, char **argv)
         ret = heatmap(&st, hm, &m, &ax, N, hmax);
     if (ret == 0 && a.plan)
         ret = plan(&st, a.plan, &m, &hcopy, &mo, a.plan_metric);
+    if (ret == 0 && a.report) {
+        char summary[400];
+        snprintf(summary, sizeof summary,
+                 "%llu sensors, %llu of %llu steps occupied (%g-%g h); DA%g, UDI %g-%g-%g lux; "
+                 "sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%",
+                 (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
+                 (unsigned long long)m.nsteps, mo.occ_h0, mo.occ_h1, mo.da, mo.udi_lo,
+                 mo.udi_split, mo.udi_hi, mo.da, 100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
+        ret = report(&st, a.report, summary, &m, &ax, N, &hcopy, &mo, a.plan_metric, hmax, a.rpic);
+    } else if (ret == 0 && a.rpic) {
+        ret = cli_usage_error(&st, NULL, "--report-picture needs --report DIR");
+    }
     lumx_axis_free(&ax);
     lumx_metrics_free(&m);
 done:
