@@ -46,7 +46,7 @@ AC_SUBST([OPENEXR_LIBS])
 # Required: without it there would be no picture one can read.  The text is
 # drawn in the system's fonts (fontconfig); Debian's fonts-dejavu-core
 # provides DejaVu Sans.
-PKG_CHECK_MODULES([CAIRO], [cairo >= 1.14 cairo-png cairo-svg cairo-pdf])
+PKG_CHECK_MODULES([CAIRO], [cairo >= 1.14 cairo-png cairo-svg cairo-pdf fontconfig])
 
 PKG_CHECK_MODULES([BLAS], [openblas], [],
   [PKG_CHECK_MODULES([BLAS], [cblas], [],

@@ -88,6 +88,7 @@ int main(int argc, char **argv)
         return EXIT_DATA;
     int rc = lumx_main(argc, argv);
     cli_mpi_end();
+    lumx_plot_shutdown();
     return rc;
 }
 

@@ -18,6 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <fontconfig/fontconfig.h>
+
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
 #include <cairo.h>
@@ -1160,6 +1162,12 @@ int plot_fig_write(plot_fig *f, lumx_stream *s, lumx_image_format fmt, const lum
 }
 
 /* ---- the public calls ----------------------------------------------------------- */
+
+void lumx_plot_shutdown(void)
+{
+    cairo_debug_reset_static_data();
+    FcFini();
+}
 
 static const lumx_png_opts no_opts;
 

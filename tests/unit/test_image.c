@@ -715,5 +715,6 @@ int main(void)
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     tmp_cleanup();
+    lumx_plot_shutdown(); /* for valgrind: cairo's and fontconfig's caches */
     return rc;
 }

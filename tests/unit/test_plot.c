@@ -438,5 +438,8 @@ int main(void)
         cmocka_unit_test(test_sheet_layout),  cmocka_unit_test(test_heatmap_layout),
         cmocka_unit_test(test_plan_layout),   cmocka_unit_test(test_formats),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    tmp_cleanup();
+    lumx_plot_shutdown(); /* for valgrind: cairo's and fontconfig's caches */
+    return rc;
 }

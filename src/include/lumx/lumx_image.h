@@ -213,6 +213,11 @@ LUMX_NODISCARD int lumx_heatmap_write(lumx_stream *s, const double *cell, uint32
 LUMX_NODISCARD int lumx_plan_write(lumx_stream *s, const double *xy, const double *value,
                                    size_t n, const lumx_png_opts *po, const lumx_opts *o);
 
+/* Free what drawing keeps for the whole process (cairo's font and surface
+ * caches, fontconfig's configuration), so that a leak checker sees none:
+ * call once at the end, when no thread draws and none will. */
+void lumx_plot_shutdown(void);
+
 /* ---- image sets as matrices (src/image/image_set.c) ---------------------------- */
 
 /* A source reading n pictures of one size (HDR or EXR, by content) as one
