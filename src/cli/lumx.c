@@ -91,6 +91,7 @@ int main(int argc, char **argv)
         return EXIT_DATA;
     int rc = lumx_main(argc, argv);
     cli_mpi_end();
+    lumx_plot_shutdown();
     if (cli_broken_pipe) {
         fflush(stderr);
         signal(SIGPIPE, SIG_DFL);
