@@ -155,8 +155,14 @@ void cli_error(const cli_state *st, const char *fmt, ...)
     va_end(ap);
 }
 
+int cli_broken_pipe;
+
 int cli_fail(const cli_state *st, int rc)
 {
+    if (rc == LUMX_EPIPE) {
+        cli_broken_pipe = 1;
+        return EXIT_DATA;
+    }
     const char *m = lumx_errmsg();
     cli_error(st, "%s", *m ? m : lumx_strerror(rc));
     return EXIT_DATA;
@@ -203,7 +209,8 @@ const cli_opt cli_common_opts[] = {
      "zstd level of LMX output, 0 = raw tiles [1]", .parse = common_level,
      .expect = "a zstd level -7..22, or 0 for raw tiles"},
     {"tile", 0, CLI_CALL, CLI_AT(cli_state, opts), "RxC",
-     "tile grid of LMX output [about 1 MiB tiles]", .parse = common_tile, .expect = "ROWSxCOLS (e.g. 64x1024)"},
+     "tile grid of LMX output: 1..2^24 each, at most 256 MiB a\ntile [about 1 MiB tiles, a row of tiles within --mem/4]",
+     .parse = common_tile, .expect = "ROWSxCOLS, 1..2^24 each (e.g. 64x1024)"},
     {"dtype", 0, CLI_ENUM, CLI_AT(cli_state, opts.dtype), "T",
      "element type: float32 or float64 [as the input]", .expect = "float32 or float64",
      .names = (const cli_name[]){{"float32", LUMX_F32}, {"float", LUMX_F32}, {"f32", LUMX_F32},
@@ -218,7 +225,8 @@ const cli_opt cli_common_opts[] = {
     {"force", 'f', CLI_FLAG, CLI_AT(cli_state, force), NULL, "write binary data to a terminal"},
     {"progress", 0, CLI_FLAG, CLI_AT(cli_state, progress), NULL,
      "progress on stderr (commands that report it: trace)"},
-    {"quiet", 'q', CLI_FLAG, CLI_AT(cli_state, quiet), NULL, "no report on stderr"},
+    {"quiet", 'q', CLI_COUNT, CLI_AT(cli_state, quiet), NULL,
+     "no report on stderr; warnings about the data stay (-qq: none)"},
     {"help", 0, CLI_HELP_OPT, .help = "this text"},
     {0}};
 
@@ -345,6 +353,15 @@ int cli_keys_apply(const cli_keys *k, lumx_header *h)
     return rc;
 }
 
+lumx_format cli_tty_format(const cli_state *st, const char *outp, lumx_format f)
+{
+    /* what Radiance's tools show a person: the numbers, not bytes that
+     * garble the terminal; redirected, the same command writes f */
+    if (!strcmp(outp, "-") && lumx_format_is_binary(f) && !st->force && isatty(1))
+        return LUMX_FMT_RAD_ASCII;
+    return f;
+}
+
 int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f)
 {
     *f = lumx_format_from_name(outp);
@@ -352,6 +369,7 @@ int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_form
         return cli_usage_error(st, NULL, "%s", lumx_errmsg());
     if (*f == LUMX_FMT_AUTO)
         *f = LUMX_FMT_LMX;
+    *f = cli_tty_format(st, outp, *f);
     return 0;
 }
 
@@ -362,6 +380,7 @@ int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
     if (ret)
         return ret;
     lumx_stream *os;
+    f = cli_tty_format(st, outp, f);
     if ((ret = cli_open_output(st, outp, lumx_format_is_binary(f), &os)) == 0)
         ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
     lumx_header_free(&oh);

@@ -57,7 +57,8 @@ extern const size_t cli_ncommands;
 typedef struct cli_state {
     const char *cmd; /* command name for messages */
     lumx_opts opts;
-    int force, quiet, no_history, progress;
+    int force, no_history, progress;
+    int quiet; /* -q: 1, no reports; -qq: 2, no warnings about the data either */
     char *cmdline; /* history line: "lumx <cmd> args...", without --threads */
     /* for the history line: the arguments in their order before getopt_long
      * permuted argv, and those to leave out */
@@ -120,6 +121,7 @@ typedef struct cli_name {
 typedef enum cli_kind {
     CLI_END = 0,
     CLI_FLAG,     /* no value: the int member becomes 1 */
+    CLI_COUNT,    /* no value: the int member goes up by 1 (-qq) */
     CLI_SET,      /* no value: the integer member becomes ival */
     CLI_OR,       /* no value: ival is or-ed into the unsigned member */
     CLI_STR,      /* const char *: the value itself (borrowed from argv) */
@@ -199,8 +201,12 @@ extern const cli_opt cli_out_opts[], cli_out_ext_opts[];
 
 /* Print "lumx <cmd>: <msg>" to stderr (stdout flushed first). */
 void cli_error(const cli_state *st, const char *fmt, ...) LUMX_PRINTF(2, 3);
-/* Print the library's message for code rc; returns EXIT_DATA. */
+/* Print the library's message for code rc; returns EXIT_DATA.  A reader
+ * that went away (LUMX_EPIPE) is no message: cli_broken_pipe is set and
+ * main dies of SIGPIPE once the command has cleaned up, as coreutils and
+ * Radiance's filters do. */
 int cli_fail(const cli_state *st, int rc);
+extern int cli_broken_pipe;
 /* Print a usage complaint and the usage; returns EXIT_USAGE. */
 int cli_usage_error(const cli_state *st, void (*usage)(FILE *), const char *fmt, ...)
     LUMX_PRINTF(3, 4);
@@ -230,6 +236,9 @@ int cli_output_header(cli_state *st, const lumx_header *h, lumx_header *out);
 
 /* Output format from --to or the name (stdout: LMX); 0 or an exit code. */
 int cli_output_format(cli_state *st, const char *outp, const char *to, lumx_format *f);
+/* f, or Radiance ascii when f is binary and outp is "-" on a terminal
+ * (without -f): binary data are shown as text. */
+lumx_format cli_tty_format(const cli_state *st, const char *outp, lumx_format f);
 /* Write a source to outp in format f with this command in its history.
  * Returns an exit code; cli_emit frees src, cli_write leaves it to the
  * caller. */

@@ -7,20 +7,25 @@
 #include "cli.h"
 
 typedef struct info_args {
-    int stats;
+    int stats, check;
 } info_args;
 
 static const cli_opt info_opts[] = {
     CLI_COL(13),
     {"stats", 0, CLI_FLAG, CLI_AT(info_args, stats), NULL,
      "also min/max/mean and counts of zeros, NaN and Inf per component"},
+    {"check", 0, CLI_FLAG, CLI_AT(info_args, check), NULL,
+     "read and verify every tile (every value): one line per file, \"ok\" or\n"
+     "what is damaged and where; exit 1 if any file is"},
     {0}};
 
 void usage_info(FILE *f)
 {
     fputs("Usage: lumx info [options] FILE...\n\n"
           "Print dimensions, element type, axes, units, components, history, the\n"
-          "Radiance header lines kept, and for LMX the tile grid and compression.\n\n"
+          "Radiance header lines kept, and for LMX the tile grid and compression.\n"
+          "What it reads it verifies: an LMX file's header, index and end record\n"
+          "(its tiles only with --check or --stats, or on a pipe).\n\n"
           "Options:\n",
           f);
     cli_help(f, info_opts);
@@ -35,6 +40,46 @@ static void human(char *buf, size_t n, double bytes)
         k++;
     }
     snprintf(buf, n, k ? "%.2f %s" : "%.0f %s", bytes, u[k]);
+}
+
+/* A Radiance matrix records no axes: say what its count makes unambiguous,
+ * and that it is inferred (145: Klems full, as rmtxop and dctimestep take
+ * it; 144 mf^2 + 2: a Reinhart sky of that MF with its ground patch, as
+ * gendaymtx writes it; gendaymtx's LATLONG= and 8760 columns: an hourly
+ * year).  A header that records an axis (lumx.rows=) is shown as it is. */
+static const char *infer_axis(const lumx_header *h, const lumx_axis *a, uint64_t n, int cols,
+                              char *buf, size_t size)
+{
+    if (a->kind != LUMX_AXIS_INDEX || n == LUMX_UNKNOWN)
+        return lumx_axis_describe(a, buf, size);
+    lumx_axis t = {0};
+    if (n == LUMX_KLEMS_FULL) {
+        t.kind = LUMX_AXIS_KLEMS;
+        t.klems = LUMX_KLEMS_FULL;
+        t.nbins = n;
+    }
+    for (int mf = 1; mf <= 30 && !t.kind; mf++)
+        if (n == (uint64_t)144 * mf * mf + 2) {
+            t.kind = LUMX_AXIS_SKY;
+            t.mf = mf;
+            t.ground = LUMX_GROUND_FIRST;
+        }
+    if (t.kind) {
+        char d[256];
+        snprintf(buf, size, "%s, inferred from the count (the file records no axis)",
+                 lumx_axis_describe(&t, d, sizeof d));
+        return buf;
+    }
+    int latlong = 0;
+    for (size_t i = 0; i < h->meta.n; i++)
+        latlong |= !strcmp(h->meta.v[i].key, LUMX_KEY_RADIANCE) &&
+                   !strncmp(h->meta.v[i].val, "LATLONG=", 8);
+    if (cols && n == 8760 && latlong) {
+        snprintf(buf, size, "time 8760 hourly steps of a year, inferred from LATLONG= and the "
+                            "count (gendaymtx's; the file records no axis)");
+        return buf;
+    }
+    return lumx_axis_describe(a, buf, size);
 }
 
 static int info_one(cli_state *st, const char *path, int stats)
@@ -75,6 +120,8 @@ static int info_one(cli_state *st, const char *path, int stats)
         printf("format:      LMX %u.%u\n", li.version_major, li.version_minor);
     else if (f == LUMX_FMT_NPY)
         printf("format:      NumPy .npy\n");
+    else if (f == LUMX_FMT_AUTO && lumx_meta_get(&h->meta, "meta.bsdf"))
+        printf("format:      BSDF XML (as its Klems matrix)\n");
     else
         printf("format:      Radiance %s\n", lumx_format_name(f));
     if (h->nrows == LUMX_UNKNOWN)
@@ -84,8 +131,11 @@ static int info_one(cli_state *st, const char *path, int stats)
         printf("dimensions:  %llu x %llu x %u (rows x columns x components)\n",
                (unsigned long long)h->nrows, (unsigned long long)h->ncols, h->ncomp);
     printf("element:     %s\n", lumx_dtype_name(h->dtype));
-    printf("rows:        %s\n", lumx_axis_describe(&h->rows, d, sizeof d));
-    printf("columns:     %s\n", lumx_axis_describe(&h->cols, d, sizeof d));
+    int radiance = f != LUMX_FMT_LMX && f != LUMX_FMT_NPY;
+    printf("rows:        %s\n", radiance ? infer_axis(h, &h->rows, h->nrows, 0, d, sizeof d)
+                                          : lumx_axis_describe(&h->rows, d, sizeof d));
+    printf("columns:     %s\n", radiance ? infer_axis(h, &h->cols, h->ncols, 1, d, sizeof d)
+                                          : lumx_axis_describe(&h->cols, d, sizeof d));
     printf("units:       %s\n", lumx_units_name(h->units));
     printf("components:  %s\n", lumx_comps_name(h->comps));
     if (have_li) {
@@ -138,6 +188,31 @@ static int info_one(cli_state *st, const char *path, int stats)
     return 0;
 }
 
+/* --check: read everything, as samtools quickcheck (but every tile, not only
+ * the ends); a damaged file is named with the position the reader reports. */
+static int check_one(cli_state *st, const char *path)
+{
+    lumx_source *s;
+    int ret = cli_open_input(st, path, &s);
+    if (ret)
+        return ret;
+    const lumx_chunk *c;
+    int rc;
+    while ((rc = lumx_source_next(s, &c)) > 0)
+        ;
+    const lumx_header *h = lumx_source_header(s);
+    lumx_lmx_info li;
+    if (rc == 0 && lumx_source_format(s) == LUMX_FMT_LMX && lumx_lmx_info_get(s, &li) == 0)
+        printf("%s: ok, %llu tiles verified (%llu x %llu x %u)\n", path,
+               (unsigned long long)li.ntiles, (unsigned long long)h->nrows,
+               (unsigned long long)h->ncols, h->ncomp);
+    else if (rc == 0)
+        printf("%s: ok, %llu x %llu x %u values read\n", path, (unsigned long long)h->nrows,
+               (unsigned long long)h->ncols, h->ncomp);
+    lumx_source_free(s);
+    return rc < 0 ? cli_fail(st, rc) : 0;
+}
+
 int cmd_info(int argc, char **argv)
 {
     cli_state st;
@@ -149,10 +224,14 @@ int cmd_info(int argc, char **argv)
         ret = cli_usage_error(&st, usage_info, "expected a file");
         goto out;
     }
+    if (a.check && a.stats) {
+        ret = cli_usage_error(&st, usage_info, "--check and --stats are separate runs");
+        goto out;
+    }
     for (int i = 0; i < st.nops; i++) {
-        if (i > 0)
+        if (i > 0 && !a.check)
             printf("\n");
-        int r = info_one(&st, st.ops[i], a.stats);
+        int r = a.check ? check_one(&st, st.ops[i]) : info_one(&st, st.ops[i], a.stats);
         if (r)
             ret = r;
     }

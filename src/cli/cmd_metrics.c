@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: MIT */
 /* lumx metrics: annual daylight metrics of an illuminance matrix. */
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "lumx/lumx_image.h"
@@ -10,8 +12,8 @@
 
 typedef struct metrics_args {
     lumx_metrics_opts mo;
-    const char *outp, *occf, *directf, *weightf, *heatmap, *sunsf;
-    int csv;
+    const char *outp, *occf, *directf, *weightf, *heatmap, *sunsf, *plan, *report, *rpic;
+    int csv, plan_metric;
     double hmax;
 } metrics_args;
 
@@ -109,12 +111,23 @@ static const cli_opt metrics_opts[] = {
     {"csv", 0, CLI_FLAG, CLI_AT(metrics_args, csv), NULL, "a comma-separated table"},
     {"output", 'o', CLI_STR, CLI_AT(metrics_args, outp), "FILE", "the table [- = stdout]",
      .label = "-o FILE"},
-    {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE.png",
+    {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE",
      "the grid's mean illuminance, day of year x hour of day,\n"
-     "in false colour with a legend in lux"},
+     "in false colour with a colour bar in lux (.png, .svg\nor .pdf)"},
     {"heatmap-max", 0, CLI_DOUBLE, CLI_AT(metrics_args, hmax), "LUX",
-     "top of the legend [automatic]", .lo = 0, .hi = HUGE_VAL, .flags = CLI_GT,
-     .expect = "a positive illuminance"},
+     "top of the heat map's scale [a round value above the\n99th percentile]", .lo = 0,
+     .hi = HUGE_VAL, .flags = CLI_GT, .expect = "a positive illuminance"},
+    {"plan", 0, CLI_STR, CLI_AT(metrics_args, plan), "FILE",
+     "the sensors seen from above (their positions in the\nrows' sensor axis), each coloured "
+     "by --plan-metric\n(.png, .svg or .pdf)"},
+    {"plan-metric", 0, CLI_ENUM, CLI_AT(metrics_args, plan_metric), "da|udi-a|mean",
+     "what the plan shows: DA or UDI-a in % of the occupied\nsteps, or the mean illuminance [da]",
+     .names = (const cli_name[]){{"da", 0}, {"udi-a", 1}, {"mean", 2}, {NULL, 0}}},
+    {"report", 0, CLI_STR, CLI_AT(metrics_args, report), "DIR",
+     "a one-page summary: DIR/index.html with the table, the\nplan (as --plan-metric), the heat "
+     "map and the picture\nof --report-picture, each an SVG or PNG file beside it"},
+    {"report-picture", 0, CLI_STR, CLI_AT(metrics_args, rpic), "FILE",
+     "a picture (.png or .svg) for the report, copied into DIR"},
     {0}};
 
 void usage_metrics(FILE *f)
@@ -164,13 +177,15 @@ static int read_vector(cli_state *st, const char *path, uint64_t want, double **
 static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const lumx_axis *ax,
                    uint64_t n, double top)
 {
-    /* days across, steps of the day down (midnight at the top) */
+    /* days across, steps of the day up */
     double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
     uint32_t per_day = (uint32_t)CLI_MAX(1, lround(1440.0 / step));
     uint32_t days = 366;
     double *cell = cli_calloc((size_t)days * per_day, sizeof *cell);
     if (!cell)
         return cli_fail(st, LUMX_ENOMEM);
+    for (size_t i = 0; i < (size_t)days * per_day; i++)
+        cell[i] = NAN; /* a step the input does not hold: grey */
     uint32_t maxday = 0;
     for (uint64_t c = 0; c < n; c++) {
         double t = ax->kind == LUMX_AXIS_TIME ? lumx_axis_time(ax, c) : 30 + 60.0 * (double)c;
@@ -183,25 +198,215 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
         if (d + 1 > maxday)
             maxday = d + 1;
     }
-    /* a readable picture: 2 pixels a day, about 200 pixels for the day */
-    uint32_t W = maxday ? maxday : 1, sx = 2, sy = (uint32_t)CLI_MAX(1, 200 / per_day);
-    lumx_image *im;
-    int rc = lumx_image_new(&im, W * sx, per_day * sy, 1, &st->opts);
-    if (rc < 0) {
-        free(cell);
-        return cli_fail(st, rc);
-    }
-    im->units = LUMX_UNITS_ILLUMINANCE;
-    for (uint32_t y = 0; y < per_day * sy; y++)
-        for (uint32_t x = 0; x < W * sx; x++)
-            im->data[(size_t)y * W * sx + x] = (float)cell[(size_t)(y / sy) * days + x / sx];
-    free(cell);
-    lumx_png_opts po = {.falsecolor = 1, .multiplier = 1, .scale = top, .label = "lux"};
+    int year = ax->kind == LUMX_AXIS_TIME ? ax->year : 0;
+    uint32_t ndays = lumx_is_leap(year) ? 366 : 365;
+    if (maxday > ndays)
+        ndays = maxday;
+    if (ndays < days) /* the rows of `cell` are `days` long: pack them to ndays */
+        for (uint32_t k = 0; k < per_day; k++)
+            memmove(cell + (size_t)k * ndays, cell + (size_t)k * days, ndays * sizeof *cell);
+    char title[160];
+    snprintf(title, sizeof title,
+             "Mean illuminance of the grid (%llu sensor%s) by day and hour, local standard time",
+             (unsigned long long)m->nsensors, m->nsensors == 1 ? "" : "s");
+    lumx_png_opts po = {.scale = top, .label = "lux", .title = title,
+                        .format = lumx_image_format_from_name(path)};
     lumx_stream *os;
     int ret = cli_open_output(st, path, 0, &os);
     if (ret == 0)
-        ret = cli_finish_output(st, os, lumx_png_write(os, im, &po, &st->opts));
-    lumx_image_free(im);
+        ret = cli_finish_output(st, os,
+                                lumx_heatmap_write(os, cell, ndays, per_day, year, &po, &st->opts));
+    free(cell);
+    return ret;
+}
+
+/* The plan of the sensors coloured by one metric. */
+static int plan(cli_state *st, const char *path, const lumx_metrics *m, const lumx_header *h,
+                const lumx_metrics_opts *mo, int metric)
+{
+    if (h->rows.kind != LUMX_AXIS_SENSOR || h->rows.npoints < m->nsensors)
+        return cli_fail(st, lumx_fail(LUMX_EDIM, "%s: --plan: the rows are not sensors with "
+                                                 "positions (a sensor axis, as lumx trace writes)",
+                                      st->ops[0]));
+    double *xy = cli_calloc((size_t)m->nsensors * 2, sizeof *xy);
+    double *v = cli_calloc((size_t)m->nsensors, sizeof *v);
+    int ret = 0;
+    if (!xy || !v)
+        ret = cli_fail(st, LUMX_ENOMEM);
+    for (uint64_t q = 0; !ret && q < m->nsensors; q++) {
+        xy[2 * q] = h->rows.points[6 * q];
+        xy[2 * q + 1] = h->rows.points[6 * q + 1];
+        const lumx_metrics_row *r = &m->row[q];
+        v[q] = metric == 0 ? 100 * r->da : metric == 1 ? 100 * r->udi_a : r->mean;
+    }
+    char title[160];
+    if (metric == 0)
+        snprintf(title, sizeof title, "Daylight autonomy DA%g: %% of occupied hours at %g lux or more",
+                 mo->da, mo->da);
+    else if (metric == 1)
+        snprintf(title, sizeof title, "Useful daylight UDI-a: %% of occupied hours in %g-%g lux",
+                 mo->udi_split, mo->udi_hi);
+    else
+        snprintf(title, sizeof title, "Mean illuminance over the occupied hours");
+    lumx_png_opts po = {.scale = metric < 2 ? 100 : 0, .ndiv = metric < 2 ? 10 : 0,
+                        .label = metric < 2 ? "%" : "lux", .title = title,
+                        .format = lumx_image_format_from_name(path)};
+    lumx_stream *os;
+    if (!ret && (ret = cli_open_output(st, path, 0, &os)) == 0)
+        ret = cli_finish_output(st, os, lumx_plan_write(os, xy, v, (size_t)m->nsensors, &po,
+                                                        &st->opts));
+    free(xy);
+    free(v);
+    return ret;
+}
+
+static void html_text(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '&': fputs("&amp;", f); break;
+        case '<': fputs("&lt;", f); break;
+        case '>': fputs("&gt;", f); break;
+        case '"': fputs("&quot;", f); break;
+        default: fputc(*s, f);
+        }
+}
+
+static const char *base_name(const char *p)
+{
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+/* Copy a file (a picture, at most 256 MiB) into dir under its own name. */
+static int copy_into(cli_state *st, const char *src, const char *dst)
+{
+    lumx_stream *in, *out;
+    int rc = lumx_stream_open_read(&in, src, 0);
+    if (rc < 0)
+        return cli_fail(st, rc);
+    int ret = cli_open_output(st, dst, 0, &out);
+    if (ret) {
+        lumx_stream_close(in);
+        return ret;
+    }
+    size_t bs = (size_t)1 << 16, got, total = 0;
+    char *buf = cli_calloc(bs, 1);
+    if (!buf)
+        rc = LUMX_ENOMEM;
+    while (rc == 0 && (rc = lumx_stream_read(in, buf, bs, &got)) == 0 && got) {
+        total += got;
+        if (total > ((size_t)256 << 20)) {
+            rc = lumx_fail(LUMX_ELIMIT, "%s: a picture of more than 256 MiB", src);
+            break;
+        }
+        if ((rc = lumx_stream_write(out, buf, got)) < 0)
+            break;
+    }
+    free(buf);
+    lumx_stream_close(in);
+    return cli_finish_output(st, out, rc);
+}
+
+/* The one-page summary: DIR/index.html and the pictures it shows beside it,
+ * each written whole or not at all. */
+static int report(cli_state *st, const char *dir, const char *summary, const lumx_metrics *m,
+                  const lumx_axis *ax, uint64_t n, const lumx_header *h,
+                  const lumx_metrics_opts *mo, int metric, double hmax, const char *pic)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST)
+        return cli_fail(st, lumx_fail(LUMX_EIO, "%s: cannot make the directory: %s", dir,
+                                      strerror(errno)));
+    const char *pn = pic ? base_name(pic) : NULL;
+    if (pn && (!*pn || !strcmp(pn, "index.html") || !strcmp(pn, "plan.svg") ||
+               !strcmp(pn, "heatmap.svg")))
+        return cli_usage_error(st, NULL, "--report-picture %s: a picture named otherwise", pic);
+    size_t dl = strlen(dir) + 32 + (pn ? strlen(pn) : 0);
+    char *path = cli_calloc(dl, 1);
+    if (!path)
+        return cli_fail(st, LUMX_ENOMEM);
+    int with_plan = h->rows.kind == LUMX_AXIS_SENSOR && h->rows.npoints >= m->nsensors;
+    int ret = 0;
+    snprintf(path, dl, "%s/heatmap.svg", dir);
+    ret = heatmap(st, path, m, ax, n, hmax);
+    if (ret == 0 && with_plan) {
+        snprintf(path, dl, "%s/plan.svg", dir);
+        ret = plan(st, path, m, h, mo, metric);
+    }
+    if (ret == 0 && pic) {
+        snprintf(path, dl, "%s/%s", dir, pn);
+        ret = copy_into(st, pic, path);
+    }
+    cli_text t;
+    if (ret == 0 && cli_text_open(&t) < 0)
+        ret = cli_fail(st, LUMX_ENOMEM);
+    if (ret) {
+        free(path);
+        return ret;
+    }
+    FILE *f = t.f;
+    const char *metric_name = metric == 0 ? "DA" : metric == 1 ? "UDI-a" : "mean illuminance";
+    fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+          "<meta name=\"viewport\" content=\"width=device-width\">\n<title>lumx metrics: ", f);
+    html_text(f, base_name(st->ops[0]));
+    fputs("</title>\n<style>\n"
+          "body { font-family: \"DejaVu Sans\", sans-serif; margin: 1.5em auto; max-width: 60em;\n"
+          "       padding: 0 1em; color: #1a1a1a; }\n"
+          "img { max-width: 100%; height: auto; display: block; }\n"
+          ".table { overflow-x: auto; }\n"
+          "table { border-collapse: collapse; font-size: 0.9em; }\n"
+          "th, td { padding: 0.2em 0.7em; text-align: right; border-bottom: 1px solid #ddd; }\n"
+          "figure { margin: 1em 0; }\n"
+          "</style>\n</head>\n<body>\n<h1>Annual daylight metrics</h1>\n<p id=\"summary\">", f);
+    html_text(f, base_name(st->ops[0]));
+    fputs(": ", f);
+    html_text(f, summary);
+    fputs("</p>\n<h2>Sensors</h2>\n<div class=\"table\"><table id=\"metrics\">\n<thead><tr>"
+          "<th>sensor</th>", f);
+    if (with_plan)
+        fputs("<th>x</th><th>y</th><th>z</th>", f);
+    fputs("<th>DA %</th><th>cDA %</th><th>UDI below %</th><th>UDI-s %</th><th>UDI-a %</th>"
+          "<th>UDI above %</th><th>mean lux</th></tr></thead>\n<tbody>\n", f);
+    for (uint64_t q = 0; q < m->nsensors; q++) {
+        const lumx_metrics_row *r = &m->row[q];
+        fprintf(f, "<tr><td>%llu</td>", (unsigned long long)q);
+        if (with_plan)
+            fprintf(f, "<td>%g</td><td>%g</td><td>%g</td>", h->rows.points[6 * q],
+                    h->rows.points[6 * q + 1], h->rows.points[6 * q + 2]);
+        fprintf(f, "<td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td>"
+                   "<td>%.0f</td></tr>\n",
+                100 * r->da, 100 * r->cda, 100 * r->udi_below, 100 * r->udi_s, 100 * r->udi_a,
+                100 * r->udi_above, r->mean);
+    }
+    fputs("</tbody>\n</table></div>\n", f);
+    if (with_plan)
+        fprintf(f, "<h2>Plan</h2>\n<figure><img id=\"plan\" src=\"plan.svg\" alt=\"the sensors "
+                   "seen from above, coloured by %s\"></figure>\n",
+                metric_name);
+    else
+        fputs("<p id=\"noplan\">No plan: the rows are not sensors with positions.</p>\n", f);
+    fputs("<h2>The year</h2>\n<figure><img id=\"heatmap\" src=\"heatmap.svg\" alt=\"the mean "
+          "illuminance by day and hour\"></figure>\n", f);
+    if (pn) {
+        fputs("<h2>A moment</h2>\n<figure><img id=\"picture\" src=\"", f);
+        html_text(f, pn);
+        fputs("\" alt=\"", f);
+        html_text(f, pn);
+        fputs("\"><figcaption>", f);
+        html_text(f, pn);
+        fputs("</figcaption></figure>\n", f);
+    }
+    fputs("</body>\n</html>\n", f);
+    size_t len;
+    char *text = cli_text_take(&t, &len);
+    lumx_stream *os;
+    snprintf(path, dl, "%s/index.html", dir);
+    if (!text)
+        ret = cli_fail(st, LUMX_ENOMEM);
+    else if ((ret = cli_open_output(st, path, 0, &os)) == 0)
+        ret = cli_finish_output(st, os, lumx_stream_write(os, text, len));
+    free(text);
+    free(path);
     return ret;
 }
 
@@ -353,6 +558,20 @@ int cmd_metrics(int argc, char **argv)
     free(text);
     if (ret == 0 && hm)
         ret = heatmap(&st, hm, &m, &ax, N, hmax);
+    if (ret == 0 && a.plan)
+        ret = plan(&st, a.plan, &m, &hcopy, &mo, a.plan_metric);
+    if (ret == 0 && a.report) {
+        char summary[400];
+        snprintf(summary, sizeof summary,
+                 "%llu sensors, %llu of %llu steps occupied (%g-%g h); DA%g, UDI %g-%g-%g lux; "
+                 "sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%",
+                 (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
+                 (unsigned long long)m.nsteps, mo.occ_h0, mo.occ_h1, mo.da, mo.udi_lo,
+                 mo.udi_split, mo.udi_hi, mo.da, 100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
+        ret = report(&st, a.report, summary, &m, &ax, N, &hcopy, &mo, a.plan_metric, hmax, a.rpic);
+    } else if (ret == 0 && a.rpic) {
+        ret = cli_usage_error(&st, NULL, "--report-picture needs --report DIR");
+    }
     lumx_axis_free(&ax);
     lumx_metrics_free(&m);
 done:

@@ -61,6 +61,10 @@ typedef struct lumx_bsdf {
 LUMX_API
 LUMX_NODISCARD int lumx_bsdf_read(lumx_bsdf **out, const char *path, int layer,
                                   const lumx_opts *o);
+/* The same from an open stream (a pipe, a "!command"), which it closes. */
+LUMX_API
+LUMX_NODISCARD int lumx_bsdf_read_stream(lumx_bsdf **out, lumx_stream *s, int layer,
+                                         const lumx_opts *o);
 LUMX_API
 LUMX_NODISCARD int lumx_bsdf_read_mem(lumx_bsdf **out, const void *buf, size_t len,
                                       const char *name, int layer, const lumx_opts *o);
