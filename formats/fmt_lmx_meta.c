@@ -44,6 +44,18 @@ static void put_ranges(lumx_sbuf *b, const lumx_range *r, size_t n)
     }
 }
 
+/* KEY=v v v... in the shortest form that reads back exactly */
+static void put_nums(lumx_sbuf *b, const char *key, const double *v, uint64_t n)
+{
+    lumx_sbuf_printf(b, "%s=", key);
+    for (uint64_t i = 0; i < n; i++) {
+        if (i)
+            lumx_sbuf_putc(b, ' ');
+        lumx_sbuf_putnum(b, v[i]);
+    }
+    lumx_sbuf_putc(b, '\n');
+}
+
 static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
 {
     lumx_sbuf tmp;
@@ -109,35 +121,19 @@ static void format_axis(lumx_sbuf *b, const char *name, const lumx_axis *a)
     char key[64];
     if (a->kind == LUMX_AXIS_SENSOR && a->points) {
         snprintf(key, sizeof key, "%s.points", name);
-        lumx_sbuf_printf(b, "%s=", key);
-        for (uint64_t i = 0; i < a->npoints * 6; i++) {
-            if (i)
-                lumx_sbuf_putc(b, ' ');
-            lumx_sbuf_putnum(b, a->points[i]);
-        }
-        lumx_sbuf_putc(b, '\n');
+        put_nums(b, key, a->points, a->npoints * 6);
     }
     if (a->kind == LUMX_AXIS_SUN && a->points) {
-        lumx_sbuf_printf(b, "%s.suns=", name);
-        for (uint64_t i = 0; i < a->npoints * 3; i++) {
-            if (i)
-                lumx_sbuf_putc(b, ' ');
-            lumx_sbuf_putnum(b, a->points[i]);
-        }
-        lumx_sbuf_putc(b, '\n');
+        snprintf(key, sizeof key, "%s.suns", name);
+        put_nums(b, key, a->points, a->npoints * 3);
     }
     if (a->kind == LUMX_AXIS_PIXEL && a->view) {
         snprintf(key, sizeof key, "%s.view", name);
         put_kv(b, key, a->view);
     }
     if (a->kind == LUMX_AXIS_TIME && a->times) {
-        lumx_sbuf_printf(b, "%s.times=", name);
-        for (uint64_t i = 0; i < a->nfull; i++) {
-            if (i)
-                lumx_sbuf_putc(b, ' ');
-            lumx_sbuf_putnum(b, a->times[i]);
-        }
-        lumx_sbuf_putc(b, '\n');
+        snprintf(key, sizeof key, "%s.times", name);
+        put_nums(b, key, a->times, a->nfull);
     }
     if (a->kind == LUMX_AXIS_TIME && a->sel) {
         lumx_sbuf_printf(b, "%s.select=", name);

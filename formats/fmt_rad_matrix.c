@@ -254,25 +254,9 @@ static int rad_next(lumx_source *s, const lumx_chunk **out)
             return 0;
         }
     }
-    size_t el = h->ncomp * lumx_dtype_size(h->dtype);
-    uint64_t nc = LUMX_MIN(h->tile_cols, h->ncols - r->next_col);
-    lumx_chunk *c = &r->chunk;
-    c->row0 = r->blk_row0;
-    c->col0 = r->next_col;
-    c->nrows = r->blk_rows;
-    c->ncols = (uint32_t)nc;
-    c->ncomp = h->ncomp;
-    c->dtype = h->dtype;
-    c->zero = 0;
-    if (nc == h->ncols) {
-        c->data = r->block;
-    } else {
-        for (uint32_t k = 0; k < r->blk_rows; k++)
-            memcpy(r->tile + k * nc * el, r->block + (k * h->ncols + r->next_col) * el, nc * el);
-        c->data = r->tile;
-    }
-    r->next_col += nc;
-    *out = c;
+    r->next_col += lumx_chunk_cut_rows(&r->chunk, h, r->blk_row0, r->blk_rows, r->next_col,
+                                       r->block, r->tile);
+    *out = &r->chunk;
     return 1;
 }
 

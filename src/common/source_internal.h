@@ -49,4 +49,11 @@ LUMX_NODISCARD int lumx_source_base_init(lumx_source *s, const lumx_source_ops *
                                          const char *name);
 void lumx_source_base_free(lumx_source *s);
 
+/* The next tile of a band of whole rows read into `block` (nrows rows from
+ * row0): columns col0.. up to h->tile_cols of them, pointing into block when
+ * the tile is the whole width, else copied into `tile`.  For readers whose
+ * file holds whole rows (Radiance matrices, .npy).  Returns its column count. */
+uint32_t lumx_chunk_cut_rows(lumx_chunk *c, const lumx_header *h, uint64_t row0,
+                             uint32_t nrows, uint64_t col0, uint8_t *block, uint8_t *tile);
+
 #endif

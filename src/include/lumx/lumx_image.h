@@ -223,6 +223,7 @@ LUMX_NODISCARD int lumx_png_render(const lumx_image *im, const lumx_png_opts *po
  * (NaN: no value, drawn grey), in false colour with a colour bar (po: scale,
  * decades, ndiv, label = units, title, format).  year: for the months'
  * lengths (0 = a typical year). */
+LUMX_API
 LUMX_NODISCARD int lumx_heatmap_write(lumx_stream *s, const double *cell, uint32_t days,
                                       uint32_t per_day, int year, const lumx_png_opts *po,
                                       const lumx_opts *o);
@@ -231,12 +232,14 @@ LUMX_NODISCARD int lumx_heatmap_write(lumx_stream *s, const double *cell, uint32
  * xy[2i+1] the position of sensor i, each drawn as a cell of the grid's
  * spacing coloured by value[i] (and the value printed in it when it fits),
  * with a colour bar (po: scale, ndiv, label = units, title, format). */
+LUMX_API
 LUMX_NODISCARD int lumx_plan_write(lumx_stream *s, const double *xy, const double *value,
                                    size_t n, const lumx_png_opts *po, const lumx_opts *o);
 
 /* Free what drawing keeps for the whole process (cairo's font and surface
  * caches, fontconfig's configuration), so that a leak checker sees none:
  * call once at the end, when no thread draws and none will. */
+LUMX_API
 void lumx_plot_shutdown(void);
 
 /* ---- image sets as matrices (src/image/image_set.c) ---------------------------- */

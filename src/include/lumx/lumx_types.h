@@ -250,6 +250,7 @@ void lumx_header_default_tiles(lumx_header *h, size_t target_bytes);
 /* Fewer tile rows, when needed, so that a whole row of tiles (what row-major
  * readers and writers hold) takes at most a quarter of a memory budget of
  * `mem` bytes (0: no budget given, nothing changes); at least one row. */
+LUMX_API
 void lumx_header_fit_tiles(lumx_header *h, size_t mem);
 
 /* Serialize the axis, units, components and meta into key=value text (the LMX
