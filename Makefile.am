@@ -10,10 +10,14 @@ DEP_CFLAGS = $(ZSTD_CFLAGS) $(XML_CFLAGS) $(OPENEXR_CFLAGS) $(BLAS_CFLAGS)
 DEP_LIBS = $(ZSTD_LIBS) $(XML_LIBS) $(OPENEXR_LIBS) $(BLAS_LIBS) $(PTHREAD_LIBS) -lm
 
 # ---- the library -----------------------------------------------------------------
-# Everything is built once into a convenience library; the installed liblumx
-# exports only the lumx_* API, the front end and the tests link it directly.
+# Everything is built once into a convenience library, with hidden
+# visibility: the installed liblumx exports exactly the declarations marked
+# LUMX_API in src/include/lumx/*.h (tests/cli/exports.sh compares the two).
+# The front end links the shared liblumx, as any client would, so a call it
+# makes into the internals fails to link; the unit tests and fuzz targets
+# link the convenience library and may test internals.
 noinst_LTLIBRARIES = liblumx_core.la
-liblumx_core_la_CFLAGS = $(AM_CFLAGS) $(DEP_CFLAGS)
+liblumx_core_la_CFLAGS = $(AM_CFLAGS) -fvisibility=hidden $(DEP_CFLAGS)
 liblumx_core_la_LIBADD = $(DEP_LIBS)
 liblumx_core_la_SOURCES = \
 	src/common/lumx_internal.h \
@@ -32,6 +36,7 @@ liblumx_core_la_SOURCES = \
 	src/basis/basis_klems.c \
 	formats/fmt_lmx.h \
 	formats/fmt_lmx_codec.c \
+	formats/fmt_lmx_meta.c \
 	formats/fmt_lmx_writer.c \
 	formats/fmt_lmx_reader.c \
 	formats/fmt_rad.h \
@@ -50,7 +55,7 @@ liblumx_core_la_SOURCES = \
 lib_LTLIBRARIES = liblumx.la
 liblumx_la_SOURCES =
 liblumx_la_LIBADD = liblumx_core.la
-liblumx_la_LDFLAGS = -version-info 0:0:0 -export-symbols-regex '^lumx_'
+liblumx_la_LDFLAGS = -version-info 0:0:0
 
 lumxincludedir = $(includedir)/lumx
 lumxinclude_HEADERS = \
@@ -78,7 +83,7 @@ lumx_SOURCES = \
 	src/cli/cmd_cmp.c \
 	src/cli/cmd_gen.c \
 	src/cli/cli_man.c
-lumx_LDADD = liblumx_core.la $(DEP_LIBS)
+lumx_LDADD = liblumx.la -lm
 
 # ---- manual pages: installed, and built into lumx for `lumx help CMD` ------------------
 dist_man_MANS = man/lumx.1 \
@@ -113,8 +118,19 @@ LOG_COMPILER = $(SHELL) $(srcdir)/tests/unit/tap.sh
 SH_LOG_COMPILER = $(SHELL)
 # `make check SHARED=/nonexistent` runs the suite as without ../shared/
 SHARED = $(abs_srcdir)/../shared
+# lumx is linked with the shared liblumx; in the build tree libtool makes
+# ./lumx a wrapper script around .libs/lumx.  The tests run the program
+# itself with the library's directory in LD_LIBRARY_PATH: the wrapper costs
+# tens of milliseconds a run, and it, not lumx, would be what the LD_PRELOAD
+# shims and the signals of the tests reach.  (Built --disable-shared, ./lumx
+# is the program.)
 AM_TESTS_ENVIRONMENT = \
-	LUMX='$(abs_builddir)/lumx'; export LUMX; \
+	LUMX='$(abs_builddir)/lumx'; \
+	if test -f '$(abs_builddir)/.libs/lumx'; then \
+	  LUMX='$(abs_builddir)/.libs/lumx'; \
+	  LD_LIBRARY_PATH='$(abs_builddir)/.libs'$${LD_LIBRARY_PATH:+:$$LD_LIBRARY_PATH}; \
+	  export LD_LIBRARY_PATH; \
+	fi; export LUMX; \
 	SRCDIR='$(abs_srcdir)'; export SRCDIR; \
 	BUILDDIR='$(abs_builddir)'; export BUILDDIR; \
 	SHARED='$(SHARED)'; export SHARED; \
@@ -216,6 +232,7 @@ liblumx_core_la_SOURCES += \
 	src/ops/op_comp.c \
 	src/ops/op_reduce.c \
 	src/ops/op_slice.c \
+	src/ops/op_concat.c \
 	src/ops/op_transpose.c \
 	src/ops/op_metrics.c \
 	src/ops/op_shade.c
@@ -290,7 +307,8 @@ endif
 DEP_CFLAGS += $(CAIRO_CFLAGS)
 DEP_LIBS += $(CAIRO_LIBS)
 liblumx_core_la_SOURCES += \
-	src/image/image_view.c \
+	formats/fmt_picture.c \
+	formats/fmt_view.c \
 	src/image/image_core.c \
 	src/image/image_plot.c \
 	src/image/plot_internal.h \
@@ -415,27 +433,15 @@ tests_fuzz_fuzz_npy_CFLAGS = $(FUZZ_CFLAGS_)
 tests_fuzz_fuzz_npy_LDFLAGS = $(FUZZ_LDFLAGS_)
 tests_fuzz_fuzz_npy_LDADD = liblumx_core.la $(DEP_LIBS)
 
-# Any tests/fuzz/fuzz_<name>.c without an entry in this file is built here
-# with the same flags, so that tests/fuzz/run.sh fuzzes every target there is.
-fuzz-extra: liblumx_core.la
-	@for src in $(srcdir)/tests/fuzz/fuzz_*.c; do \
-	  n=`basename $$src .c`; out=tests/fuzz/$$n; \
-	  if test -x $$out && test $$out -nt $$src && test $$out -nt liblumx_core.la; then continue; fi; \
-	  echo "  FUZZ     $$out (not listed in Makefile.am)"; \
-	  $(MKDIR_P) tests/fuzz; \
-	  $(LIBTOOL) --silent --tag=CC --mode=link $(CC) $(DEFS) $(DEFAULT_INCLUDES) $(AM_CPPFLAGS) \
-	    $(CPPFLAGS) $(FUZZ_CFLAGS_) $(CFLAGS) $(FUZZ_LDFLAGS_) $(LDFLAGS) -o $$out $$src \
-	    liblumx_core.la $(DEP_LIBS) || exit 1; \
-	done
 # `make fuzz [FUZZ_SECONDS=60]`: fuzz every target (tests/fuzz/run.sh).
 FUZZ_SECONDS = 60
-fuzz: all fuzz-extra
+fuzz: all
 	bash $(srcdir)/tests/fuzz/run.sh -t $(FUZZ_SECONDS) .
 endif
 
 # Every fuzz target linked with tests/fuzz/replay.c instead of libFuzzer, so
 # that `make check` replays fixtures/ (crash reproducers included) through
-# each: tests/fuzz/replay.sh.  Built by a loop, like fuzz-extra, so that
+# each: tests/fuzz/replay.sh.  Built by a loop, so that
 # targets other areas add need no entry here.  (-Wno-unused-result: the
 # targets are written for clang, where a (void) cast silences it; gcc
 # ignores the cast.)
@@ -452,7 +458,7 @@ fuzz-replay: liblumx_core.la
 	    $(LDFLAGS) -o $$out \
 	    $$src $(srcdir)/tests/fuzz/replay.c liblumx_core.la $(DEP_LIBS) || exit 1; \
 	done
-.PHONY: fuzz fuzz-extra fuzz-replay
+.PHONY: fuzz fuzz-replay
 cli_tests += tests/fuzz/replay.sh
 EXTRA_DIST += tests/fuzz/run.sh tests/fuzz/replay.c tests/valgrind.sh
 
@@ -502,6 +508,20 @@ tests_unit_test_npy_SOURCES = tests/unit/test_npy.c tests/unit/testutil.h format
 tests_unit_test_npy_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_npy_LDADD = $(UNIT_LDADD)
 AM_TESTS_ENVIRONMENT += PYTHON='$(PYTHON)'; export PYTHON;
+
+# ---- the public API: export list, a client built from the installed tree -------------
+# tests/cli/exports.sh: nm -D of liblumx.so equals the declarations of the
+# installed headers.
+cli_tests += tests/cli/exports.sh
+# tests/cli/api_example.sh: examples/api/matmul.c built from an installed
+# tree (DESTDIR) with pkg-config lumx, run, its product checked.
+cli_tests += tests/cli/api_example.sh
+# tests/cli/layers.sh: calls between the library's folders are those the
+# map of the source tree in README.md allows (formats/ never calls image/).
+cli_tests += tests/cli/layers.sh
+AM_TESTS_ENVIRONMENT += LUMX_CC='$(CC) $(SAN_CFLAGS) $(SAN_LDFLAGS)'; export LUMX_CC;
+AM_TESTS_ENVIRONMENT += LUMX_CPP='$(CPP)'; export LUMX_CPP; \
+	LUMX_PUBLIC_HEADERS='$(lumxinclude_HEADERS)'; export LUMX_PUBLIC_HEADERS;
 
 # ---- the format documents -----------------------------------------------------------
 # Every citation of a section of formats/radiance.md or formats/lmx.md names
