@@ -66,10 +66,21 @@ if [ -z "$browser" ]; then
 fi
 command -v python3 > /dev/null 2>&1 || { echo "SKIP: no python3 to read the screenshot" >&2; exit 77; }
 run_browser() { # ARGS...: headless, no sandbox (root in CI), its own profile
-    timeout 120 "$browser" --headless --no-sandbox --disable-gpu --no-first-run \
+    timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-dev-shm-usage \
+        --no-first-run \
         --user-data-dir="$work/profile" --allow-file-access-from-files \
         --hide-scrollbars --window-size=800,2400 "$@" 2>> browser.log
 }
+
+# a browser that is installed but cannot start here (no /dev/shm, a locked
+# down container) is a missing facility, not a fault of the page
+printf '<html><head><title>ALIVE</title></head><body></body></html>\n' > alive.html
+run_browser --dump-dom "file://$work/alive.html" > alive.dom
+if ! grep -q '<title>ALIVE</title>' alive.dom; then
+    echo "SKIP: $browser does not run here: $(tail -3 browser.log | tr '\n' ' ')" >&2
+    echo "SKIP: $browser does not run here"
+    exit 77
+fi
 
 # the same page with a check appended: its verdict goes into the title
 sed 's|</body>|<script>\
