@@ -342,11 +342,16 @@ static int load_leaf(matmul *m, size_t i, mat *x)
 {
     lumx_source *s = m->ops[i];
     const lumx_header *h = &s->hdr;
-    LUMX_TRY(mat_alloc(m, x, h->nrows, h->ncols, h->ncomp, m->ct, "an operand in memory"));
-    lumx_rowblocks *it;
-    LUMX_TRY(lumx_rowblocks_new(&it, s, &m->o));
+    /* on failure x is freed here: materialize's callers may return at once */
+    int rc = mat_alloc(m, x, h->nrows, h->ncols, h->ncomp, m->ct, "an operand in memory");
+    lumx_rowblocks *it = NULL;
+    if (rc == 0)
+        rc = lumx_rowblocks_new(&it, s, &m->o);
+    if (rc < 0) {
+        mat_free(x);
+        return rc;
+    }
     const lumx_rowblock *b;
-    int rc;
     uint64_t done = 0;
     while ((rc = lumx_rowblocks_next(it, &b)) > 0) {
         size_t n = (size_t)b->nrows * b->ncols;
@@ -361,6 +366,8 @@ static int load_leaf(matmul *m, size_t i, mat *x)
     if (rc == 0 && done != h->nrows)
         rc = lumx_fail(LUMX_ETRUNC, "%s: %llu of %llu rows", s->name, (unsigned long long)done,
                        (unsigned long long)h->nrows);
+    if (rc < 0)
+        mat_free(x);
     return rc;
 }
 
@@ -641,6 +648,8 @@ static int materialize(matmul *m, size_t i, size_t j, mat *x)
         mat_free(&R);
     }
     mat_free(&L);
+    if (rc < 0)
+        mat_free(x); /* what accumulate or multiply had made of it */
     return rc;
 }
 
