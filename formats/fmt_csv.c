@@ -170,20 +170,8 @@ int lumx_csv_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
     char num[48];
     while (rc == 0 && (rc = lumx_rowblocks_next(it, &rb)) > 0) {
         rc = 0;
-        size_t n = (size_t)rb->nrows * rb->ncols * rb->ncomp;
-        if (!(o && o->allow_nonfinite) && !rb->finite) {
-            size_t bad = lumx_find_nonfinite(rb->data, rb->dtype, n);
-            if (bad < n) {
-                uint64_t e = bad / rb->ncomp;
-                rc = lumx_fail(LUMX_ERANGE,
-                               "%s: non-finite value at row %llu column %llu component %llu (use "
-                               "--allow-nonfinite to keep it)",
-                               src->name, (unsigned long long)(rb->row0 + e / rb->ncols),
-                               (unsigned long long)(e % rb->ncols),
-                               (unsigned long long)(bad % rb->ncomp));
-                break;
-            }
-        }
+        if ((rc = lumx_rowblock_check_finite(src, rb, o)) < 0)
+            break;
         size_t per_row = (size_t)rb->ncols * rb->ncomp;
         for (uint32_t r = 0; r < rb->nrows && rc == 0; r++) {
             put_label(&b, &h->rows, rb->row0 + r);

@@ -246,17 +246,7 @@ int lumx_pic_open_rgbe(lumx_source **out, lumx_stream *s, rad_hdr *rh, const lum
             for (int k = 0; k < 3; k++)
                 r->inv[k] = 1.0 / rh->exposure[k];
         }
-        h->tile_rows = o && o->tile_rows ? o->tile_rows : 0;
-        h->tile_cols = o && o->tile_cols ? o->tile_cols : 0;
-        if (!h->tile_rows || !h->tile_cols) {
-            uint32_t tr = h->tile_rows, tc = h->tile_cols;
-            lumx_header_default_tiles(h, 0);
-            lumx_header_fit_tiles(h, o ? o->mem : 0);
-            if (tr)
-                h->tile_rows = tr;
-            if (tc)
-                h->tile_cols = tc > h->ncols ? (uint32_t)h->ncols : tc;
-        }
+        lumx_header_input_tiles(h, o);
         rc = lumx_header_check(h);
     }
     if (rc == 0)

@@ -276,7 +276,6 @@ static int parse_point_list(lumx_axis *ax, const char *key, const char *val, int
     return 0;
 }
 
-
 static int axis_fail(const char *name, const char *desc, const char *why)
 {
     return lumx_fail(LUMX_EFORMAT, "metadata: %s=\"%s\": %s", name, desc, why);

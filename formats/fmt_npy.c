@@ -413,17 +413,7 @@ int lumx_npy_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
                            (unsigned long long)h->ncols, h->ncomp);
     }
     if (rc == 0) {
-        h->tile_rows = o ? o->tile_rows : 0;
-        h->tile_cols = o ? o->tile_cols : 0;
-        if (!h->tile_rows || !h->tile_cols) {
-            uint32_t tr = h->tile_rows, tc = h->tile_cols;
-            lumx_header_default_tiles(h, 0);
-            lumx_header_fit_tiles(h, o ? o->mem : 0);
-            if (tr)
-                h->tile_rows = tr;
-            if (tc)
-                h->tile_cols = tc > h->ncols ? (uint32_t)h->ncols : tc;
-        }
+        lumx_header_input_tiles(h, o);
         rc = lumx_header_check(h);
         if (rc < 0 && !strstr(lumx_errmsg(), name))
             lumx_fail_prefix(rc, "%s", name);
@@ -493,22 +483,6 @@ static int fd_write_all(int fd, const void *p, size_t n, const char *dir)
     return 0;
 }
 
-static int check_finite(const lumx_source *src, const lumx_rowblock *b, const lumx_opts *o)
-{
-    if ((o && o->allow_nonfinite) || b->finite)
-        return 0;
-    size_t n = (size_t)b->nrows * b->ncols * b->ncomp;
-    size_t bad = lumx_find_nonfinite(b->data, b->dtype, n);
-    if (bad == n)
-        return 0;
-    uint64_t e = bad / b->ncomp;
-    return lumx_fail(LUMX_ERANGE,
-                     "%s: non-finite value at row %llu column %llu component %llu (use "
-                     "--allow-nonfinite to keep it)",
-                     src->name, (unsigned long long)(b->row0 + e / b->ncols),
-                     (unsigned long long)(e % b->ncols), (unsigned long long)(bad % b->ncomp));
-}
-
 /* A source of unknown length: its rows go to an unlinked temporary file,
  * then the header with the count, then the rows copied back. */
 static int write_spooled(lumx_source *src, lumx_stream *s, const lumx_opts *o)
@@ -528,7 +502,7 @@ static int write_spooled(lumx_source *src, lumx_stream *s, const lumx_opts *o)
     uint64_t rows = 0;
     size_t el = src->hdr.ncomp * lumx_dtype_size(src->hdr.dtype);
     while ((rc = lumx_rowblocks_next(it, &b)) > 0) {
-        if ((rc = check_finite(src, b, o)) < 0 ||
+        if ((rc = lumx_rowblock_check_finite(src, b, o)) < 0 ||
             (rc = fd_write_all(fd, b->data, (size_t)b->nrows * b->ncols * el, dir)) < 0)
             break;
         rows += b->nrows;
@@ -574,7 +548,7 @@ int lumx_npy_write(lumx_source *src, lumx_stream *s, const lumx_header *h, const
     int rc;
     size_t el = sh->ncomp * lumx_dtype_size(sh->dtype);
     while ((rc = lumx_rowblocks_next(it, &b)) > 0) {
-        if ((rc = check_finite(src, b, o)) < 0 ||
+        if ((rc = lumx_rowblock_check_finite(src, b, o)) < 0 ||
             (rc = lumx_stream_write(s, b->data, (size_t)b->nrows * b->ncols * el)) < 0)
             break;
         rows += b->nrows;

@@ -450,17 +450,7 @@ int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
             rc = lumx_fail(LUMX_EFORMAT, "%s: COLORCORR with %u components", nm(r), h->ncomp);
     }
     if (rc == 0) {
-        h->tile_rows = o ? o->tile_rows : 0;
-        h->tile_cols = o ? o->tile_cols : 0;
-        if (!h->tile_rows || !h->tile_cols) {
-            uint32_t tr = h->tile_rows, tc = h->tile_cols;
-            lumx_header_default_tiles(h, 0);
-            lumx_header_fit_tiles(h, o ? o->mem : 0);
-            if (tr)
-                h->tile_rows = tr;
-            if (tc)
-                h->tile_cols = tc > h->ncols ? (uint32_t)h->ncols : tc;
-        }
+        lumx_header_input_tiles(h, o);
         rc = lumx_header_check(h);
         if (rc < 0 && !strstr(lumx_errmsg(), nm(r)))
             lumx_fail_prefix(rc, "%s", nm(r));
@@ -492,16 +482,6 @@ int lumx_rad_open(lumx_source **out, lumx_stream *s, const lumx_opts *o)
 }
 
 /* ---- writer ----------------------------------------------------------------------------- */
-
-static int nonfinite_fail(const lumx_source *src, const lumx_rowblock *b, size_t bad)
-{
-    uint64_t e = bad / b->ncomp;
-    return lumx_fail(LUMX_ERANGE,
-                     "%s: non-finite value at row %llu column %llu component %llu (use "
-                     "--allow-nonfinite to keep it)",
-                     src->name, (unsigned long long)(b->row0 + e / b->ncols),
-                     (unsigned long long)(e % b->ncols), (unsigned long long)(bad % b->ncomp));
-}
 
 /* Format one value the short way: %.9g round-trips float32, %.17g float64. */
 static int put_ascii_block(lumx_stream *s, const lumx_rowblock *b)
@@ -583,13 +563,8 @@ int lumx_rad_write(lumx_source *src, lumx_stream *s, const lumx_header *h, lumx_
     while ((rc = lumx_rowblocks_next(it, &b)) > 0) {
         size_t n = (size_t)b->nrows * b->ncols * b->ncomp;
         rows += b->nrows;
-        if (!(o && o->allow_nonfinite) && !b->finite) {
-            size_t bad = lumx_find_nonfinite(b->data, b->dtype, n);
-            if (bad < n) {
-                rc = nonfinite_fail(src, b, bad);
-                break;
-            }
-        }
+        if ((rc = lumx_rowblock_check_finite(src, b, o)) < 0)
+            break;
         if (f == LUMX_FMT_RAD_ASCII) {
             if ((rc = put_ascii_block(s, b)) < 0)
                 break;

@@ -506,3 +506,18 @@ void lumx_header_fit_tiles(lumx_header *h, size_t mem)
     if (h->tile_rows > cap)
         h->tile_rows = (uint32_t)cap;
 }
+
+void lumx_header_input_tiles(lumx_header *h, const lumx_opts *o)
+{
+    h->tile_rows = o ? o->tile_rows : 0;
+    h->tile_cols = o ? o->tile_cols : 0;
+    if (h->tile_rows && h->tile_cols)
+        return;
+    uint32_t tr = h->tile_rows, tc = h->tile_cols;
+    lumx_header_default_tiles(h, 0);
+    lumx_header_fit_tiles(h, o ? o->mem : 0);
+    if (tr)
+        h->tile_rows = tr;
+    if (tc)
+        h->tile_cols = tc > h->ncols ? (uint32_t)h->ncols : tc;
+}

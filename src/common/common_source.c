@@ -842,3 +842,20 @@ uint32_t lumx_chunk_cut_rows(lumx_chunk *c, const lumx_header *h, uint64_t row0,
     }
     return nc;
 }
+
+int lumx_rowblock_check_finite(const lumx_source *src, const lumx_rowblock *b,
+                               const lumx_opts *o)
+{
+    if ((o && o->allow_nonfinite) || b->finite)
+        return 0;
+    size_t n = (size_t)b->nrows * b->ncols * b->ncomp;
+    size_t bad = lumx_find_nonfinite(b->data, b->dtype, n);
+    if (bad == n)
+        return 0;
+    uint64_t e = bad / b->ncomp;
+    return lumx_fail(LUMX_ERANGE,
+                     "%s: non-finite value at row %llu column %llu component %llu (use "
+                     "--allow-nonfinite to keep it)",
+                     src->name, (unsigned long long)(b->row0 + e / b->ncols),
+                     (unsigned long long)(e % b->ncols), (unsigned long long)(bad % b->ncomp));
+}

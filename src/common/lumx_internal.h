@@ -45,6 +45,12 @@ void lumx_alloc_fail_after(uint64_t n);
  * which of them was failed (0 = none: the countdown was never reached). */
 void lumx_alloc_hook_stats(uint64_t *calls, uint64_t *failed);
 
+/* The tile grid of a reader's source (a Radiance matrix, .npy, a picture):
+ * what o asks for (--tile), else the default grid fitted to o->mem
+ * (lumx_header_fit_tiles); a dimension o gives wins over the default one.
+ * h's dimensions and element type must be set. */
+void lumx_header_input_tiles(lumx_header *h, const lumx_opts *o);
+
 /* ---- axes ------------------------------------------------------------------ */
 /* The words of the LMX axis text (formats/lmx.md §4) for a sky's ground
  * patch ("first", "last", "none") and a Klems basis ("full", ...). */

@@ -56,4 +56,10 @@ void lumx_source_base_free(lumx_source *s);
 uint32_t lumx_chunk_cut_rows(lumx_chunk *c, const lumx_header *h, uint64_t row0,
                              uint32_t nrows, uint64_t col0, uint8_t *block, uint8_t *tile);
 
+/* For writers: LUMX_ERANGE naming the first NaN or infinity of a row block
+ * (row, column, component) unless o->allow_nonfinite or the block is known
+ * finite; 0 otherwise. */
+int lumx_rowblock_check_finite(const lumx_source *src, const lumx_rowblock *b,
+                               const lumx_opts *o);
+
 #endif

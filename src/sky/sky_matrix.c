@@ -19,8 +19,6 @@
 #include "../common/source_internal.h"
 #include "sky_internal.h"
 
-
-
 typedef struct sky_src {
     lumx_source base;
     sky_model m;

@@ -37,6 +37,7 @@
 # non-finite values are refused with their position, or passed on request
 1 | row 0 column 1 component 1 | $LUMX convert $FIX/nan.mtx x.lmx
 0 | NaN | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX info --stats x.lmx
+1 | row 0 column 1 component 1 | $LUMX convert $FIX/nan.mtx x.mtx
 0 | same | $LUMX convert --allow-nonfinite $FIX/nan.mtx x.lmx && $LUMX cmp x.lmx $FIX/nan.mtx
 # stats
 0 | zeros | $LUMX info --stats $FIX/ok-night.lmx
