@@ -821,7 +821,8 @@ void lumx_rowreader_free(lumx_rowreader *rr)
 }
 
 uint32_t lumx_chunk_cut_rows(lumx_chunk *c, const lumx_header *h, uint64_t row0,
-                             uint32_t nrows, uint64_t col0, uint8_t *block, uint8_t *tile)
+                             uint32_t nrows, uint64_t col0, const uint8_t *block,
+                             uint8_t *tile)
 {
     size_t el = h->ncomp * lumx_dtype_size(h->dtype);
     uint32_t nc = (uint32_t)LUMX_MIN(h->tile_cols, h->ncols - col0);
@@ -834,7 +835,7 @@ uint32_t lumx_chunk_cut_rows(lumx_chunk *c, const lumx_header *h, uint64_t row0,
     c->zero = 0;
     c->finite = 0;
     if (nc == h->ncols) {
-        c->data = block;
+        c->data = (void *)block;
     } else {
         for (uint32_t k = 0; k < nrows; k++)
             memcpy(tile + k * nc * el, block + (k * h->ncols + col0) * el, nc * el);

@@ -54,7 +54,8 @@ void lumx_source_base_free(lumx_source *s);
  * the tile is the whole width, else copied into `tile`.  For readers whose
  * file holds whole rows (Radiance matrices, .npy).  Returns its column count. */
 uint32_t lumx_chunk_cut_rows(lumx_chunk *c, const lumx_header *h, uint64_t row0,
-                             uint32_t nrows, uint64_t col0, uint8_t *block, uint8_t *tile);
+                             uint32_t nrows, uint64_t col0, const uint8_t *block,
+                             uint8_t *tile);
 
 /* For writers: LUMX_ERANGE naming the first NaN or infinity of a row block
  * (row, column, component) unless o->allow_nonfinite or the block is known

@@ -78,20 +78,9 @@ static int cat_next(lumx_source *s, const lumx_chunk **out)
             return 0;
         }
     }
-    size_t el = h->ncomp * lumx_dtype_size(h->dtype);
-    uint64_t c0 = c->next_col, nc = LUMX_MIN(h->tile_cols, h->ncols - c0);
-    lumx_chunk *k = &c->chunk;
-    *k = (lumx_chunk){.row0 = c->blk_row0, .col0 = c0, .nrows = c->blk_rows,
-                      .ncols = (uint32_t)nc, .ncomp = h->ncomp, .dtype = h->dtype};
-    if (nc == h->ncols) {
-        k->data = c->blk;
-    } else {
-        for (uint32_t r = 0; r < c->blk_rows; r++)
-            memcpy(c->tile + r * nc * el, c->blk + (r * h->ncols + c0) * el, nc * el);
-        k->data = c->tile;
-    }
-    c->next_col += nc;
-    *out = k;
+    c->next_col += lumx_chunk_cut_rows(&c->chunk, h, c->blk_row0, c->blk_rows, c->next_col,
+                                       c->blk, c->tile);
+    *out = &c->chunk;
     return 1;
 }
 

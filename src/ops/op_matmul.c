@@ -820,22 +820,11 @@ static int submit_next(matmul *m)
 static int yield_tile(matmul *m, const uint8_t *block, uint64_t row0, uint32_t nrows, int zero,
                       const lumx_chunk **out)
 {
-    const lumx_header *h = &m->base.hdr;
-    size_t el = h->ncomp * lumx_dtype_size(h->dtype);
-    uint64_t c0 = m->cur_col, nc = LUMX_MIN(h->tile_cols, h->ncols - c0);
     lumx_chunk *c = &m->chunk;
+    m->cur_col += lumx_chunk_cut_rows(c, &m->base.hdr, row0, nrows, m->cur_col, block, m->tile);
+    c->zero = zero;
     /* block_job checked every value (unless non-finite values are allowed) */
-    *c = (lumx_chunk){.row0 = row0, .col0 = c0, .nrows = nrows, .ncols = (uint32_t)nc,
-                      .ncomp = h->ncomp, .dtype = h->dtype, .zero = zero,
-                      .finite = !m->o.allow_nonfinite};
-    if (nc == h->ncols) {
-        c->data = (void *)block;
-    } else {
-        for (uint32_t r = 0; r < nrows; r++)
-            memcpy(m->tile + r * nc * el, block + (r * h->ncols + c0) * el, nc * el);
-        c->data = m->tile;
-    }
-    m->cur_col += nc;
+    c->finite = !m->o.allow_nonfinite;
     *out = c;
     return 1;
 }

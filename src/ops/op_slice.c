@@ -229,20 +229,9 @@ static int slice_next(lumx_source *s0, const lumx_chunk **out)
             return 0;
         }
     }
-    size_t el = h->ncomp * lumx_dtype_size(h->dtype);
-    uint64_t c0 = s->next_col, nc = LUMX_MIN(h->tile_cols, h->ncols - c0);
-    lumx_chunk *c = &s->chunk;
-    *c = (lumx_chunk){.row0 = s->blk_row0, .col0 = c0, .nrows = s->blk_rows,
-                      .ncols = (uint32_t)nc, .ncomp = h->ncomp, .dtype = h->dtype};
-    if (nc == h->ncols) {
-        c->data = s->blk;
-    } else {
-        for (uint32_t r = 0; r < s->blk_rows; r++)
-            memcpy(s->tile + r * nc * el, s->blk + (r * h->ncols + c0) * el, nc * el);
-        c->data = s->tile;
-    }
-    s->next_col += nc;
-    *out = c;
+    s->next_col += lumx_chunk_cut_rows(&s->chunk, h, s->blk_row0, s->blk_rows, s->next_col,
+                                       s->blk, s->tile);
+    *out = &s->chunk;
     return 1;
 }
 

@@ -74,20 +74,9 @@ static int tr_next(lumx_source *s, const lumx_chunk **out)
             return rc;
         }
     }
-    size_t el = h->ncomp * lumx_dtype_size(h->dtype);
-    uint64_t c0 = t->next_col, nc = LUMX_MIN(h->tile_cols, h->ncols - c0);
-    lumx_chunk *c = &t->chunk;
-    *c = (lumx_chunk){.row0 = t->c0, .col0 = c0, .nrows = t->blk_rows, .ncols = (uint32_t)nc,
-                      .ncomp = h->ncomp, .dtype = h->dtype};
-    if (nc == h->ncols) {
-        c->data = t->blk;
-    } else {
-        for (uint32_t r = 0; r < t->blk_rows; r++)
-            memcpy(t->tile + r * nc * el, t->blk + (r * h->ncols + c0) * el, nc * el);
-        c->data = t->tile;
-    }
-    t->next_col += nc;
-    *out = c;
+    t->next_col += lumx_chunk_cut_rows(&t->chunk, h, t->c0, t->blk_rows, t->next_col, t->blk,
+                                       t->tile);
+    *out = &t->chunk;
     return 1;
 }
 

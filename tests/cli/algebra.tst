@@ -28,6 +28,13 @@
 # slices by index, and their round trip through concat
 0 | same | $LUMX gen --shape 30x40 --seed 2 g.lmx && $LUMX slice --rows 0-9 g.lmx -o a.lmx && $LUMX slice --rows 10-29 g.lmx -o b.lmx && $LUMX concat a.lmx b.lmx | $LUMX cmp --exact - g.lmx
 0 | same | $LUMX gen --shape 30x40 --seed 2 g.lmx && $LUMX slice --cols 0-4,10 g.lmx -o a.lmx && $LUMX slice --cols 5-9,11-39 g.lmx -o b.lmx && $LUMX concat --cols a.lmx b.lmx -o ab.lmx && $LUMX slice --cols 0-4 ab.lmx -o q1.lmx && $LUMX slice --cols 6-10 ab.lmx -o q2.lmx && $LUMX slice --cols 5 ab.lmx -o q3.lmx && $LUMX slice --cols 11-39 ab.lmx -o q4.lmx && $LUMX concat --cols q1.lmx q2.lmx q3.lmx q4.lmx | $LUMX cmp --exact - g.lmx
+# tiles narrower than the matrix (each operator cuts its tiles from a band of whole rows):
+# a Radiance reader asked for 2x16 tiles, slices of 8x16 tiles, a concat wider than 1024
+# columns, a transpose into 1100 columns; the values against the LMX (exact: copies only)
+0 | same | $LUMX gen --shape 5x40 --seed 3 g.lmx && $LUMX convert --to ascii g.lmx g.txt && $LUMX convert --tile 2x16 g.txt t.lmx && $LUMX cmp --exact t.lmx g.lmx
+0 | same | $LUMX gen --shape 30x40 --seed 2 --tile 8x16 g.lmx && $LUMX slice --rows 0-9 g.lmx -o a.lmx && $LUMX slice --rows 10-29 g.lmx -o b.lmx && $LUMX convert --to ascii a.lmx a.txt && $LUMX convert --to ascii b.lmx b.txt && $LUMX concat a.txt b.txt | $LUMX cmp --exact - g.lmx
+0 | same | $LUMX gen --shape 3x600 --seed 2 a.lmx && $LUMX gen --shape 3x700 --seed 3 b.lmx && $LUMX concat --cols a.lmx b.lmx -o ab.lmx && $LUMX slice --cols 600-1299 ab.lmx --to ascii -o b2.txt && $LUMX cmp --exact b2.txt b.lmx
+0 | same | $LUMX gen --shape 1100x5 --seed 2 g.lmx && $LUMX transpose g.lmx -o t.lmx && $LUMX transpose t.lmx --to ascii -o g2.txt && $LUMX cmp --exact g2.txt g.lmx
 2 | --cols: expected ascending ranges | $LUMX gen --shape 30x40 --seed 2 g.lmx && $LUMX slice --cols 0-4,6-10,5,11-39 g.lmx
 0 | same | $LUMX gen --shape 30x40 --seed 2 g.lmx && cat g.lmx | $LUMX slice --rows 3-5,20 --cols 7 - -o p.lmx && $LUMX slice --rows 3-5,20 --cols 7 g.lmx | $LUMX cmp --exact - p.lmx
 2 | --rows: expected ascending | $LUMX gen --shape 3x4 g.lmx && $LUMX slice --rows 2-1 g.lmx
