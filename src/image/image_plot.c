@@ -26,13 +26,8 @@
 
 #include "../common/lumx_internal.h"
 #include "lumx/lumx_image.h"
+#include "lumx/lumx_ops.h"
 #include "plot_internal.h"
-
-/* Radiance's RGB -> Y weights and luminous efficacy (formats/radiance.md §10) */
-#define CIE_R 0.265105820
-#define CIE_G 0.670105820
-#define CIE_B 0.064788360
-#define WHITE_EFFICACY 179.0
 
 /* a picture shown smaller than this is zoomed: the legend beside it needs
  * about 12 lines of text */
@@ -52,7 +47,8 @@ static double pixel_y(const lumx_image *im, size_t i)
         return p[0];
     if (im->comps == LUMX_COMPS_XYZ)
         return p[1];
-    return CIE_R * p[0] + CIE_G * p[1] + CIE_B * p[2];
+    /* Radiance's RGB -> Y weights (formats/radiance.md §10) */
+    return LUMX_CIE_RF * p[0] + LUMX_CIE_GF * p[1] + LUMX_CIE_BF * p[2];
 }
 
 /* False colour: dark blue, blue, cyan, green, yellow, orange, red, magenta,
@@ -455,7 +451,7 @@ static plot_item *fig_rect(plot_fig *f, plot_role role, plot_box b, const double
 static double fig_bar(plot_fig *f, const plot_scale *sc, const char *units, int over, double x,
                       double ytop, double ybot, double fs)
 {
-    double bw = 1.2 * fs, tick = 0.3 * fs, gap = 0.6 * fs, wmax = 0;
+    double bw = 1.2 * fs, tick = 0.3 * fs, wmax = 0;
     if (units && *units) {
         plot_item u = text_at(f, PLOT_ROLE_UNITS, units, fs, x, 0, ytop + 0.6 * fs);
         fig_push(f, &u);
@@ -497,8 +493,16 @@ static double fig_bar(plot_fig *f, const plot_scale *sc, const char *units, int 
         if (o.box.x + o.box.w - x > wmax)
             wmax = o.box.x + o.box.w - x;
     }
-    (void)gap;
     return wmax;
+}
+
+/* W, widened if need be so that the title keeps the margin m at its right. */
+static double fit_title(const plot_fig *f, double W, double m)
+{
+    for (size_t k = 0; k < f->n; k++)
+        if (f->it[k].role == PLOT_ROLE_TITLE && f->it[k].box.x + f->it[k].box.w + m > W)
+            W = f->it[k].box.x + f->it[k].box.w + m;
+    return W;
 }
 
 /* ---- pictures ------------------------------------------------------------------- */
@@ -525,7 +529,7 @@ static double display_mult(const lumx_image *im, const lumx_png_opts *po)
 {
     return po->multiplier > 0 ? po->multiplier
            : (im->units == LUMX_UNITS_RADIANCE || im->units == LUMX_UNITS_IRRADIANCE)
-               ? WHITE_EFFICACY
+               ? LUMX_WHTEFFICACY
                : 1;
 }
 
@@ -725,12 +729,7 @@ int plot_picture_fig(plot_fig *f, const lumx_image *im, const lumx_png_opts *po,
         if (ybot + m > H)
             H = ybot + m;
     }
-    if (po->title && *po->title) {
-        for (size_t k = 0; k < f->n; k++)
-            if (f->it[k].role == PLOT_ROLE_TITLE && f->it[k].box.x + f->it[k].box.w + m > W)
-                W = f->it[k].box.x + f->it[k].box.w + m;
-    }
-    f->W = ceil(W);
+    f->W = ceil(fit_title(f, W, m));
     f->H = ceil(H);
     return f->rc;
 }
@@ -834,11 +833,8 @@ int plot_heatmap_fig(plot_fig *f, const double *cell, uint32_t days, uint32_t pe
     }
     double bx = x0 + pw + 1.5 * fs;
     double bw = fig_bar(f, sc, po->label ? po->label : "lux", 1, bx, y0 - 0.3 * fs, y0 + ph, fs);
-    f->W = ceil(bx + bw + m);
+    f->W = ceil(fit_title(f, bx + bw + m, m));
     f->H = ceil(y0 + ph + 1.2 * fs + fs + m);
-    for (size_t k = 0; k < f->n; k++)
-        if (f->it[k].role == PLOT_ROLE_TITLE && f->it[k].box.x + f->it[k].box.w + m > f->W)
-            f->W = ceil(f->it[k].box.x + f->it[k].box.w + m);
     return f->rc;
 }
 
@@ -957,8 +953,8 @@ int plot_plan_fig(plot_fig *f, const double *xy, const double *value, size_t n,
             fig_push(f, &t);
     }
     free(vt);
-    /* axes in the positions' units: ticks some 4 labels' widths apart
-     * apart, printed in one format per axis */
+    /* axes in the positions' units: ticks some 4 labels' widths apart,
+     * printed in one format per axis */
     for (int axis = 0; axis < 2; axis++) {
         double lo = axis ? y0 : x0, hi = axis ? y1 : x1, len = axis ? ph : pw;
         double st = tick_step(hi - lo, fmax(1, len / (4 * fs)));
@@ -991,11 +987,8 @@ int plot_plan_fig(plot_fig *f, const double *xy, const double *value, size_t n,
     for (size_t i = 0; i < n; i++)
         over |= value[i] > sc->edge[sc->n];
     double bw = fig_bar(f, sc, po->label ? po->label : "", over, bx, py0 - 0.3 * fs, ybot, fs);
-    f->W = ceil(bx + bw + m);
+    f->W = ceil(fit_title(f, bx + bw + m, m));
     f->H = ceil(fmax(py0 + ph + 1.2 * fs + fs, ybot) + m);
-    for (size_t q = 0; q < f->n; q++)
-        if (f->it[q].role == PLOT_ROLE_TITLE && f->it[q].box.x + f->it[q].box.w + m > f->W)
-            f->W = ceil(f->it[q].box.x + f->it[q].box.w + m);
     return f->rc;
 }
 
@@ -1185,6 +1178,16 @@ int lumx_png_render(const lumx_image *im, const lumx_png_opts *po, uint8_t **rgb
     return rc;
 }
 
+/* The end of every drawing call: the figure laid out (rc) written, freed. */
+static int write_fig(plot_fig *f, int rc, lumx_stream *s, lumx_image_format fmt,
+                     const lumx_opts *o)
+{
+    if (rc == 0)
+        rc = plot_fig_write(f, s, fmt, o);
+    plot_fig_free(f);
+    return rc;
+}
+
 int lumx_png_write(lumx_stream *s, const lumx_image *im, const lumx_png_opts *po,
                    const lumx_opts *o)
 {
@@ -1193,11 +1196,7 @@ int lumx_png_write(lumx_stream *s, const lumx_image *im, const lumx_png_opts *po
     plot_fig f;
     plot_scale sc;
     LUMX_TRY(plot_fig_init(&f));
-    int rc = plot_picture_fig(&f, im, po, &sc, o);
-    if (rc == 0)
-        rc = plot_fig_write(&f, s, po->format, o);
-    plot_fig_free(&f);
-    return rc;
+    return write_fig(&f, plot_picture_fig(&f, im, po, &sc, o), s, po->format, o);
 }
 
 int lumx_heatmap_write(lumx_stream *s, const double *cell, uint32_t days, uint32_t per_day,
@@ -1208,11 +1207,8 @@ int lumx_heatmap_write(lumx_stream *s, const double *cell, uint32_t days, uint32
     plot_fig f;
     plot_scale sc;
     LUMX_TRY(plot_fig_init(&f));
-    int rc = plot_heatmap_fig(&f, cell, days, per_day, year, po, &sc, o);
-    if (rc == 0)
-        rc = plot_fig_write(&f, s, po->format, o);
-    plot_fig_free(&f);
-    return rc;
+    return write_fig(&f, plot_heatmap_fig(&f, cell, days, per_day, year, po, &sc, o), s,
+                     po->format, o);
 }
 
 int lumx_plan_write(lumx_stream *s, const double *xy, const double *value, size_t n,
@@ -1223,9 +1219,5 @@ int lumx_plan_write(lumx_stream *s, const double *xy, const double *value, size_
     plot_fig f;
     plot_scale sc;
     LUMX_TRY(plot_fig_init(&f));
-    int rc = plot_plan_fig(&f, xy, value, n, po, &sc);
-    if (rc == 0)
-        rc = plot_fig_write(&f, s, po->format, o);
-    plot_fig_free(&f);
-    return rc;
+    return write_fig(&f, plot_plan_fig(&f, xy, value, n, po, &sc), s, po->format, o);
 }
