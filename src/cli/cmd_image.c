@@ -51,8 +51,8 @@ static const cli_opt image_opts[] = {
      "number split files by column or by the index in the\nfull time series [time for a time axis]",
      .names = (const cli_name[]){{"column", 0}, {"time", 1}, {NULL, 0}}},
     CLI_LINE("Pictures:"),
-    {"to", 0, CLI_STR, CLI_AT(img_args, to), "hdr|exr|png",
-     "the picture format [from the output name]"},
+    {"to", 0, CLI_STR, CLI_AT(img_args, to), "FMT",
+     "hdr, exr, png, svg or pdf [from the output name]"},
     {"float", 0, CLI_FLAG, CLI_AT(img_args, fo.w.exr_float), NULL,
      "EXR 32-bit float channels [half]"},
     {"compression", 0, CLI_CALL, CLI_AT(img_args, fo.w.compression), "C",
@@ -109,15 +109,16 @@ void usage_image(FILE *f)
           "       lumx image convert [options] IN OUT\n\n"
           "split   one picture per column of a pixels x N matrix (rows = pixels of a\n"
           "        pixel axis, or --size), named PATTERN with a %d (frame_%04d.exr);\n"
-          "        .hdr = Radiance RGBE, .exr = OpenEXR, .png = 8-bit preview.  With\n"
-          "        --multipart PATTERN is one EXR holding a part per column.\n"
+          "        .hdr = Radiance RGBE, .exr = OpenEXR, .png, .svg, .pdf = a drawn\n"
+          "        preview.  With --multipart PATTERN is one EXR holding a part per\n"
+          "        column.\n"
           "join    pictures of one size (window_%03d.hdr, or a list) become one matrix:\n"
           "        rows = pixels (a pixel axis with the first picture's view), a column\n"
           "        per picture, 3 components: what rcontrib writes for an image view\n"
           "        matrix, as one V matrix.  OUT: .lmx or \"-\" = LMX, else Radiance float.\n"
           "sheet   a contact sheet of selected columns in one picture.\n"
           "convert a picture (HDR or EXR; --part N of a multi-part EXR) or one column\n"
-          "        (--col) of a pixels x N matrix to HDR, EXR or a PNG preview.\n\n"
+          "        (--col) of a pixels x N matrix to HDR, EXR or a drawn preview.\n\n"
           "Selection (split, sheet, convert):\n",
           f);
     cli_help(f, image_opts);
@@ -252,8 +253,6 @@ int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lum
     if (ret)
         return ret;
     lumx_image tmp = *im;
-    lumx_png_opts pv = po ? *po : (lumx_png_opts){0};
-    pv.format = f;
     lumx_meta m;
     int rc = lumx_meta_copy(&m, &im->meta);
     if (rc < 0)
@@ -262,9 +261,7 @@ int cli_write_picture(cli_state *st, const char *outp, const lumx_image *im, lum
         rc = lumx_meta_add(&m, LUMX_KEY_HISTORY, st->cmdline);
     tmp.meta = m;
     if (rc == 0)
-        rc = f == LUMX_IMG_PNG || f == LUMX_IMG_SVG || f == LUMX_IMG_PDF
-                 ? lumx_png_write(os, &tmp, &pv, &st->opts)
-                 : lumx_image_write(os, &tmp, f, wo, &st->opts);
+        rc = lumx_image_write(os, &tmp, f, wo, po, &st->opts);
     lumx_meta_free(&m);
     return cli_finish_output(st, os, rc);
 }
@@ -414,6 +411,7 @@ static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp
         total += sel[i].count;
     uint64_t *cols = total <= 100000 ? cli_calloc((size_t)total, sizeof *cols) : NULL;
     lumx_image *im = NULL;
+    lumx_png_panels pn;
     if (!cols) {
         rc = lumx_fail(LUMX_ELIMIT, "%s: %llu pictures in one contact sheet", in,
                        (unsigned long long)total);
@@ -422,8 +420,8 @@ static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp
         for (size_t i = 0; i < nsel; i++)
             for (uint64_t c = 0; c < sel[i].count; c++)
                 cols[k++] = sel[i].first + c;
-        rc = lumx_sheet_make(&im, src, cols, k, a->width, a->height, a->across, a->shrink, a->gap,
-                             &st->opts);
+        rc = lumx_sheet_make(&im, &pn, src, cols, k, a->width, a->height, a->across, a->shrink,
+                             a->gap, &st->opts);
     }
     char (*names)[32] = NULL;
     const char **labels = NULL;
@@ -440,14 +438,7 @@ static int do_sheet(cli_state *st, img_args *a, const char *in, const char *outp
     if (rc < 0) {
         ret = cli_fail(st, rc);
     } else {
-        /* the sheet's layout, as lumx_sheet_make made it */
-        const lumx_header *h = lumx_source_header(src);
-        uint32_t pw = a->width ? a->width : h->rows.width, ph = a->width ? a->height : h->rows.height;
-        uint32_t sh = a->shrink ? a->shrink : 1;
-        uint32_t across = a->across ? a->across : (uint32_t)ceil(sqrt((double)total));
-        if (across > total)
-            across = (uint32_t)total;
-        lumx_png_panels pn = {(size_t)total, across, pw / sh, ph / sh, a->gap, labels};
+        pn.labels = labels; /* under the pictures as lumx_sheet_make laid them out */
         img_args b = *a;
         b.fo.png.panels = &pn;
         ret = write_picture(st, outp, im, &b);

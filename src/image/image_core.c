@@ -65,7 +65,7 @@ int lumx_image_read(lumx_image **out, const char *path, const lumx_opts *o)
 }
 
 int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
-                     const lumx_image_wopts *wo, const lumx_opts *o)
+                     const lumx_image_wopts *wo, const lumx_png_opts *po, const lumx_opts *o)
 {
     switch (f) {
     case LUMX_IMG_HDR: return lumx_hdr_write(s, im, wo);
@@ -73,8 +73,9 @@ int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
     case LUMX_IMG_PNG:
     case LUMX_IMG_SVG:
     case LUMX_IMG_PDF: {
-        lumx_png_opts po = {.format = f};
-        return lumx_png_write(s, im, &po, o);
+        lumx_png_opts p = po ? *po : (lumx_png_opts){0};
+        p.format = f;
+        return lumx_png_write(s, im, &p, o);
     }
     default:
         return lumx_fail(LUMX_EARG, "%s: no picture format (name it .hdr, .exr, .png, .svg or "

@@ -490,11 +490,7 @@ static int write_one(const char *path, const lumx_image *im, lumx_image_format f
 {
     lumx_stream *s;
     LUMX_TRY(lumx_stream_open_write(&s, path, o ? o->stream_flags : 0));
-    lumx_png_opts po = fo->png;
-    po.format = f;
-    int rc = f == LUMX_IMG_PNG || f == LUMX_IMG_SVG || f == LUMX_IMG_PDF
-                 ? lumx_png_write(s, im, &po, o)
-                 : lumx_image_write(s, im, f, &fo->w, o);
+    int rc = lumx_image_write(s, im, f, &fo->w, &fo->png, o);
     if (rc == 0)
         rc = lumx_stream_commit(s);
     lumx_stream_close(s);
@@ -630,9 +626,9 @@ int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo, const lumx_o
 
 /* ---- contact sheets ----------------------------------------------------------------------- */
 
-int lumx_sheet_make(lumx_image **out, lumx_source *src, const uint64_t *cols, size_t n,
-                    uint32_t width, uint32_t height, uint32_t across, uint32_t shrink, uint32_t gap,
-                    const lumx_opts *o)
+int lumx_sheet_make(lumx_image **out, lumx_png_panels *layout, lumx_source *src,
+                    const uint64_t *cols, size_t n, uint32_t width, uint32_t height,
+                    uint32_t across, uint32_t shrink, uint32_t gap, const lumx_opts *o)
 {
     *out = NULL;
     uint32_t w, h;
@@ -682,6 +678,8 @@ int lumx_sheet_make(lumx_image **out, lumx_source *src, const uint64_t *cols, si
         lumx_image_free(sheet);
         return rc;
     }
+    if (layout)
+        *layout = (lumx_png_panels){n, across, sw, sh, gap, NULL};
     *out = sheet;
     return 0;
 }

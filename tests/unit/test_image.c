@@ -554,7 +554,7 @@ static void test_sets(void **state)
     /* contact sheet: 3 columns, 2 across, shrink 1, gap 1 */
     uint64_t cols[3] = {0, 3, 4};
     lumx_image *sheet;
-    assert_ok(lumx_sheet_make(&sheet, ms, cols, 3, 0, 0, 2, 1, 1, &o));
+    assert_ok(lumx_sheet_make(&sheet, NULL, ms, cols, 3, 0, 0, 2, 1, 1, &o));
     assert_int_equal(sheet->width, 2 * W + 1);
     assert_int_equal(sheet->height, 2 * H + 1);
     /* the third picture sits bottom-left */
@@ -563,7 +563,7 @@ static void test_sets(void **state)
     assert_true(sheet->data[(size_t)W * 3] == 0); /* the gap */
     lumx_image_free(sheet);
     /* shrink 2: box averages */
-    assert_ok(lumx_sheet_make(&sheet, ms, cols, 1, 0, 0, 0, 2, 0, &o));
+    assert_ok(lumx_sheet_make(&sheet, NULL, ms, cols, 1, 0, 0, 0, 2, 0, &o));
     assert_int_equal(sheet->width, W / 2);
     double avg = (ims[0]->data[0] + ims[0]->data[3] + ims[0]->data[W * 3] + ims[0]->data[W * 3 + 3]) / 4;
     assert_near(sheet->data[0], avg, 0x1p-24, 0); /* one float rounding of the mean */

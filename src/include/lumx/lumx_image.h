@@ -169,11 +169,6 @@ LUMX_NODISCARD int lumx_exr_read_part(lumx_image **out, lumx_stream *s, int part
 /* Read a picture by content (HDR or EXR).  path may be "-". */
 LUMX_API
 LUMX_NODISCARD int lumx_image_read(lumx_image **out, const char *path, const lumx_opts *o);
-/* Write by format (HDR, EXR or PNG with default preview options). */
-LUMX_API
-LUMX_NODISCARD int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
-                                    const lumx_image_wopts *wo, const lumx_opts *o);
-
 /* ---- drawn previews: PNG, SVG, PDF (src/image/image_plot.c, through cairo) ---------
  * A preview is a figure on a white canvas: the picture tone-mapped, or in
  * false colour with a colour bar beside it (units on top, the over cap for
@@ -207,6 +202,14 @@ typedef struct lumx_png_opts {
     lumx_image_format format;       /* PNG (also for AUTO), SVG or PDF */
     const lumx_png_panels *panels;  /* a sheet, or NULL */
 } lumx_png_opts;
+
+/* Write by format: HDR or EXR (wo: their options, NULL = defaults), or a
+ * drawn preview, PNG, SVG or PDF (po: the preview's options, NULL =
+ * defaults; its format is f). */
+LUMX_API
+LUMX_NODISCARD int lumx_image_write(lumx_stream *s, const lumx_image *im, lumx_image_format f,
+                                    const lumx_image_wopts *wo, const lumx_png_opts *po,
+                                    const lumx_opts *o);
 
 /* Write the preview of im in po->format. */
 LUMX_API
@@ -317,11 +320,13 @@ LUMX_NODISCARD int lumx_image_from_column(lumx_image **out, lumx_source *src, ui
  * side by side, `across` per row (0 = about square), each reduced by an
  * integer factor `shrink` (box average; 0 or 1 = none), separated by `gap`
  * black pixels.  The source needs random access (wrap a stream in
- * lumx_spill_tiled first). */
+ * lumx_spill_tiled first).  layout (may be NULL) gets the arrangement made,
+ * for a preview that labels each picture (its labels set to NULL). */
 LUMX_API
-LUMX_NODISCARD int lumx_sheet_make(lumx_image **out, lumx_source *src, const uint64_t *cols,
-                                   size_t n, uint32_t width, uint32_t height, uint32_t across,
-                                   uint32_t shrink, uint32_t gap, const lumx_opts *o);
+LUMX_NODISCARD int lumx_sheet_make(lumx_image **out, lumx_png_panels *layout, lumx_source *src,
+                                   const uint64_t *cols, size_t n, uint32_t width,
+                                   uint32_t height, uint32_t across, uint32_t shrink,
+                                   uint32_t gap, const lumx_opts *o);
 
 /* ---- view rays as a matrix (src/image/image_rays.c) ------------------------------
  * rows = the W x H pixels in Radiance's order (PIXEL axis with the view),
