@@ -11,6 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
+#include <time.h>
 
 #include "lumx/lumx_err.h"
 #include "lumx/lumx_parse.h"
@@ -91,6 +92,14 @@ static inline int lumx_host_big_endian(void)
 }
 /* Swap each `size`-byte word (4 or 8) of n words in place. */
 void lumx_bswap_words(void *p, size_t n, size_t size);
+
+/* Seconds on the monotonic clock, for timings and progress. */
+static inline double lumx_now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
 
 /* ---- XXH64 (xxHash spec, seed 0 unless given) ------------------------------ */
 typedef struct lumx_xxh64_state {

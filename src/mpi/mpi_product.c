@@ -34,13 +34,6 @@
 #include "../ops/ops_internal.h"
 #include "mpi_internal.h"
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
-
 typedef struct pctx {
     lumx_source *prod;
     const lumx_header *ph; /* the product's header */
@@ -334,7 +327,7 @@ int lumx_mpi_product_write(lumx_source *prod, const char *path, const lumx_heade
     if ((f != LUMX_FMT_LMX && f != LUMX_FMT_RAD_FLOAT && f != LUMX_FMT_RAD_DOUBLE) ||
         !strcmp(path, "-"))
         return 0;
-    double t0 = now();
+    double t0 = lumx_now_s();
     lumx__mm_layout lay;
     int rc = lumx__matmul_dist_start(prod, &lay);
     int can = rc == 1;
@@ -438,8 +431,8 @@ int lumx_mpi_product_write(lumx_source *prod, const char *path, const lumx_heade
         }
         st->cost_share = tot > 0 ? my / tot : 0;
     }
-    st->seconds_plan = now() - t0;
-    double t1 = now();
+    st->seconds_plan = lumx_now_s() - t0;
+    double t1 = lumx_now_s();
     /* compute and store this rank's units */
     if (rc == 0 && nseg) {
         p = (pctx){.prod = prod, .ph = ph, .f = f, .CW = CW, .ncg = ncg, .N = N,
@@ -464,17 +457,17 @@ int lumx_mpi_product_write(lumx_source *prod, const char *path, const lumx_heade
         if (rc == 0)
             rc = crc;
     }
-    st->seconds_work = now() - t1;
-    double t2 = now();
+    st->seconds_work = lumx_now_s() - t1;
+    double t2 = lumx_now_s();
     rc = lumx_mpi_agree(rc);
-    st->seconds_wait = now() - t2;
+    st->seconds_wait = lumx_now_s() - t2;
     /* where every unit is, on rank 0 */
     uint64_t *all = NULL;
     size_t nall = 0;
     if (rc == 0)
         rc = lmpi_gatherv_u64(p.locs, p.nlocs, 0, &all, &nall);
     rc = lumx_mpi_agree(rc);
-    double t3 = now();
+    double t3 = lumx_now_s();
     if (rc == 0 && me == 0) {
         wh = lumx_calloc(U + 1, sizeof *wh);
         char **names = lumx_calloc((size_t)P, sizeof *names);
@@ -514,7 +507,7 @@ int lumx_mpi_product_write(lumx_source *prod, const char *path, const lumx_heade
         free(names);
     }
     rc = lumx_mpi_agree(rc);
-    st->seconds_merge = now() - t3;
+    st->seconds_merge = lumx_now_s() - t3;
     free(all);
     free(wh);
     mscan_free(&sc);

@@ -56,13 +56,6 @@ void lumx_trace_opts_init(lumx_trace_opts *t)
     t->mf = 1;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
 /* ---- window groups ------------------------------------------------------------------ */
 
 typedef struct tr_tri {
@@ -1235,7 +1228,7 @@ static void progress(tr_ctx *c)
     uint64_t d = atomic_fetch_add(&c->items_done, 1) + 1;
     if (!c->to.progress || !pthread_equal(pthread_self(), c->caller))
         return;
-    double t = now_s();
+    double t = lumx_now_s();
     if (t - c->last_progress < 1.0 / 6 && d < c->items_total) /* at most 6 Hz */
         return;
     c->last_progress = t;
@@ -1756,7 +1749,7 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
             rc = LUMX_ENOMEM;
     }
     c->caller = pthread_self();
-    double t0 = now_s();
+    double t0 = lumx_now_s();
     double tlim = c->to.time_limit, terr = c->to.target_error;
     uint64_t max_rounds = (tlim > 0 || terr > 0) ? 1u << 20 : 1;
     c->single_round = max_rounds == 1;
@@ -1773,7 +1766,7 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
     if (calibrate)
         c->nb = 1;
     for (uint64_t round = 0; round < max_rounds && rc == 0; round++) {
-        double tr0 = now_s();
+        double tr0 = lumx_now_s();
         worker_arg wa = {.c = c, .ps = ps, .nslots = nslots};
         atomic_init(&wa.next_slot, 0);
         wa.gen = atomic_fetch_add(&round_gen, 1) + 1;
@@ -1797,7 +1790,7 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
         if (rc < 0 || max_rounds == 1)
             break;
         /* processes agree on every stopping decision (the slowest round) */
-        double tnow = now_s(), tround = dist_max(c, tnow - tr0);
+        double tnow = lumx_now_s(), tround = dist_max(c, tnow - tr0);
         if (calibrate) {
             calibrate = 0;
             double f = tround > 0 ? tlim / 8 / tround : 1 << 20;
@@ -1811,7 +1804,7 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
             memset(c->r2, 0, (c->nrows * c->ngrp + 1) * sizeof(double));
             c->batches_done = 0;
             atomic_store(&c->rays, 0);
-            t0 = now_s();
+            t0 = lumx_now_s();
             tlim -= tnow - tr0;
             continue;
         }
@@ -1843,7 +1836,7 @@ static int run_rounds(tr_ctx *c, const lumx_opts *o, double *seconds)
         rc = dist->exchange(dist->ud, c->nrows, rec_len(c), rec_get, rec_put, c);
     if (rc == 0 && dist && dist->sum)
         atomic_store(&c->rays, dist->sum(dist->ud, atomic_load(&c->rays)));
-    *seconds = now_s() - t0;
+    *seconds = lumx_now_s() - t0;
     for (unsigned i = 0; i < nslots; i++) {
         free(ps[i].acc);
         free(ps[i].omega);

@@ -109,13 +109,6 @@ static int sensor_row(void *arg, size_t i)
     return 0;
 }
 
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 int lumx_trace_suns(lumx_source **out, lumx_trace_sun_stats *st, const lumx_scene *sc,
                     const double *pts, uint64_t npts, const lumx_axis *suns, unsigned disc,
                     const lumx_opts *o)
@@ -128,7 +121,7 @@ int lumx_trace_suns(lumx_source **out, lumx_trace_sun_stats *st, const lumx_scen
         return lumx_fail(LUMX_EARG, "no sensors");
     if (disc < 1 || disc > 65536)
         return lumx_fail(LUMX_EARG, "--samples %u: 1..65536 directions a sun", disc);
-    double t0 = now_s();
+    double t0 = lumx_now_s();
     sun_ctx c;
     memset(&c, 0, sizeof c);
     c.sc = sc;
@@ -212,7 +205,7 @@ int lumx_trace_suns(lumx_source **out, lumx_trace_sun_stats *st, const lumx_scen
     if (st) {
         *st = (lumx_trace_sun_stats){.rows = npts, .cols = c.nsun, .disc = disc, .rays = c.rays,
                                      .lit = c.lit, .partial = c.partial,
-                                     .seconds = now_s() - t0};
+                                     .seconds = lumx_now_s() - t0};
     }
 done:
     lumx_pool_free(pool);
