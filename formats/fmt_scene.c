@@ -974,6 +974,26 @@ typedef struct xform {
     lumx_scene *sc;
 } xform;
 
+/* ret = ret * m^n and *sca *= s^n, by squaring: "-i 1000000" inside "-a
+ * 100000" is 20 products per copy, not a million (Radiance multiplies n
+ * times; the results agree to rounding, exactly for n <= 3). */
+static void repeat4(mat4 ret, double *sca, mat4 m, double s, uint64_t n)
+{
+    mat4 p;
+    memcpy(p, m, sizeof p);
+    while (n) {
+        if (n & 1) {
+            mult4(ret, ret, p);
+            *sca *= s;
+        }
+        n >>= 1;
+        if (n) {
+            mult4(p, p, p);
+            s *= s;
+        }
+    }
+}
+
 /* xf(): transforms in argument order; "-i N" repeats what follows.  Returns
  * the number of words used. */
 static int parse_xf(char **av, int ac, mat4 ret, double *retsca)
@@ -1024,10 +1044,7 @@ static int parse_xf(char **av, int ac, mat4 ret, double *retsca)
             uint64_t n;
             if (i + 1 >= ac || parse_count(av[i + 1], &n) || n > 1000000)
                 break;
-            while (icnt-- > 0) {
-                mult4(ret, ret, xfmat);
-                *retsca *= xfsca;
-            }
+            repeat4(ret, retsca, xfmat, xfsca, (uint64_t)icnt);
             icnt = (int)n;
             i++;
             ident4(xfmat);
@@ -1038,10 +1055,7 @@ static int parse_xf(char **av, int ac, mat4 ret, double *retsca)
         }
         mult4(xfmat, xfmat, m4);
     }
-    while (icnt-- > 0) {
-        mult4(ret, ret, xfmat);
-        *retsca *= xfsca;
-    }
+    repeat4(ret, retsca, xfmat, xfsca, (uint64_t)icnt);
     return i;
 }
 

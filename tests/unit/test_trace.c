@@ -216,6 +216,39 @@ static void test_xform(void **state)
     assert_near(o.args[0], -2, 0, 1e-15); /* as the rz 90 above */
     assert_near(o.args[1], 1, 0, 1e-15);
     lumx_scene_free(s);
+    /* -i 7 is the transforms written out 7 times (the repeat is computed by
+     * squaring, Radiance multiplies 7 times); 1e-13: 7 products of terms
+     * below 8 in size, each rounded to 1e-16 relative */
+    char rep[512] = "";
+    for (int k = 0; k < 7; k++)
+        strcat(rep, " -rz 30 -t 1 0.5 0 -s 1.1");
+    snprintf(text, sizeof text, "!xform -i 7 -rz 30 -t 1 0.5 0 -s 1.1 %s\n", path);
+    s = load(text);
+    snprintf(text, sizeof text, "!xform%s %s\n", rep, path);
+    lumx_scene *t = load(text);
+    for (int k = 0; k < 3; k++) {
+        lumx_scene_object a, b;
+        obj(s, (size_t)k, &a);
+        obj(t, (size_t)k, &b);
+        assert_int_equal(a.nargs, b.nargs);
+        for (size_t j = 0; j < a.nargs; j++)
+            assert_near(a.args[j], b.args[j], 0, 1e-13);
+    }
+    lumx_scene_free(t);
+    lumx_scene_free(s);
+    /* a million repeats of 1/1000000 of a turn, in each of 1000 copies (the
+     * inner -i takes over from the array's), is a whole turn: the fuzzer
+     * timed out on this when each repeat was a product; 1e-9: the angle's
+     * rounding, 1e-22, times a million, plus 20 squarings */
+    snprintf(text, sizeof text, "!xform -a 1000 -i 1000000 -rz 0.00036 %s\n", path);
+    s = load(text);
+    lumx_scene_get_info(s, &in);
+    assert_int_equal(in.nsurfaces, 3000);
+    obj(s, 3, &o);
+    assert_string_equal(o.name, "a1.tri");
+    assert_near(o.args[0], 1, 0, 1e-9);
+    assert_near(o.args[1], 0, 0, 1e-9);
+    lumx_scene_free(s);
 }
 
 static void test_directive_and_points(void **state)
