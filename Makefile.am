@@ -150,7 +150,9 @@ cli_tests = \
 	tests/cli/convert.tst \
 	tests/cli/badinput.tst \
 	tests/cli/shared.sh \
-	tests/cli/atomic.sh
+	tests/cli/atomic.sh \
+	tests/cli/progress.sh \
+	tests/cli/progress_tty.sh
 
 if HAVE_CMOCKA
 check_PROGRAMS = $(unit_tests)

@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -89,9 +90,133 @@ int cli_start(cli_state *st, const char *cmd, const cli_opt *opts, void *args,
     return cli_parse(st, opts, args, usage, argc, argv);
 }
 
+double cli_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+/* One command runs per process, so the progress of its passes is here. */
+static struct {
+    int mode; /* PROG_OFF, PROG_TTY, PROG_LINES; PROG_UNSET before the first call */
+    const char *cmd;
+    double start;    /* the command's start: nothing is shown in its first second */
+    double interval; /* between plain lines, and before the first */
+    double last;     /* when the last line was shown */
+    uint64_t total;  /* the current pass */
+    double base_t;   /* the rate is measured from here */
+    uint64_t base_done;
+    int shown; /* PROG_TTY: a line is on the screen; PROG_LINES: a line was written */
+    int outer; /* cli_progress_outer */
+    unsigned pct; /* the last percentage written */
+} prog;
+enum { PROG_UNSET, PROG_OFF, PROG_TTY, PROG_LINES };
+
+static void prog_clear(void)
+{
+    if (prog.mode == PROG_TTY && prog.shown) {
+        fputs("\r\033[K", stderr);
+        fflush(stderr);
+    }
+    if (prog.mode == PROG_TTY)
+        prog.shown = 0;
+}
+
+static void prog_left(char *buf, size_t n, double s)
+{
+    if (s < 9.95)
+        snprintf(buf, n, ", %.1f s left", s);
+    else if (s < 60)
+        snprintf(buf, n, ", %.0f s left", s);
+    else if (s < 3600)
+        snprintf(buf, n, ", %d min %02d s left", (int)(s / 60), (int)fmod(s, 60));
+    else
+        snprintf(buf, n, ", %d h %02d min left", (int)(s / 3600), (int)fmod(s / 60, 60));
+}
+
+void cli_progress(void *ud, uint64_t done, uint64_t total)
+{
+    const cli_state *st = ud;
+    if (prog.mode == PROG_UNSET) {
+        int tty = isatty(2);
+        prog.mode = st->progress ? (tty ? PROG_TTY : PROG_LINES)
+                                 : (tty && !st->quiet ? PROG_TTY : PROG_OFF);
+        prog.cmd = st->cmd;
+        prog.interval = 1;
+        const char *e = getenv("LUMX_PROGRESS_INTERVAL");
+        char *end;
+        double v = e && *e ? strtod(e, &end) : -1;
+        if (e && *e && !*end && v >= 0 && v < 1e6)
+            prog.interval = v;
+    }
+    if (prog.mode == PROG_OFF)
+        return;
+    double now = cli_now();
+    if (total != prog.total || done < prog.base_done) { /* a new pass */
+        prog.total = total;
+        prog.base_t = now;
+        prog.base_done = done;
+        prog.pct = 0;
+        if (total && done >= total) { /* done in one step: nothing to follow */
+            prog.pct = 100;
+            return;
+        }
+    }
+    int lines = prog.mode == PROG_LINES;
+    double gap = lines ? prog.interval : CLI_MIN(prog.interval, 0.2);
+    if (now - prog.start < prog.interval || (prog.shown && now - prog.last < gap))
+        return;
+    char left[48] = "", what[64];
+    if (total) {
+        unsigned pct = done >= total ? 100 : (unsigned)(100.0 * (double)done / (double)total);
+        if (lines && prog.shown && pct == prog.pct)
+            return; /* a log line says something new */
+        prog.pct = pct;
+        double dt = now - prog.base_t;
+        if (dt > 0.5 && done > prog.base_done && done < total)
+            prog_left(left, sizeof left,
+                      (double)(total - done) * dt / (double)(done - prog.base_done));
+        snprintf(what, sizeof what, "%u%%", pct);
+    } else {
+        snprintf(what, sizeof what, "%llu values", (unsigned long long)done);
+    }
+    fprintf(stderr, lines ? "lumx %s: %s%s\n" : "\rlumx %s: %s%s\033[K", prog.cmd, what, left);
+    fflush(stderr);
+    prog.shown = 1;
+    prog.last = now;
+}
+
+void cli_progress_end(int ok)
+{
+    if (prog.mode == PROG_LINES && prog.shown && ok && prog.total && prog.pct < 100)
+        fprintf(stderr, "lumx %s: 100%%\n", prog.cmd);
+    prog_clear();
+    prog.total = 0;
+    prog.base_done = 0;
+    prog.pct = 0;
+    if (prog.mode == PROG_LINES)
+        prog.shown = 0;
+}
+
+void cli_progress_outer(int on) { prog.outer = on; }
+
+int cli_write_watched(cli_state *st, lumx_source *src, lumx_stream *s, const lumx_header *h,
+                      lumx_format f)
+{
+    if (prog.outer)
+        return lumx_write(src, s, h, f, &st->opts);
+    lumx_source_watch(src, cli_progress, st);
+    int rc = lumx_write(src, s, h, f, &st->opts);
+    lumx_source_watch(src, NULL, NULL);
+    cli_progress_end(rc == 0);
+    return rc;
+}
+
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
 {
     memset(st, 0, sizeof *st);
+    prog.start = cli_now();
     st->cmd = cmd;
     lumx_opts_init(&st->opts);
     /* getopt_long permutes argv: keep the original order for the history */
@@ -111,9 +236,19 @@ void cli_init(cli_state *st, const char *cmd, int argc, char **argv)
  * shifted argv matters. */
 void cli_history_drop(cli_state *st, const char *arg)
 {
+    cli_history_drop_word(st, arg, 1);
+}
+
+void cli_history_drop_word(cli_state *st, const char *arg, int has_value)
+{
     if (!st->args || !arg || st->ndrop + 2 > (int)(sizeof st->drop / sizeof *st->drop))
         return;
-    for (int i = 0; i < st->nargs; i++) {
+    for (int i = 0; !has_value && i < st->nargs; i++)
+        if (arg == st->args[i]) {
+            st->drop[st->ndrop++] = st->args[i];
+            break;
+        }
+    for (int i = 0; has_value && i < st->nargs; i++) {
         char *w = st->args[i];
         if (arg == w && i > 0) {
             st->drop[st->ndrop++] = st->args[i - 1];
@@ -141,6 +276,7 @@ void cli_done(cli_state *st)
 static void verror(const cli_state *st, const char *fmt, va_list ap) LUMX_PRINTF(2, 0);
 static void verror(const cli_state *st, const char *fmt, va_list ap)
 {
+    prog_clear();
     fflush(stdout);
     fprintf(stderr, "lumx %s: ", st->cmd);
     vfprintf(stderr, fmt, ap);
@@ -224,7 +360,8 @@ const cli_opt cli_common_opts[] = {
      "fsync outputs before renaming them into place", .ival = LUMX_STREAM_FSYNC},
     {"force", 'f', CLI_FLAG, CLI_AT(cli_state, force), NULL, "write binary data to a terminal"},
     {"progress", 0, CLI_FLAG, CLI_AT(cli_state, progress), NULL,
-     "progress on stderr (commands that report it: trace)"},
+     "progress on stderr also when it is not a terminal: a line\nevery second [on a terminal, unless -q]",
+     .flags = CLI_NOHIST},
     {"quiet", 'q', CLI_COUNT, CLI_AT(cli_state, quiet), NULL,
      "no report on stderr; warnings about the data stay (-qq: none)"},
     {"help", 0, CLI_HELP_OPT, .help = "this text"},
@@ -382,7 +519,7 @@ int cli_write(cli_state *st, lumx_source *src, const char *outp, lumx_format f)
     lumx_stream *os;
     f = cli_tty_format(st, outp, f);
     if ((ret = cli_open_output(st, outp, lumx_format_is_binary(f), &os)) == 0)
-        ret = cli_finish_output(st, os, lumx_write(src, os, &oh, f, &st->opts));
+        ret = cli_finish_output(st, os, cli_write_watched(st, src, os, &oh, f));
     lumx_header_free(&oh);
     return ret;
 }

@@ -74,10 +74,33 @@ typedef struct cli_state {
 
 /* Initialise from argv (records the command line). */
 void cli_init(cli_state *st, const char *cmd, int argc, char **argv);
+/* Seconds on the monotonic clock. */
+double cli_now(void);
+
+/* ---- progress ------------------------------------------------------------------------
+ * "lumx CMD: 45%, 12 s left" on stderr for a pass that takes more than a
+ * second: on a terminal one line updated in place (unless -q), cleared when
+ * the pass ends; with --progress and stderr not a terminal, plain lines at
+ * most once a second (LUMX_PROGRESS_INTERVAL seconds, for the first line
+ * too), and "100%" when the pass ends.  cli_progress is a lumx_progress_fn
+ * (ud: the cli_state) for lumx_source_watch, opts.progress and the tracer;
+ * cli_progress_end ends a pass (ok: it completed), also before an error is
+ * printed. */
+void cli_progress(void *ud, uint64_t done, uint64_t total);
+void cli_progress_end(int ok);
+/* on: a loop reports its own progress (files written of a series), so the
+ * writes inside it are not watched; off again after it. */
+void cli_progress_outer(int on);
+/* lumx_write of src to s, watched: cli_progress for its chunks. */
+int cli_write_watched(cli_state *st, lumx_source *src, lumx_stream *s, const lumx_header *h,
+                      lumx_format f);
 void cli_done(cli_state *st);
 /* Leave the option whose argument is arg (a pointer into argv) out of the
  * history line. */
 void cli_history_drop(cli_state *st, const char *arg);
+/* The same for any word of argv: has_value as above; 0: the word itself is
+ * left out (a flag, "--progress"). */
+void cli_history_drop_word(cli_state *st, const char *arg, int has_value);
 
 /* ---- option tables ----------------------------------------------------------------
  * Each command describes its options in one table, an array of cli_opt ending

@@ -140,7 +140,9 @@ static int bad_value(const cli_state *st, const cli_opt *o, const char *typed, c
 }
 
 /* Apply one option.  0, or an exit status. */
-static int apply(cli_state *st, const flat_opt *fo, const char *typed, const char *arg)
+/* word: the argument getopt_long read the option from (for the history) */
+static int apply(cli_state *st, const flat_opt *fo, const char *typed, const char *arg,
+                 const char *word)
 {
     const cli_opt *o = fo->o;
     void *m = fo->base + o->off;
@@ -214,7 +216,7 @@ static int apply(cli_state *st, const flat_opt *fo, const char *typed, const cha
     if (o->seen)
         *(int *)(fo->base + o->seen - 1) = 1;
     if (o->flags & CLI_NOHIST)
-        cli_history_drop(st, arg);
+        cli_history_drop_word(st, arg ? arg : word, arg != NULL);
     return 0;
 }
 
@@ -321,7 +323,7 @@ int cli_parse(cli_state *st, const cli_opt *opts, void *args, void (*usage)(FILE
             snprintf(typed, sizeof typed, "--%s", fo->o->name);
         else
             snprintf(typed, sizeof typed, "-%c", c);
-        int ret = apply(st, fo, typed, optarg);
+        int ret = apply(st, fo, typed, optarg, pm->vec[optind - 1]);
         if (ret)
             return ret;
     }

@@ -102,7 +102,7 @@ int cmd_convert(int argc, char **argv)
         goto out;
     }
     if (rc == 0)
-        rc = lumx_write(src, os, &oh, f, &st.opts);
+        rc = cli_write_watched(&st, src, os, &oh, f);
     if (rc < 0 && !os) {
         ret = cli_fail(&st, rc);
     } else {

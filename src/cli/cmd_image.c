@@ -331,8 +331,12 @@ static int do_split(cli_state *st, img_args *a, const char *in, const char *patt
     a->fo.number_full = a->number != 0 && lumx_source_header(src)->cols.kind == LUMX_AXIS_TIME;
     a->fo.history = st->no_history ? NULL : st->cmdline;
     uint64_t n = 0;
+    lumx_opts o = st->opts;
+    o.progress = cli_progress;
+    o.progress_ud = st;
     if (rc == 0)
-        rc = lumx_frames_write(src, &a->fo, &st->opts, &n);
+        rc = lumx_frames_write(src, &a->fo, &o, &n);
+    cli_progress_end(rc == 0);
     if (rc < 0)
         ret = cli_fail(st, rc);
     else if (!st->quiet)

@@ -78,13 +78,6 @@ void usage_timestep(FILE *f)
     cli_help(f, product_opts);
 }
 
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
-
 /* The product of the named operands, with units as timestep defines them. */
 static int make_product(cli_state *st, const product_args *a, char **names, size_t n,
                         int timestep, lumx_source **out)
@@ -197,6 +190,9 @@ static int per_step(cli_state *st, const product_args *a, char **names, size_t n
     }
     if (pic == LUMX_IMG_AUTO && (ret = cli_output_format(st, pattern, to, &f)) != 0)
         goto done;
+    /* progress in steps written (the files' own writes are not watched) */
+    cli_progress_outer(1);
+    cli_progress(st, 0, total);
     for (uint64_t g0 = 0; g0 < total && !ret; g0 += G) {
         uint64_t gn = CLI_MIN(G, total - g0);
         lumx_range *gc = cli_calloc(gn + 1, sizeof *gc);
@@ -270,10 +266,14 @@ static int per_step(cli_state *st, const product_args *a, char **names, size_t n
                 ret = emit_picture(st, cs, name, pic);
             else
                 ret = cli_emit(st, cs, name, f);
+            if (!ret)
+                cli_progress(st, g0 + k + 1, total);
         }
         free(data);
         lumx_source_free(s);
     }
+    cli_progress_outer(0);
+    cli_progress_end(!ret);
 done:
     free(keep);
     free(rows);
@@ -325,7 +325,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
      * save a copy; LMX keeps its column tiles for random access */
     if (f != LUMX_FMT_LMX && !st.opts.tile_cols)
         st.opts.tile_cols = 1u << 24;
-    double t0 = now();
+    double t0 = cli_now();
     for (size_t i = 0; i < n && !cli_mpi_rank0(); i++)
         if (!strcmp(ops[i], "-") || ops[i][0] == '!')
             goto out; /* a pipe: rank 0 reads it and computes alone */
@@ -352,7 +352,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     if (ret == -1 && !cli_mpi_rank0())
         ret = 0;
     else if (ret == -1 && (ret = cli_open_output(&st, outp, lumx_format_is_binary(f), &os)) == 0)
-        ret = cli_finish_output(&st, os, lumx_write(prod, os, &oh, f, &st.opts));
+        ret = cli_finish_output(&st, os, cli_write_watched(&st, prod, os, &oh, f));
     if (a.verbose && ret == 0 && cli_mpi_rank0()) {
         lumx_matmul_info mi;
         if (lumx_matmul_info_get(prod, &mi) == 0)
@@ -364,7 +364,7 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
                     mi.macs_planned > 0 ? mi.macs_left_to_right / mi.macs_planned : 0,
                     mi.macs_done, (unsigned long long)mi.cols_skipped,
                     (unsigned long long)mi.rows_skipped, (unsigned long long)mi.blocks_skipped,
-                    (unsigned long long)mi.calls_f64, now() - t0);
+                    (unsigned long long)mi.calls_f64, cli_now() - t0);
     }
     lumx_header_free(&oh);
     lumx_source_free(prod);

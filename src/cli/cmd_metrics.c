@@ -488,7 +488,9 @@ int cmd_metrics(int argc, char **argv)
     }
     const lumx_header hcopy = *lumx_source_header(ill);
     lumx_metrics m;
+    lumx_source_watch(ill, cli_progress, &st);
     int rc = lumx_metrics_compute(ill, dir, &mo, &st.opts, &m);
+    cli_progress_end(rc == 0);
     if (rc < 0) {
         ret = cli_fail(&st, rc); /* about the data: exit 1 */
         lumx_axis_free(&ax);

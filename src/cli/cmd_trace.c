@@ -194,20 +194,6 @@ void usage_trace(FILE *f)
     cli_help(f, trace_opts);
 }
 
-typedef struct prog {
-    int on;
-    double last;
-} prog;
-
-static void on_progress(void *ud, uint64_t done, uint64_t total)
-{
-    prog *p = ud;
-    if (!p->on)
-        return;
-    fprintf(stderr, "\rlumx trace: %llu/%llu", (unsigned long long)done, (unsigned long long)total);
-    fflush(stderr);
-}
-
 static void report(const lumx_trace_result *r, int sensors)
 {
     for (size_t g = 0; g < lumx_trace_ngroups(r); g++) {
@@ -328,7 +314,6 @@ int cmd_trace(int argc, char **argv)
     size_t nwin = a.nwin;
     lumx_window_spec specs[MAXWIN];
     uint64_t npts = 0;
-    prog pg = {0, 0};
     if (a.daylight + !!sensors + !!view > 1) {
         ret = cli_usage_error(&st, usage_trace, "give one of --daylight, --sensors, --view");
         goto out;
@@ -396,9 +381,8 @@ int cmd_trace(int argc, char **argv)
         ret = cli_fail(&st, rc);
         goto out;
     }
-    pg.on = st.progress || (!st.quiet && isatty(2));
-    to.progress = on_progress;
-    to.progress_ud = &pg;
+    to.progress = cli_progress;
+    to.progress_ud = &st;
     if (cli_mpi_wanted(resume)) {
         cli_strip_resume(&st);
         const char *ins[66];
@@ -420,8 +404,7 @@ int cmd_trace(int argc, char **argv)
     else
         rc = lumx_trace_pixels(&res, sc, resw, resh, vtext, view_ray, &vu, specs, nwin, &to,
                                &st.opts);
-    if (pg.on)
-        fprintf(stderr, "\r\033[K");
+    cli_progress_end(rc == 0);
     if (rc < 0) {
         ret = cli_fail(&st, rc);
         goto out;

@@ -46,6 +46,9 @@ int lumx_source_base_init(lumx_source *s, const lumx_source_ops *ops, const char
 {
     s->ops = ops;
     s->hooks = NULL;
+    s->watch = NULL;
+    s->watch_ud = NULL;
+    s->watched = 0;
     lumx_header_init(&s->hdr);
     s->err = 0;
     s->name = lumx_strdup(name ? name : ops->kind);
@@ -67,7 +70,19 @@ int lumx_source_next(lumx_source *s, const lumx_chunk **out)
     int rc = s->ops->next(s, out);
     if (rc < 0)
         s->err = rc;
+    if (rc > 0 && s->watch) {
+        s->watched += (uint64_t)(*out)->nrows * (*out)->ncols;
+        uint64_t total = s->hdr.nrows == LUMX_UNKNOWN ? 0 : s->hdr.nrows * s->hdr.ncols;
+        s->watch(s->watch_ud, s->watched, total);
+    }
     return rc;
+}
+
+void lumx_source_watch(lumx_source *s, lumx_progress_fn fn, void *ud)
+{
+    s->watch = fn;
+    s->watch_ud = ud;
+    s->watched = 0;
 }
 
 int lumx_source_read(lumx_source *s, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc,

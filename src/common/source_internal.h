@@ -42,6 +42,9 @@ struct lumx_source {
     int err;     /* sticky error */
     int started; /* a chunk or a region was asked for: the header is fixed */
     const lumx_source_hooks *hooks; /* NULL = none (set after lumx_source_base_init) */
+    lumx_progress_fn watch;         /* lumx_source_watch: NULL = none */
+    void *watch_ud;
+    uint64_t watched; /* elements yielded since watched */
 };
 
 /* Initialise the base (copies name; NULL = ops->kind), free it. */

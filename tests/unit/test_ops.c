@@ -78,6 +78,25 @@ static int cbs_read(void *ud, uint64_t r0, uint64_t c0, uint64_t nr, uint64_t nc
 
 static void cbs_destroy(void *ud) { ((cbs *)ud)->destroyed++; }
 
+static double *all(lumx_source *s);
+
+/* lumx_source_watch's calls, recorded */
+typedef struct seen {
+    uint64_t done[8], total[8], last;
+    int n;
+} seen;
+
+static void on_watch(void *ud, uint64_t done, uint64_t total)
+{
+    seen *w = ud;
+    if (w->n < 8) {
+        w->done[w->n] = done;
+        w->total[w->n] = total;
+    }
+    w->last = done;
+    w->n++;
+}
+
 static void test_source_callbacks(void **state)
 {
     (void)state;
@@ -109,7 +128,13 @@ static void test_source_callbacks(void **state)
     double *d = NULL;
     lumx_opts o;
     lumx_opts_init(&o);
+    /* watched: the elements so far after each chunk, the total unknown (0) */
+    seen w = {0};
+    lumx_source_watch(s, on_watch, &w);
     assert_ok(lumx_source_slurp(s, LUMX_F64, &o, (void **)&d));
+    assert_int_equal(w.n, 3);
+    assert_true(w.done[0] == 2 && w.done[1] == 4 && w.done[2] == 5);
+    assert_true(w.total[0] == 0 && w.total[2] == 0);
     /* the stream's length became known at its end */
     assert_int_equal(lumx_source_header(s)->nrows, 5);
     for (int i = 0; i < 5; i++)
@@ -132,6 +157,26 @@ static void test_source_callbacks(void **state)
     assert_true(v[0] == 2 && v[2] == 4 && !zero);
     assert_fails(lumx_source_read(s, 3, 0, 3, 1, v, &zero), LUMX_EARG);
     assert_int_equal(r.reads, 1);
+    /* the total known: rows x columns; unwatched: no more calls */
+    seen w2 = {0};
+    lumx_source_watch(s, on_watch, &w2);
+    const lumx_chunk *c;
+    assert_int_equal(lumx_source_next(s, &c), 1);
+    assert_int_equal(lumx_source_next(s, &c), 1);
+    assert_true(w2.n == 2 && w2.done[1] == 4 && w2.total[0] == 5 && w2.total[1] == 5);
+    lumx_source_watch(s, NULL, NULL);
+    assert_int_equal(lumx_source_next(s, &c), 1);
+    assert_int_equal(w2.n, 2);
+    lumx_source_free(s);
+    /* elements, not rows: 13 x 17 in 4 x 5 tiles, 16 calls (the first band
+     * 20, 40, 60, 68), the last at 221 */
+    s = gen(13, 17, 3, LUMX_F32, 4, 5, 1, 0, 1);
+    seen w3 = {0};
+    lumx_source_watch(s, on_watch, &w3);
+    d = all(s);
+    free(d);
+    assert_int_equal(w3.n, 16);
+    assert_true(w3.done[0] == 20 && w3.done[3] == 68 && w3.total[0] == 221 && w3.last == 221);
     lumx_source_free(s);
 
     /* a header that is not valid: refused, and the callbacks' data freed */

@@ -304,8 +304,10 @@ typedef struct lumx_frames_opts {
 
 /* Write one picture per selected column of src (rows = pixels).  src must
  * have random access (wrap a stream in lumx_spill_tiled() first); columns are
- * read in blocks within a quarter of the budget.  Each file is written under a temporary name and renamed when
- * complete.  *nwritten (may be NULL) gets the number of files written. */
+ * read in blocks within a quarter of the budget.  Each file is written under
+ * a temporary name and renamed when complete.  *nwritten (may be NULL) gets
+ * the number of files written; o->progress, when set, is called after each
+ * with the files written and the files to write. */
 LUMX_API
 LUMX_NODISCARD int lumx_frames_write(lumx_source *src, const lumx_frames_opts *fo,
                                      const lumx_opts *o, uint64_t *nwritten);

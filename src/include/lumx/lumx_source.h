@@ -94,6 +94,14 @@ const lumx_header *lumx_source_header(const lumx_source *s);
 /* The file name or operator description used in its messages (borrowed). */
 LUMX_API
 const char *lumx_source_name(const lumx_source *s);
+/* Watch a source being read, for a progress report: after each chunk
+ * lumx_source_next() returns, fn(ud, done, total) with the elements (rows x
+ * columns) yielded so far and rows x columns of the header (0 while the row
+ * count is unknown), in the thread that called lumx_source_next().  Only
+ * this source's chunks count, not those its operators read from their
+ * inputs.  fn NULL: no more calls. */
+LUMX_API
+void lumx_source_watch(lumx_source *s, lumx_progress_fn fn, void *ud);
 LUMX_API
 void lumx_source_free(lumx_source *s);
 
