@@ -1,4 +1,5 @@
 /* SPDX-License-Identifier: MIT */
+#include <cairo.h>
 #include <cblas.h>
 #include <libxml/xmlversion.h>
 #include <openexr.h>
@@ -20,7 +21,7 @@ const char *lumx_library_versions(void)
 #ifdef OPENBLAS_VERSION
     blas = openblas_get_config();
 #endif
-    snprintf(buf, sizeof buf, "zstd %s, libxml2 %s, OpenEXRCore %d.%d.%d, %s",
-             ZSTD_versionString(), LIBXML_DOTTED_VERSION, a, b, c, blas);
+    snprintf(buf, sizeof buf, "zstd %s, libxml2 %s, OpenEXRCore %d.%d.%d, cairo %s, %s",
+             ZSTD_versionString(), LIBXML_DOTTED_VERSION, a, b, c, cairo_version_string(), blas);
     return buf;
 }

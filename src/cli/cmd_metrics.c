@@ -114,6 +114,9 @@ static const cli_opt metrics_opts[] = {
     {"heatmap", 0, CLI_STR, CLI_AT(metrics_args, heatmap), "FILE",
      "the grid's mean illuminance, day of year x hour of day,\n"
      "in false colour with a colour bar in lux (.png, .svg\nor .pdf)"},
+    {"heatmap-sensor", 0, CLI_INT, CLI_AT(metrics_args, mo.keep_row), "N",
+     "the heat map (also the report's) of sensor N, the\nmatrix's row N from 0, instead of the "
+     "grid's mean", .lo = 0, .hi = 1e15, .expect = "a sensor's row number (0, 1, ...)"},
     {"heatmap-max", 0, CLI_DOUBLE, CLI_AT(metrics_args, hmax), "LUX",
      "top of the heat map's scale [a round value above the\n99th percentile]", .lo = 0,
      .hi = HUGE_VAL, .flags = CLI_GT, .expect = "a positive illuminance"},
@@ -174,9 +177,27 @@ static int read_vector(cli_state *st, const char *path, uint64_t want, double **
     return rc < 0 ? cli_fail(st, rc) : 0;
 }
 
-static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const lumx_axis *ax,
-                   uint64_t n, double top)
+/* What the heat map shows, for its title and the report's text: the grid's
+ * mean, or the sensor kept (with its position when the rows have them). */
+static void heatmap_what(char *buf, size_t len, const lumx_metrics *m, const lumx_header *h,
+                         int64_t sensor)
 {
+    if (sensor < 0) {
+        snprintf(buf, len, "Mean illuminance of the grid (%llu sensor%s)",
+                 (unsigned long long)m->nsensors, m->nsensors == 1 ? "" : "s");
+    } else if (h->rows.kind == LUMX_AXIS_SENSOR && (uint64_t)sensor < h->rows.npoints) {
+        const double *p = h->rows.points + 6 * sensor;
+        snprintf(buf, len, "Illuminance at sensor %lld (%g, %g, %g)", (long long)sensor, p[0],
+                 p[1], p[2]);
+    } else {
+        snprintf(buf, len, "Illuminance at sensor %lld", (long long)sensor);
+    }
+}
+
+static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const lumx_axis *ax,
+                   uint64_t n, double top, const lumx_header *h, int64_t sensor)
+{
+    const double *value = sensor >= 0 ? m->kept : m->grid_mean;
     /* days across, steps of the day up */
     double step = ax->kind == LUMX_AXIS_TIME && !ax->times && ax->step > 0 ? ax->step : 60;
     uint32_t per_day = (uint32_t)CLI_MAX(1, lround(1440.0 / step));
@@ -194,7 +215,7 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
         uint32_t d = (uint32_t)(t / 1440), k = (uint32_t)(fmod(t, 1440) / step);
         if (d >= days || k >= per_day)
             continue;
-        cell[(size_t)k * days + d] = m->grid_mean[c];
+        cell[(size_t)k * days + d] = value[c];
         if (d + 1 > maxday)
             maxday = d + 1;
     }
@@ -205,10 +226,9 @@ static int heatmap(cli_state *st, const char *path, const lumx_metrics *m, const
     if (ndays < days) /* the rows of `cell` are `days` long: pack them to ndays */
         for (uint32_t k = 0; k < per_day; k++)
             memmove(cell + (size_t)k * ndays, cell + (size_t)k * days, ndays * sizeof *cell);
-    char title[160];
-    snprintf(title, sizeof title,
-             "Mean illuminance of the grid (%llu sensor%s) by day and hour, local standard time",
-             (unsigned long long)m->nsensors, m->nsensors == 1 ? "" : "s");
+    char what[160], title[240];
+    heatmap_what(what, sizeof what, m, h, sensor);
+    snprintf(title, sizeof title, "%s by day and hour, local standard time", what);
     lumx_png_opts po = {.scale = top, .label = "lux", .title = title,
                         .format = lumx_image_format_from_name(path)};
     lumx_stream *os;
@@ -328,7 +348,7 @@ static int report(cli_state *st, const char *dir, const char *summary, const lum
     int with_plan = h->rows.kind == LUMX_AXIS_SENSOR && h->rows.npoints >= m->nsensors;
     int ret = 0;
     snprintf(path, dl, "%s/heatmap.svg", dir);
-    ret = heatmap(st, path, m, ax, n, hmax);
+    ret = heatmap(st, path, m, ax, n, hmax, h, mo->keep_row);
     if (ret == 0 && with_plan) {
         snprintf(path, dl, "%s/plan.svg", dir);
         ret = plan(st, path, m, h, mo, metric);
@@ -385,8 +405,11 @@ static int report(cli_state *st, const char *dir, const char *summary, const lum
                 metric_name);
     else
         fputs("<p id=\"noplan\">No plan: the rows are not sensors with positions.</p>\n", f);
-    fputs("<h2>The year</h2>\n<figure><img id=\"heatmap\" src=\"heatmap.svg\" alt=\"the mean "
-          "illuminance by day and hour\"></figure>\n", f);
+    char what[160];
+    heatmap_what(what, sizeof what, m, h, mo->keep_row);
+    fputs("<h2>The year</h2>\n<figure><img id=\"heatmap\" src=\"heatmap.svg\" alt=\"", f);
+    html_text(f, what);
+    fputs(" by day and hour\"></figure>\n", f);
     if (pn) {
         fputs("<h2>A moment</h2>\n<figure><img id=\"picture\" src=\"", f);
         html_text(f, pn);
@@ -559,7 +582,7 @@ int cmd_metrics(int argc, char **argv)
         ret = cli_finish_output(&st, os, lumx_stream_write(os, text, tlen));
     free(text);
     if (ret == 0 && hm)
-        ret = heatmap(&st, hm, &m, &ax, N, hmax);
+        ret = heatmap(&st, hm, &m, &ax, N, hmax, &hcopy, mo.keep_row);
     if (ret == 0 && a.plan)
         ret = plan(&st, a.plan, &m, &hcopy, &mo, a.plan_metric);
     if (ret == 0 && a.report) {

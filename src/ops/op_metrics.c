@@ -25,12 +25,14 @@ void lumx_metrics_opts_init(lumx_metrics_opts *mo)
     mo->ase_hours = 250;
     mo->occ_h0 = 8;
     mo->occ_h1 = 18;
+    mo->keep_row = -1;
 }
 
 void lumx_metrics_free(lumx_metrics *m)
 {
     free(m->row);
     free(m->grid_mean);
+    free(m->kept);
     memset(m, 0, sizeof *m);
 }
 
@@ -102,7 +104,10 @@ int lumx_metrics_compute(lumx_source *ill, lumx_source *direct, const lumx_metri
     uint8_t *occ = lumx_calloc(N ? N : 1, 1);
     out->grid_mean = lumx_calloc(N ? N : 1, sizeof *out->grid_mean);
     double *wsum_col = lumx_calloc(N ? N : 1, sizeof(double));
-    int rc = occ && out->grid_mean && wsum_col ? 0 : LUMX_ENOMEM;
+    if (mo->keep_row >= 0)
+        out->kept = lumx_calloc(N ? N : 1, sizeof *out->kept);
+    int rc = occ && out->grid_mean && wsum_col && (mo->keep_row < 0 || out->kept) ? 0
+                                                                                 : LUMX_ENOMEM;
     uint64_t nocc = 0;
     for (uint64_t c = 0; rc == 0 && c < N; c++) {
         double t = lumx_axis_time(ax, c);
@@ -171,6 +176,8 @@ int lumx_metrics_compute(lumx_source *ill, lumx_source *direct, const lumx_metri
                 }
                 out->grid_mean[c] += w * e;
                 wsum_col[c] += w;
+                if ((int64_t)s == mo->keep_row)
+                    out->kept[c] = e;
                 if (!occ[c])
                     continue;
                 int over = mo->strict ? e > mo->da : e >= mo->da;
@@ -228,6 +235,9 @@ int lumx_metrics_compute(lumx_source *ill, lumx_source *direct, const lumx_metri
     lumx_rowblocks_free(dit);
     for (uint64_t c = 0; rc == 0 && c < N; c++)
         out->grid_mean[c] = wsum_col[c] > 0 ? out->grid_mean[c] / wsum_col[c] : 0;
+    if (rc == 0 && mo->keep_row >= 0 && (uint64_t)mo->keep_row >= out->nsensors)
+        rc = lumx_fail(LUMX_EARG, "%s: no sensor %lld: the rows are sensors 0 to %llu", ill->name,
+                       (long long)mo->keep_row, (unsigned long long)out->nsensors - 1);
     free(occ);
     free(wsum_col);
     if (rc < 0) {

@@ -2,6 +2,7 @@
 0 | Usage: lumx <command> | $LUMX --help
 0 | zstd | $LUMX --version
 0 | OpenEXRCore | $LUMX --version
+0 | cairo 1. | $LUMX --version
 # whether MPI is built in, as configure decided (Makefile.am sets LUMX_MPI_BUILT)
 0 | . | $LUMX --version | grep "^MPI: ${LUMX_MPI_BUILT:?} (" > /dev/null
 2 | Usage: lumx <command> | $LUMX

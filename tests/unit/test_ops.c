@@ -579,7 +579,22 @@ static void test_metrics_rgb(void **state)
     for (int sn = 0; sn < 3; sn++)
         /* the mean of 10 equal doubles: a few ulps */
         assert_near(m.row[sn].mean, 179 * w[sn], 1e-14, 0);
+    assert_null(m.kept);
     lumx_metrics_free(&m);
+    lumx_source_free(s);
+    /* one sensor's lux at every step kept (for its heat map); 1e-14: one
+     * RGB weighting in double, as the means above */
+    mo.keep_row = 1;
+    s = ill_of(3, N, 3, 30, v);
+    assert_ok(lumx_metrics_compute(s, NULL, &mo, NULL, &m));
+    for (int c = 0; c < N; c++)
+        assert_near(m.kept[c], 179 * w[1], 1e-14, 0);
+    lumx_metrics_free(&m);
+    lumx_source_free(s);
+    mo.keep_row = 3; /* rows 0..2 */
+    s = ill_of(3, N, 3, 30, v);
+    assert_fails(lumx_metrics_compute(s, NULL, &mo, NULL, &m), LUMX_EARG);
+    assert_non_null(strstr(lumx_errmsg(), "no sensor 3: the rows are sensors 0 to 2"));
     lumx_source_free(s);
 }
 

@@ -244,6 +244,9 @@ typedef struct lumx_metrics_opts {
     int skip_absent;       /* time steps of the axis absent from the input (a
                               daylight-only sky, a slice): 0 = occupied ones
                               count as 0 lux (they are dark), 1 = left out */
+    int64_t keep_row;      /* >= 0: keep this sensor's illuminance at every
+                              step in out->kept (a heat map of one sensor);
+                              LUMX_EARG when there is no such row [-1: none] */
 } lumx_metrics_opts;
 
 LUMX_API
@@ -266,6 +269,7 @@ typedef struct lumx_metrics {
     double ase;             /* weighted fraction with ase hours > ase_hours; NaN without direct */
     double mean_da;
     double *grid_mean;      /* per time step, the weighted mean over the sensors (nsteps) */
+    double *kept;           /* per time step, sensor mo->keep_row's lux (nsteps), or NULL */
 } lumx_metrics;
 
 /* Compute the metrics of `ill` (and of `direct`, direct-sun-only
