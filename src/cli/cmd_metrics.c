@@ -328,6 +328,19 @@ static int copy_into(cli_state *st, const char *src, const char *dst)
     return cli_finish_output(st, out, rc);
 }
 
+/* The grid's figures, for the table's "# grid:" line and the report: sDA,
+ * the mean DA, and ASE or why it is missing (m->ase is NaN without the
+ * direct sun). */
+static void grid_summary(FILE *f, const lumx_metrics *m, const lumx_metrics_opts *mo)
+{
+    fprintf(f, "sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo->da, 100 * mo->sda_frac,
+            100 * m->sda, 100 * m->mean_da);
+    if (!isnan(m->ase))
+        fprintf(f, "; ASE%g,%g %.1f %% of the area", mo->ase_lux, mo->ase_hours, 100 * m->ase);
+    else
+        fputs("; ASE not computed (needs --direct or --suns)", f);
+}
+
 /* The one-page summary: DIR/index.html and the pictures it shows beside it,
  * each written whole or not at all. */
 static int report(cli_state *st, const char *dir, const char *summary, const lumx_metrics *m,
@@ -385,8 +398,10 @@ static int report(cli_state *st, const char *dir, const char *summary, const lum
           "<th>sensor</th>", f);
     if (with_plan)
         fputs("<th>x</th><th>y</th><th>z</th>", f);
+    int ase = !isnan(m->ase);
     fputs("<th>DA %</th><th>cDA %</th><th>UDI below %</th><th>UDI-s %</th><th>UDI-a %</th>"
-          "<th>UDI above %</th><th>mean lux</th></tr></thead>\n<tbody>\n", f);
+          "<th>UDI above %</th><th>mean lux</th>", f);
+    fputs(ase ? "<th>ASE h</th></tr></thead>\n<tbody>\n" : "</tr></thead>\n<tbody>\n", f);
     for (uint64_t q = 0; q < m->nsensors; q++) {
         const lumx_metrics_row *r = &m->row[q];
         fprintf(f, "<tr><td>%llu</td>", (unsigned long long)q);
@@ -394,9 +409,12 @@ static int report(cli_state *st, const char *dir, const char *summary, const lum
             fprintf(f, "<td>%g</td><td>%g</td><td>%g</td>", h->rows.points[6 * q],
                     h->rows.points[6 * q + 1], h->rows.points[6 * q + 2]);
         fprintf(f, "<td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td><td>%.1f</td>"
-                   "<td>%.0f</td></tr>\n",
+                   "<td>%.0f</td>",
                 100 * r->da, 100 * r->cda, 100 * r->udi_below, 100 * r->udi_s, 100 * r->udi_a,
                 100 * r->udi_above, r->mean);
+        if (ase)
+            fprintf(f, "<td>%g</td>", r->ase_steps * m->step_hours);
+        fputs("</tr>\n", f);
     }
     fputs("</tbody>\n</table></div>\n", f);
     if (with_plan)
@@ -564,13 +582,8 @@ int cmd_metrics(int argc, char **argv)
         fputc('\n', t.f);
     }
     if (!csv) {
-        fprintf(t.f, "# grid: sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%", mo.da,
-                         100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
-        if (dir)
-            fprintf(t.f, "; ASE%g,%g %.1f %% of the area", mo.ase_lux, mo.ase_hours,
-                             100 * m.ase);
-        else
-            fputs("; ASE not computed (needs --direct or --suns)", t.f);
+        fputs("# grid: ", t.f);
+        grid_summary(t.f, &m, &mo);
         fputc('\n', t.f);
     }
     size_t tlen;
@@ -586,14 +599,21 @@ int cmd_metrics(int argc, char **argv)
     if (ret == 0 && a.plan)
         ret = plan(&st, a.plan, &m, &hcopy, &mo, a.plan_metric);
     if (ret == 0 && a.report) {
-        char summary[400];
-        snprintf(summary, sizeof summary,
-                 "%llu sensors, %llu of %llu steps occupied (%g-%g h); DA%g, UDI %g-%g-%g lux; "
-                 "sDA%g/%g%% %.1f %% of the area; mean DA %.1f %%",
-                 (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
-                 (unsigned long long)m.nsteps, mo.occ_h0, mo.occ_h1, mo.da, mo.udi_lo,
-                 mo.udi_split, mo.udi_hi, mo.da, 100 * mo.sda_frac, 100 * m.sda, 100 * m.mean_da);
-        ret = report(&st, a.report, summary, &m, &ax, N, &hcopy, &mo, a.plan_metric, hmax, a.rpic);
+        cli_text su;
+        char *summary = NULL;
+        if (cli_text_open(&su) == 0) {
+            fprintf(su.f, "%llu sensors, %llu of %llu steps occupied (%g-%g h); DA%g, UDI "
+                          "%g-%g-%g lux; ",
+                    (unsigned long long)m.nsensors, (unsigned long long)m.occupied,
+                    (unsigned long long)m.nsteps, mo.occ_h0, mo.occ_h1, mo.da, mo.udi_lo,
+                    mo.udi_split, mo.udi_hi);
+            grid_summary(su.f, &m, &mo);
+            summary = cli_text_take(&su, NULL);
+        }
+        ret = summary ? report(&st, a.report, summary, &m, &ax, N, &hcopy, &mo, a.plan_metric,
+                               hmax, a.rpic)
+                      : cli_fail(&st, LUMX_ENOMEM);
+        free(summary);
     } else if (ret == 0 && a.rpic) {
         ret = cli_usage_error(&st, NULL, "--report-picture needs --report DIR");
     }

@@ -42,6 +42,16 @@ done
 rows=$(sed -n '/<tbody>/,/<\/tbody>/p' rep/index.html | grep -c '^<tr>')
 [ "$rows" = 6 ] || fail "the table has 6 sensor rows (has $rows)"
 grep -q '</html>' rep/index.html || fail "the page is whole"
+# the grid's line of the table in the summary, ASE included: without the
+# direct sun it says why it is missing; with it, a value and an hours column
+grep -q 'ASE not computed (needs --direct or --suns)</p>' rep/index.html ||
+    fail "the summary says ASE was not computed"
+"$LUMX" metrics --report rep3 --direct e.lmx e.lmx > table3.txt || fail "metrics --report --direct"
+g=$(sed -n 's/^# grid: //p' table3.txt)
+grep -q "; $g</p>" rep3/index.html || fail "the summary ends in the table's grid line: $g"
+case $g in *"ASE1000,250 "*" % of the area") ;; *) fail "the grid line has ASE: $g" ;; esac
+[ "$(grep -c '<th>ASE h</th>' rep3/index.html)" = 1 ] || fail "an ASE hours column"
+[ "$(grep -c '<th>ASE h</th>' rep/index.html)" = 0 ] || fail "no ASE column without it"
 # bad input: a picture that does not exist, and --report-picture alone
 "$LUMX" metrics --report rep2 --report-picture none.png e.lmx > /dev/null 2>err.txt &&
     fail "a missing picture is an error"
