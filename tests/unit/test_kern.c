@@ -152,11 +152,38 @@ static void test_pieces_bits(void **state)
     }
 }
 
-/* The error of auto mode over a long k stays at the pieces' bound. */
+/* max over the elements of |c - ref| / ref */
+static double worst_rel(const lumx_kern_gemm *g)
+{
+    double worst = 0;
+    const double *c = g->c;
+    for (size_t i = 0; i < g->m; i++)
+        for (size_t j = 0; j < g->n; j++) {
+            long double r = ref(g, i, j);
+            double e = (double)fabsl((c[i * g->ldc + j] - r) / r);
+            worst = e > worst ? e : worst;
+        }
+    return worst;
+}
+
+/* Auto mode's error over a long k is that of its float32 pieces of 256
+ * summed in float64, whatever order the BLAS kernel sums a piece in (the
+ * kernels OpenBLAS picks by OPENBLAS_CORETYPE differ by 7x on random data,
+ * so no measured figure is a tolerance).  Two kinds of data:
+ *  - random in [0,1): within the pieces' worst-case bound, 256 * 2^-24;
+ *  - one 2^40 among ones, the case that tells pieces from one long float32
+ *    sum: the spacing of float32 at 2^40 is 2^17, so a float32 sum that
+ *    holds the big term loses every 1 added to it, and every partial sum of
+ *    up to 2^16 ones (the BLAS adds its k blocks into C in float32 too).
+ *    Pieces lose at most the 255 other terms of the big term's piece:
+ *    relative error <= 255 / (2^40 + k - 1), 2.3e-10, exactly, in any
+ *    summation order.  One float32 call loses about all k - 1 ones,
+ *    1.8e-7; it must be at least 8 times the pieces' bound, so that the
+ *    data do test the cutting, and a kernel that stops cutting k fails. */
 static void test_pieces_error(void **state)
 {
     (void)state;
-    const size_t m = 4, n = 5, k = 20000;
+    const size_t m = 4, n = 5, k = 200000;
     float *a = malloc(m * k * 4), *b = malloc(k * n * 4);
     double *c = malloc(m * n * 8);
     fill(a, LUMX_F32, m * k, 0, 1, 5);
@@ -165,32 +192,29 @@ static void test_pieces_error(void **state)
                         .lda = k, .a_nonneg = 1, .b = b, .bt = LUMX_F32, .ldb = n,
                         .b_nonneg = 1, .c = c, .ct = LUMX_F64, .ldc = n};
     run_checked(&g);
-    double worst = 0, worst1 = 0;
-    for (size_t i = 0; i < m; i++)
-        for (size_t j = 0; j < n; j++) {
-            long double r = ref(&g, i, j);
-            double e = (double)fabsl((c[i * n + j] - r) / r);
-            worst = e > worst ? e : worst;
-        }
-    /* the same in one float32 call (float mode): its error grows with k */
+    double e = worst_rel(&g);
+    if (!(e <= 256 * 0x1p-24))
+        fail_msg("auto mode, random factors: relative error %.3g over k = %zu", e, k);
+    /* ones, and in column j one 2^40 at k-index 1000 j + 7 (different pieces,
+     * inside them) */
+    for (size_t q = 0; q < m * k; q++)
+        a[q] = 1;
+    for (size_t q = 0; q < k * n; q++)
+        b[q] = 1;
+    for (size_t j = 0; j < n; j++)
+        b[(1000 * j + 7) * n + j] = 0x1p40f;
+    double bound = 255.0 / (0x1p40 + (double)(k - 1));
+    run_checked(&g);
+    double auto_e = worst_rel(&g);
     g.prec = LUMX_PREC_FLOAT;
     run_checked(&g);
-    for (size_t i = 0; i < m; i++)
-        for (size_t j = 0; j < n; j++) {
-            long double r = ref(&g, i, j);
-            double e = (double)fabsl((c[i * n + j] - r) / r);
-            worst1 = e > worst1 ? e : worst1;
-        }
-    /* Measured with OpenBLAS here (uniform [0,1) factors, k = 20000): auto
-     * 9.2e-9, one call 2.4e-7.  Auto is allowed 4e-8, four times the measured
-     * (its worst-case bound, 256 * 2^-24 = 1.5e-5, is far looser); one call
-     * must be at least 8x worse (it was 26x), so that a kernel that stops
-     * cutting k fails both. */
-    if (worst > 4e-8)
-        fail_msg("auto mode: relative error %.3g over k = %zu", worst, k);
-    if (!(worst1 > 8 * worst))
-        fail_msg("one float32 call: %.3g, not clearly worse than the pieces' %.3g", worst1,
-                 worst);
+    double one_e = worst_rel(&g);
+    if (!(auto_e <= bound))
+        fail_msg("auto mode: relative error %.3g over k = %zu, above the pieces' %.3g", auto_e, k,
+                 bound);
+    if (!(one_e >= 8 * bound))
+        fail_msg("one float32 call: %.3g, not clearly above the pieces' bound %.3g", one_e,
+                 bound);
     free(a);
     free(b);
     free(c);
