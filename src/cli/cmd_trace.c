@@ -165,6 +165,11 @@ static const cli_opt trace_opts[] = {
      "trace only the missing ones (see lumx-mpi(7))"},
     {"bounces", 0, CLI_INT, CLI_AT(trace_args, to.bounces), "N",
      "diffuse bounces, as Radiance -ab [D 1, V 12]", .lo = 0, .hi = 1000, .expect = "0..1000"},
+    {"direct", 0, CLI_FLAG, CLI_AT(trace_args, to.direct), NULL,
+     "direct light only, the five-phase V_d and D_d: D the\n"
+     "sky seen straight from the window, V the window seen\n"
+     "straight from a sensor or from the surface a pixel sees;\n"
+     "all else black but glass and specular trans (a black\nroom)"},
     {"no-nee", 0, CLI_SET, CLI_AT(trace_args, to.nee), NULL,
      "V: blind hemisphere sampling (as rcontrib), no window\nsampling; for comparisons",
      .ival = 0},
@@ -319,6 +324,11 @@ int cmd_trace(int argc, char **argv)
         goto out;
     }
     int mode = a.daylight ? MODE_DAYLIGHT : sensors ? MODE_SENSORS : view ? MODE_VIEW : 0;
+    if (a.to.direct && (a.to.bounces >= 0 || a.suns)) {
+        ret = cli_usage_error(&st, usage_trace, "--direct sets the bounces (D 0, V 1) and "
+                                                "takes no --bounces or --suns (direct already)");
+        goto out;
+    }
     if (a.suns) {
         if (mode != MODE_SENSORS || nwin || !outp || st.nops < 1 || resume || cli_mpi_wanted(0)) {
             ret = cli_usage_error(&st, usage_trace, "--suns takes --sensors, -o OUT and scene "

@@ -144,7 +144,13 @@ typedef struct lumx_trace_opts {
     unsigned batches;     /* independent batches for the error estimate [16] */
     double time_limit;    /* seconds; > 0: rounds of batches until the time is used */
     double target_error;  /* > 0: rounds until every row's relative SE of its sum <= this */
-    int bounces;          /* diffuse/specular bounces [D: 1, V: 12] */
+    int bounces;          /* diffuse/specular bounces [D: 1, V: 12; direct: D 0, V 1] */
+    int direct;           /* 1: direct light only, the five-phase method's V_d and D_d:
+                             past the gathering vertices (D: none, so the window's rays
+                             see the sky straight; V: the sensor's hemisphere, or the
+                             surface a pixel sees) every surface is black but for
+                             straight transmission (glass, specular trans), as a black
+                             room; give no bounces with it */
     int nee;              /* 1: sample windows at every vertex with MIS; 0: blind (--no-nee) */
     int split;            /* rays per diffuse hit at the first bounce (D) [32] */
     int mf;               /* D: Reinhart subdivision [1] */
