@@ -229,6 +229,7 @@ liblumx_core_la_SOURCES += \
 	src/kern/kern_gemm.c \
 	src/ops/op_matmul.c \
 	src/ops/op_sunprod.c \
+	src/ops/op_fivephase.c \
 	src/ops/ops_internal.h \
 	src/ops/op_arith.c \
 	src/ops/op_comp.c \
@@ -241,7 +242,8 @@ liblumx_core_la_SOURCES += \
 lumx_SOURCES += src/cli/cmd_metrics.c src/cli/cmd_weather.c src/cli/cmd_shade.c
 lumx_SOURCES += src/cli/cmd_matmul.c src/cli/cmd_arith.c src/cli/cmd_comp.c \
 	src/cli/cmd_reduce.c src/cli/cmd_slice.c src/cli/cmd_concat.c src/cli/cmd_transpose.c
-cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/metrics.tst tests/cli/shade.tst \
+cli_tests += tests/cli/algebra.tst tests/cli/threephase.sh tests/cli/fivephase.sh \
+	tests/cli/metrics.tst tests/cli/shade.tst \
 	tests/cli/threads.sh
 cli_tests += tests/cli/lux.sh
 cli_tests += tests/cli/report.sh

@@ -59,7 +59,8 @@ void usage_matmul(FILE *f)
 void usage_timestep(FILE *f)
 {
     fputs("Usage: lumx timestep [options] V T D S\n"
-          "       lumx timestep [options] DC S\n\n"
+          "       lumx timestep [options] DC S\n"
+          "       lumx timestep [options] V T D S V_d D_d S_d C_ds S_sun\n\n"
           "The three-phase product V.T.D.S (what Radiance's dctimestep does): V maps\n"
           "window bins to sensors or pixels, T is the window's BSDF (Klems x Klems),\n"
           "D maps sky patches to window bins, S is a sky vector or an annual sky\n"
@@ -72,7 +73,13 @@ void usage_timestep(FILE *f)
           "With -o NAME containing %d (e.g. step_%04d.mtx) one file per time step is\n"
           "written, named by the step's index in S (operands must then be files); with\n"
           "an image V and a name ending .hdr, .exr or .png, one picture per step\n"
-          "(EXR: half, PIZ; PNG: a tone-mapped preview).\n\n"
+          "(EXR: half, PIZ; PNG: a tone-mapped preview).\n"
+          "With nine operands, the five-phase product in one pass,\n"
+          "  V.T.D.S - V_d.T.D_d.S_d + C_ds.S_sun:\n"
+          "the three-phase result less its direct sun (smeared over sky patches and\n"
+          "Klems bins), plus the direct sun at sun resolution: V_d, D_d from lumx\n"
+          "trace --direct, S_d = lumx sky -d, C_ds = lumx trace --suns, S_sun = lumx\n"
+          "sky --suns (-m 6 or not).  Each input is read once.\n\n"
           "Options:\n",
           f);
     cli_help(f, product_opts);
@@ -91,6 +98,10 @@ static int make_product(cli_state *st, const product_args *a, char **names, size
     int sensor_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_SENSOR;
     int pixel_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_PIXEL;
     lumx_units sky = lumx_source_header(ops[n - 1])->units;
+    if (timestep && n == 9) {
+        rc = lumx_fivephase_new(out, ops, &a->mo, &st->opts);
+        return rc < 0 ? cli_fail(st, rc) : 0;
+    }
     /* a sun matrix (one sun a column) times its coefficients: kept sparse */
     if (timestep && n == 2 && !a->mo.force &&
         lumx_source_header(ops[1])->rows.kind == LUMX_AXIS_SUN) {
@@ -292,8 +303,9 @@ static int run_product(int argc, char **argv, const char *cmd, void (*usage)(FIL
     const char *outp = a.out.path;
     char **ops = st.ops;
     size_t n = (size_t)st.nops;
-    if (timestep ? n != 2 && n != 4 : n < 2 || n > 64) {
-        ret = cli_usage_error(&st, usage, timestep ? "expected V T D S, or DC S"
+    if (timestep ? n != 2 && n != 4 && n != 9 : n < 2 || n > 64) {
+        ret = cli_usage_error(&st, usage, timestep ? "expected V T D S, DC S, or the five-phase "
+                                                     "V T D S V_d D_d S_d C_ds S_sun"
                                                    : "expected 2 to 64 operands");
         goto out;
     }

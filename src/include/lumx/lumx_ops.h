@@ -108,6 +108,20 @@ LUMX_API
 LUMX_NODISCARD int lumx_sun_product_new(lumx_source **out, lumx_source *cds, lumx_source *sun,
                                         const lumx_opts *o);
 
+/* The five-phase product I = V.T.D.S - V_d.T.D_d.S_d + C_ds.S_sun from
+ * in[] = {V, T, D, S, V_d, D_d, S_d, C_ds, S_sun} (V_d, D_d: lumx_trace
+ * direct; S_d: the sun alone at patch resolution, lumx sky -d; C_ds and
+ * S_sun: lumx_trace_suns and lumx sky --suns), in one pass: each input read
+ * once (T held in memory for both products), the products streamed as
+ * lumx_matmul_new's (C_ds.S_sun as lumx_sun_product_new's when S_sun is a
+ * sun matrix), summed in float64 with one rounding.  V, V_d and C_ds must
+ * have the same rows, S, S_d and S_sun the same time steps.  Units as
+ * timestep gives them.  Takes ownership of the nine sources (even on
+ * failure). */
+LUMX_API
+LUMX_NODISCARD int lumx_fivephase_new(lumx_source **out, lumx_source **in,
+                                      const lumx_matmul_opts *mo, const lumx_opts *o);
+
 /* What the product did (complete after the source has ended). */
 LUMX_API
 LUMX_NODISCARD int lumx_matmul_info_get(const lumx_source *s, lumx_matmul_info *info);
