@@ -38,7 +38,8 @@ set -u
 "$LUMX" gen --no-history --shape 145x146 --seed 3 D.lmx || exit 1
 "$LUMX" gen --no-history --shape 146x200 --seed 4 --night S.lmx || exit 1
 "$LUMX" gen --no-history --shape 40x146 --seed 5 DC.lmx || exit 1
-KEEP="in.lmx in.mtx in.txt in2.lmx V.lmx T.lmx D.lmx S.lmx DC.lmx"
+"$LUMX" gen --no-history --shape 100x146 --seed 6 CDS.lmx || exit 1
+KEEP="in.lmx in.mtx in.txt in2.lmx V.lmx T.lmx D.lmx S.lmx DC.lmx CDS.lmx"
 MEMPAT='out of memory|[Mm]emory|[Aa]llocat|worker thread|Resource temporarily'
 runs=0 survived=0 tolerated=0 ncmd=0
 
@@ -145,6 +146,9 @@ sweep "cmp" - "$LUMX" cmp --rtol 1 in.lmx in2.lmx
 FAILST=
 sweep "timestep V.T.D.S" out.lmx "$LUMX" timestep V.lmx T.lmx D.lmx S.lmx -o out.lmx
 sweep "timestep DC.S -> float" out.mtx "$LUMX" timestep DC.lmx S.lmx -o out.mtx
+# the five-phase product's error paths (its parts' operands reused)
+sweep "timestep five-phase" out.lmx "$LUMX" timestep V.lmx T.lmx D.lmx S.lmx V.lmx D.lmx S.lmx \
+    CDS.lmx S.lmx -o out.lmx
 sweep "sky from a WEA file" out.lmx "$LUMX" sky "$FIXTURES/ok-day.wea" out.lmx
 
 checks=$runs
