@@ -13,7 +13,9 @@
 # the illuminance for one sky (Dec 21 15:00, CIE clear, as gensky makes it)
 # and for a full year (Oakland's WEA when present, else a clear-sky year),
 # the annual metrics, a rendering of the moment, and an annual image
-# sequence (the 21st of each month at 12:30) with a contact sheet.
+# sequence (the 21st of each month at 12:30) with a contact sheet.  ASE from
+# the direct sun at sun resolution (C_ds . S_sun through the bare pane), and
+# for the clear pane the five-phase result against the three-phase one.
 #
 #   examples/one-window/run.sh path/to/lumx [OUTDIR]
 #   environment: SHARED (../shared), SAMPLES (pixel samples, 64), RES (160x120),
@@ -72,6 +74,14 @@ step "C_ds: the direct sun at the 5 workplane sensors through the clear pane" \
     "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
 step "the direct sun alone: C_ds.S_sun in lux (5 sensors x 8760 h), for ASE" \
     sh -c "'$L' timestep Cds.lmx suns.lmx | '$L' lux - -o direct.lmx"
+# the five-phase method (clear pane): the direct sun that V.T.D.S smears over
+# sky patches and Klems bins, V_d.T.D_d.S_d, replaced by C_ds.S_sun
+step "V_d, D_d: direct light only (black room, black ground), MF:4" \
+    sh -c "'$L' trace -q --direct --sensors '$here/sensors.pts' --window window --samples $VS \
+               -o Vd.lmx '$R/room.mat' '$R/room.rad' '$R/window.rad' &&
+           '$L' trace -q --direct --daylight --window window --mf 4 --samples $DS -o Dd.lmx \
+               '$R/outside.rad' '$R/window.rad'"
+step "S_d: the year's sun alone in the MF:4 patches" "$L" sky -q -d -m 4 "$WEA" year_sun.lmx
 
 # columns of the 21st of each month at 12:30 (a typical year, hour 12 = step 12)
 frames=$(awk 'BEGIN { split("0 31 59 90 120 151 181 212 243 273 304 334", f);
@@ -80,6 +90,10 @@ frames=$(awk 'BEGIN { split("0 31 59 90 120 151 181 212 243 273 304 334", f);
 step "rooftop: illuminance on Dec 21 15:00 and over the year" \
     sh -c "'$L' timestep DC_roof.lmx dec21.lmx | '$L' lux - --to ascii -o dec21_roof.txt &&
            '$L' timestep DC_roof.lmx year.lmx | '$L' lux - -o year_roof.lmx"
+step "clear: five-phase annual illuminance, and the smeared direct sun it replaces" \
+    sh -c "'$L' timestep V.lmx T_clear.lmx D.lmx year.lmx Vd.lmx Dd.lmx year_sun.lmx Cds.lmx suns.lmx |
+               '$L' lux - -o year5_clear.lmx &&
+           '$L' timestep Vd.lmx T_clear.lmx Dd.lmx year_sun.lmx | '$L' lux - -o smeared.lmx"
 for F in clear blinds fabric; do
     step "$F: illuminance on Dec 21 15:00" \
         sh -c "'$L' timestep V.lmx T_$F.lmx D.lmx dec21.lmx | '$L' lux - --to ascii -o dec21_$F.txt"
@@ -108,5 +122,19 @@ paste dec21_clear.txt dec21_blinds.txt dec21_fabric.txt | sed '1,/^[[:space:]]*$
 for F in clear blinds fabric; do
     printf '%-7s %s\n' "$F:" "$(tail -1 metrics_$F.txt | sed 's/^# grid: //')"
 done
-summary DC_roof.lmx D.lmx V.lmx Cds.lmx suns.lmx direct.lmx Vimg.lmx T_clear.lmx T_blinds.lmx T_fabric.lmx dec21.lmx year.lmx \
-    year_clear.lmx year_blinds.lmx year_fabric.lmx moment_clear.png sheet_clear.png
+# five- against three-phase: annual lux-hours per sensor, hours of direct sun
+# >= 1000 lux at sun resolution (C_ds.S_sun) and smeared (V_d.T.D_d.S_d)
+"$L" metrics year5_clear.lmx --direct direct.lmx -o metrics5_clear.txt
+"$L" metrics year_clear.lmx --direct smeared.lmx -o metrics_smeared.txt
+"$L" sum --over cols year_clear.lmx --to ascii -o sum3.txt
+"$L" sum --over cols year5_clear.lmx --to ascii -o sum5.txt
+echo "five-phase against three-phase (clear), 1..5 m from the window:"
+paste sum3.txt sum5.txt | sed '1,/^[[:space:]]*$/d' |
+    awk 'NF { printf "%s%+.1f%%", (NR > 1 ? " " : "  annual light: "), 100 * ($2 / $1 - 1) } END { print "" }'
+printf '  hours of direct sun >= 1000 lux: at sun resolution %s, smeared %s\n' \
+    "$(awk '!/^#/ { printf "%s%s", s, $12; s = " " }' metrics5_clear.txt)" \
+    "$(awk '!/^#/ { printf "%s%s", s, $12; s = " " }' metrics_smeared.txt)"
+printf '  five-phase: %s\n' "$(tail -1 metrics5_clear.txt | sed 's/^# grid: //')"
+summary DC_roof.lmx D.lmx V.lmx Cds.lmx suns.lmx direct.lmx Vd.lmx Dd.lmx year_sun.lmx Vimg.lmx \
+    T_clear.lmx T_blinds.lmx T_fabric.lmx dec21.lmx year.lmx year_clear.lmx year5_clear.lmx \
+    year_blinds.lmx year_fabric.lmx moment_clear.png sheet_clear.png

@@ -129,6 +129,20 @@ if DSAMPLES=4096 VSAMPLES=16384 QUICK=1 RES=48x36 SAMPLES=16 sh "$E/one-window/r
     check "example 1: ASE reported for every fenestration, the same (bare glazing)" \
         'FNR == 1 { nf++ } /^# grid:/ { if (!match($0, /ASE1000,250 [0-9.]+ %/)) bad = 1; a[nf] = substr($0, RSTART, RLENGTH) }
          END { exit bad || nf != 3 || a[1] != a[2] || a[2] != a[3] }' metrics_clear.txt metrics_blinds.txt metrics_fabric.txt
+    # five-phase against three-phase (clear pane): per sensor the year's light
+    # within 5 % (measured -2.8 .. +3.6 %: the same sun, redistributed and
+    # through the pane's angular transmittance instead of a Klems T); the
+    # smeared direct sun (V_d.T.D_d.S_d) gives at least the hours >= 1000 lux
+    # that the sun at sun resolution gives, and some at 3 m, where the
+    # opening lets no sun >= 1000 lux reach (1119 408 42 0 0 against 902 238 0 0 0)
+    vals sum3.txt > s3.v
+    vals sum5.txt > s5.v
+    check "example 1: five-phase annual light within 5 % of three-phase, sensor by sensor ($(paste s3.v s5.v | awk '{ printf "%+.1f%% ", 100 * ($2 / $1 - 1) }'))" \
+        'NR == FNR { a[FNR] = $1; next } { d = $1 / a[FNR] - 1; if (d < -0.05 || d > 0.05) bad = 1 } END { exit bad || FNR != 5 }' s3.v s5.v
+    awk '!/^#/ { print $12 }' metrics5_clear.txt > h5.v
+    awk '!/^#/ { print $12 }' metrics_smeared.txt > hs.v
+    check "example 1: smeared direct sun ($(tr '\n' ' ' < hs.v)) >= at sun resolution ($(tr '\n' ' ' < h5.v)), and some at 3 m where there is none" \
+        'NR == FNR { e[FNR] = $1; next } $1 < e[FNR] { bad = 1 } FNR == 3 { far = $1 > 0 && e[3] == 0 } END { exit bad || !far || FNR != 5 }' h5.v hs.v
     # the frames are named by their time step in the year (Jan 21 12:30 is step 492, Dec 21 12:30 step 8508)
     for f in moment_clear.hdr moment_clear.png sheet_clear.png seq_clear_0492.hdr seq_clear_8508.hdr; do
         [ -s "$f" ] || bad "example 1: $f missing"
