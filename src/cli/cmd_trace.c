@@ -73,7 +73,7 @@ bad:
 
 typedef struct trace_args {
     lumx_trace_opts to;
-    int daylight, resume;
+    int daylight, resume, sky, mf_seen;
     const char *sensors, *view, *outp, *fmt, *suns;
     uint32_t res[2];
     win_arg win[MAXWIN];
@@ -124,6 +124,12 @@ static const cli_opt trace_opts[] = {
      "per unit sun radiance through glass and trans, shadowed\n"
      "by everything else; no --window; --samples = directions\n"
      "over each sun disc [64]"},
+    {"sky", 0, CLI_INT, CLI_AT(trace_args, sky), "MF",
+     "with --sensors or --view: two-phase daylight coefficients\n"
+     "DC, columns the sky patches of MF:N (ground first)\n"
+     "through the glazing as modelled; the --window polygons\n"
+     "are the portals (glass, trans, or void for an opening)",
+     .lo = 1, .hi = 64, .expect = "a Reinhart subdivision 1..64"},
     {"res", 0, CLI_CALL, CLI_AT(trace_args, res), "WxH",
      "image size for --view [512x512, reduced to the view's\naspect as vwrays -x -y does]",
      .parse = parse_res, .expect = "WxH (1..16384)"},
@@ -176,7 +182,8 @@ static const cli_opt trace_opts[] = {
     {"split", 0, CLI_INT, CLI_AT(trace_args, to.split), "N",
      "D: rays per diffuse hit at the first bounce [32]", .lo = 1, .hi = 65536,
      .expect = "1..65536"},
-    {"mf", 0, CLI_INT, CLI_AT(trace_args, to.mf), "N", "D: Reinhart sky subdivision [1]", .lo = 1,
+    {"mf", 0, CLI_INT, CLI_AT(trace_args, to.mf), "N", "D: Reinhart sky subdivision [1]",
+     CLI_SEEN(trace_args, mf_seen), .lo = 1,
      .hi = 64, .expect = "1..64"},
     {"klems-sampling", 0, CLI_ENUM, CLI_AT(trace_args, to.ksamp), "M",
      "D: uniform (theta uniform, genklemsamp) or cosine\n"
@@ -324,6 +331,19 @@ int cmd_trace(int argc, char **argv)
         goto out;
     }
     int mode = a.daylight ? MODE_DAYLIGHT : sensors ? MODE_SENSORS : view ? MODE_VIEW : 0;
+    if (a.sky) {
+        if ((!sensors && !view) || a.suns) {
+            ret = cli_usage_error(&st, usage_trace, "--sky takes --sensors or --view (and no --suns)");
+            goto out;
+        }
+        if (a.mf_seen && a.to.mf != a.sky) {
+            ret = cli_usage_error(&st, usage_trace, "--sky %d and --mf %d: give one", a.sky,
+                                  a.to.mf);
+            goto out;
+        }
+        to.sky = 1;
+        to.mf = a.sky;
+    }
     if (a.to.direct && (a.to.bounces >= 0 || a.suns)) {
         ret = cli_usage_error(&st, usage_trace, "--direct sets the bounces (D 0, V 1) and "
                                                 "takes no --bounces or --suns (direct already)");

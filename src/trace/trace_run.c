@@ -750,6 +750,28 @@ static void add_window(const tr_ctx *c, pstate *ps, int32_t g, const double *pro
     a[2] += v[2];
 }
 
+/* Light escaping in direction d (D, DC): into its sky patch; with sources
+ * in the scene only the directions they cover are sky. */
+static void sky_add(const tr_ctx *c, pstate *ps, const double *d, const double *T)
+{
+    if (c->any_source) {
+        int ok = 0;
+        for (size_t i = 0; i < c->nsrc && !ok; i++)
+            ok = v_dot(d, c->src[i].d) >= c->src[i].cosmax;
+        if (!ok)
+            return;
+    }
+    uint64_t p = lumx_sky_patch(c->mf, d);
+    if (!ps->mark[p]) {
+        ps->mark[p] = 1;
+        ps->touched[ps->ntouched++] = (uint32_t)p;
+    }
+    double *a = ps->acc + 3 * p;
+    a[0] += T[0];
+    a[1] += T[1];
+    a[2] += T[2];
+}
+
 /* Next-event estimation at vertex x with BSDF b and throughput T. */
 static void nee(const tr_ctx *c, pstate *ps, tr_smp *s, const double *x, uint32_t skip,
                 const bsdf *b, const double *T)
@@ -802,13 +824,17 @@ static void nee(const tr_ctx *c, pstate *ps, tr_smp *s, const double *x, uint32_
     if (!(pl > 0))
         return;
     double att[3];
-    if (!shadow(c, ps, x, dir, dist * (1 - 1e-9) - c->geom.eps, skip, att))
+    /* V: up to the window; DC: through the portal and on to the sky */
+    if (!shadow(c, ps, x, dir, c->to.sky ? INFINITY : dist * (1 - 1e-9) - c->geom.eps, skip, att))
         return;
     double w = c->to.nee ? pl * pl / (pl * pl + pb * pb) : 1;
     double v[3], prop[3] = {-dir[0], -dir[1], -dir[2]};
     for (int k = 0; k < 3; k++)
         v[k] = T[k] * fc[k] * att[k] * w / pl;
-    add_window(c, ps, t->group, prop, v);
+    if (c->to.sky)
+        sky_add(c, ps, dir, v);
+    else
+        add_window(c, ps, t->group, prop, v);
 }
 
 static int is_planar(const tr_prim *p) { return p->type == SC_POLYGON || p->type == SC_RING; }
@@ -903,11 +929,10 @@ static void v_path(const tr_ctx *c, pstate *ps, tr_smp *s, double *x, uint32_t s
         }
         tr_hit h;
         ps->rays++;
-        if (!tr_intersect(&c->geom, x, nd, c->geom.eps, INFINITY, skip, &h))
-            return;
-        const tr_prim *pr = &c->geom.prim[h.prim];
-        if (pr->group >= 0) {
-            /* light leaving through a window */
+        int hit = tr_intersect(&c->geom, x, nd, c->geom.eps, INFINITY, skip, &h);
+        const tr_prim *pr = hit ? &c->geom.prim[h.prim] : NULL;
+        if (hit ? pr->group >= 0 && !c->to.sky : c->to.sky) {
+            /* light leaving through a window (V), or reaching the sky (DC) */
             double w = 1;
             if (mis_ok && ps->have_ref) {
                 double pl = nee_pdf(c, ps, nd);
@@ -915,9 +940,14 @@ static void v_path(const tr_ctx *c, pstate *ps, tr_smp *s, double *x, uint32_t s
             }
             double v[3] = {T[0] * w, T[1] * w, T[2] * w};
             double prop[3] = {-nd[0], -nd[1], -nd[2]};
-            add_window(c, ps, pr->group, prop, v);
+            if (c->to.sky)
+                sky_add(c, ps, nd, v);
+            else
+                add_window(c, ps, pr->group, prop, v);
             return;
         }
+        if (!hit)
+            return;
         bsdf nb;
         bsdf_setup(&nb, mat_of(c, pr->mat), nd, h.n);
         if (nb.kind == BK_EMIT || nb.kind == BK_BLACK)
@@ -941,26 +971,6 @@ static void v_path(const tr_ctx *c, pstate *ps, tr_smp *s, double *x, uint32_t s
 }
 
 /* ---- D ------------------------------------------------------------------------------------- */
-
-static void sky_add(const tr_ctx *c, pstate *ps, const double *d, const double *T)
-{
-    if (c->any_source) {
-        int ok = 0;
-        for (size_t i = 0; i < c->nsrc && !ok; i++)
-            ok = v_dot(d, c->src[i].d) >= c->src[i].cosmax;
-        if (!ok)
-            return;
-    }
-    uint64_t p = lumx_sky_patch(c->mf, d);
-    if (!ps->mark[p]) {
-        ps->mark[p] = 1;
-        ps->touched[ps->ntouched++] = (uint32_t)p;
-    }
-    double *a = ps->acc + 3 * p;
-    a[0] += T[0];
-    a[1] += T[1];
-    a[2] += T[2];
-}
 
 static void d_path(const tr_ctx *c, pstate *ps, tr_smp *s, const double *o0, const double *d0,
                    uint32_t skip, double *T, int depth, int nspec)
@@ -1115,10 +1125,13 @@ static void sample_v(const tr_ctx *c, pstate *ps, uint64_t row, tr_smp *s)
     tr_hit h;
     for (int it = 0; it < MAXSPEC; it++) {
         ps->rays++;
-        if (!tr_intersect(&c->geom, o, d, 0, INFINITY, skip, &h))
+        if (!tr_intersect(&c->geom, o, d, 0, INFINITY, skip, &h)) {
+            if (c->to.sky) /* the sky seen directly */
+                sky_add(c, ps, d, T);
             return;
+        }
         const tr_prim *pr = &c->geom.prim[h.prim];
-        if (pr->group >= 0) {
+        if (pr->group >= 0 && !c->to.sky) {
             double prop[3] = {-d[0], -d[1], -d[2]};
             add_window(c, ps, pr->group, prop, T);
             return;
@@ -1408,15 +1421,15 @@ int lumx_trace_source(lumx_source **out, const lumx_trace_result *r, size_t g)
 
 typedef struct keep_ud {
     const int32_t *group_of;
-    int mode;
+    int mode, sky;
 } keep_ud;
 
 static int keep_obj(const sc_object *o, size_t i, void *ud)
 {
     keep_ud *k = ud;
     int32_t g = k->group_of[i];
-    if (g >= 0)
-        return k->mode != MODE_D; /* D starts on the windows and ignores them */
+    if (g >= 0) /* D starts on the windows and ignores them; an open portal is nothing */
+        return k->mode != MODE_D && (!k->sky || o->mat >= 0);
     if (o->mat < 0)
         return 0; /* void surfaces are invisible */
     (void)o;
@@ -1638,13 +1651,29 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
     c->mf = to->mf ? to->mf : 1;
     if (c->mf < 1 || c->mf > 64)
         return lumx_fail(LUMX_EARG, "--mf %d: need 1..64", c->mf);
-    c->mode_tag = mode == MODE_D ? 0x0d0d : 0x0707;
+    c->mode_tag = mode == MODE_D ? 0x0d0d : to->sky ? 0x0dc0 : 0x0707;
+    if (to->sky && mode == MODE_D)
+        return lumx_fail(LUMX_EARG, "--sky is for --sensors and --view (D is sky patches already)");
+    if (to->sky && nwin != 1)
+        return lumx_fail(LUMX_EARG, "--sky: one window group, the portals to the sky (%zu given; "
+                                    "list several polygons in one --window)",
+                         nwin);
     int32_t *group_of = lumx_malloc_array(sc->nobj ? sc->nobj : 1, sizeof(int32_t));
     if (!group_of)
         return LUMX_ENOMEM;
     int rc = setup_groups(c, win, nwin, group_of);
+    /* DC: the portals are the glazing as modelled, an opening when void */
+    for (size_t i = 0; rc == 0 && to->sky && i < sc->nobj; i++) {
+        const sc_object *ob = &sc->obj[i];
+        const sc_material *m = group_of[i] >= 0 ? mat_of(c, ob->mat) : NULL;
+        if (m && (m->type == SM_GLOW || m->type == SM_LIGHT))
+            rc = lumx_fail(LUMX_EARG, "%s: line %llu: --sky: window \"%s\" is a light source; "
+                                      "the portals are the glazing as modelled (glass, trans), or "
+                                      "void for an opening",
+                           sc->files[ob->file], (unsigned long long)ob->line, ob->name);
+    }
     if (rc == 0) {
-        keep_ud k = {.group_of = group_of, .mode = mode};
+        keep_ud k = {.group_of = group_of, .mode = mode, .sky = to->sky};
         rc = tr_geom_build(&c->geom, sc, keep_obj, &k, group_of);
     }
     free(group_of);
@@ -1653,10 +1682,12 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
     for (size_t i = 0; i < c->geom.nprim; i++) {
         tr_prim *pr = &c->geom.prim[i];
         const sc_material *m = mat_of(c, pr->mat);
-        if (pr->group < 0 && tr_mat_transparent(m))
+        if ((pr->group < 0 || to->sky) && tr_mat_transparent(m))
             pr->flags |= TP_TRANSP;
     }
     size_t col = 0;
+    if (to->sky) /* one group, all sky columns */
+        c->grp[0].ncols = (size_t)lumx_sky_count(c->mf);
     for (size_t g = 0; g < c->ngrp; g++) {
         c->grp[g].col0 = mode == MODE_D ? 0 : col;
         col += c->grp[g].ncols;
@@ -1979,11 +2010,14 @@ static int make_results(tr_ctx *c, lumx_trace_result **out, double seconds)
         ka->has_frame = 1;
         memcpy(ka->normal, gr->normal, sizeof gr->normal);
         memcpy(ka->up, gr->up, sizeof gr->up);
-        if (c->mode == MODE_D) {
+        if (c->mode == MODE_D || c->to.sky) {
+            lumx_axis_free(&h->cols);
+            lumx_axis_init(&h->cols);
             h->cols.kind = LUMX_AXIS_SKY;
             h->cols.mf = c->mf;
             h->cols.ground = LUMX_GROUND_FIRST;
-        } else if (c->mode == MODE_SENSOR) {
+        }
+        if (c->mode == MODE_SENSOR) {
             h->rows.kind = LUMX_AXIS_SENSOR;
             h->rows.points = lumx_malloc_array((size_t)rows * 6, sizeof(double));
             if (!h->rows.points) {
@@ -1992,7 +2026,7 @@ static int make_results(tr_ctx *c, lumx_trace_result **out, double seconds)
             }
             memcpy(h->rows.points, c->pts, (size_t)rows * 6 * sizeof(double));
             h->rows.npoints = rows;
-        } else {
+        } else if (c->mode == MODE_PIXEL) {
             h->rows.kind = LUMX_AXIS_PIXEL;
             h->rows.width = c->width;
             h->rows.height = c->height;

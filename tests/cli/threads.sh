@@ -66,6 +66,9 @@ same "trace V, sensors" V.lmx "$LUMX" trace -q --sensors "$R/grid.pts" --window 
     --samples 256 -o V.lmx "$R/room.mat" "$R/room.rad" "$R/window.rad"
 same "trace V, view" Vimg.lmx "$LUMX" trace -q --view "$R/room.vf" --res 24x18 --samples 8 \
     --window window -o Vimg.lmx "$R/room.mat" "$R/room.rad" "$R/window.rad"
+printf 'void glass pane_glass 0 0 3 0.76 0.76 0.76\npane_glass polygon pane 0 0 12 0.5 0 1 0.5 0 2 3.5 0 2 3.5 0 1\n' > pane.rad
+same "trace DC, sensors" DC.lmx "$LUMX" trace -q --sensors "$R/grid.pts" --window pane --sky 1 \
+    --samples 256 -o DC.lmx "$R/room.mat" "$R/room.rad" ../pane.rad "$R/outside.rad"
 
 # image and shade take the traced V of a view and a band
 if [ -s t1/Vimg.lmx ]; then

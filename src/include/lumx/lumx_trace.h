@@ -153,6 +153,13 @@ typedef struct lumx_trace_opts {
                              room; give no bounces with it */
     int nee;              /* 1: sample windows at every vertex with MIS; 0: blind (--no-nee) */
     int split;            /* rays per diffuse hit at the first bounce (D) [32] */
+    int sky;              /* V (sensors, pixels): two-phase daylight coefficients, the
+                             columns the sky patches of mf (ground first) instead of
+                             Klems bins.  The one window group is the portal: its
+                             polygons are the glazing as modelled (glass, trans; void
+                             for an open opening), sampled by next-event estimation
+                             with the sky beyond them; paths cross them and go on
+                             outside (ground, obstructions) to the sky */
     int mf;               /* D: Reinhart subdivision [1] */
     lumx_klems_sampling ksamp; /* D: direction sampling within a Klems bin */
     lumx_progress_fn progress; /* called from the calling thread, done/total rows x rounds */
