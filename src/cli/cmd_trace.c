@@ -251,7 +251,35 @@ static int view_ray(void *ud, uint32_t x, uint32_t y, double u, double v, double
     return lumx_view_ray(&vu->v, ix, iy, org, dir, NULL) ? 0 : 1;
 }
 
-/* lumx trace --sensors F --suns SUNS: the direct sun coefficients. */
+/* The view of --view (a .vf file or options) at the size of --res, reduced
+ * to the view's aspect (said, unless -q), as text for the header. */
+static int setup_view(cli_state *st, const char *view, const uint32_t res[2], view_ud *vu,
+                      char *vtext, size_t n)
+{
+    uint32_t w = res[0], h = res[1];
+    lumx_view_init(&vu->v);
+    vu->w = w;
+    vu->h = h;
+    int rc = view[0] == '-' ? lumx_view_parse(&vu->v, view, 1, "--view")
+                            : lumx_view_load(&vu->v, view, NULL, NULL, NULL);
+    double asp = 1;
+    if (rc >= 0)
+        rc = lumx_view_setup(&vu->v);
+    if (rc >= 0)
+        rc = lumx_view_resolution(&vu->v, &asp, &w, &h);
+    if (rc < 0)
+        return rc;
+    if ((w != res[0] || h != res[1]) && !st->quiet)
+        cli_error(st, "--res %ux%u gives %ux%u pixels: the view's aspect (height/width "
+                      "%.4g) with square pixels, as vwrays -x -y does",
+                  res[0], res[1], w, h, lumx_view_aspect(&vu->v));
+    vu->w = w;
+    vu->h = h;
+    lumx_view_format(&vu->v, vtext, n);
+    return 0;
+}
+
+/* lumx trace --sensors F --suns SUNS (or --view V): the direct sun coefficients. */
 static int trace_suns(cli_state *st, const trace_args *a, lumx_format f)
 {
     lumx_scene *sc = NULL;
@@ -264,14 +292,21 @@ static int trace_suns(cli_state *st, const trace_args *a, lumx_format f)
     int rc = lumx_scene_new(&sc);
     for (int k = 0; k < st->nops && rc == 0; k++)
         rc = lumx_scene_load(sc, st->ops[k], &st->opts);
-    if (rc == 0)
+    view_ud vu;
+    char vtext[1024] = "";
+    if (rc == 0 && a->sensors)
         rc = lumx_points_read(a->sensors, &pts, &npts, &st->opts);
+    else if (rc == 0)
+        rc = setup_view(st, a->view, a->res, &vu, vtext, sizeof vtext);
     int ret = 0;
     if (rc == 0 && (ret = cli_open_input(st, a->suns, &sun)) != 0)
         goto out;
+    unsigned disc = a->to.samples ? (unsigned)a->to.samples : 64;
     if (rc == 0) {
-        rc = lumx_trace_suns(&src, &ts, sc, pts, npts, &lumx_source_header(sun)->rows,
-                             a->to.samples ? (unsigned)a->to.samples : 64, &st->opts);
+        const lumx_axis *suns = &lumx_source_header(sun)->rows;
+        rc = a->sensors ? lumx_trace_suns(&src, &ts, sc, pts, npts, suns, disc, &st->opts)
+                        : lumx_trace_suns_pixels(&src, &ts, sc, vu.w, vu.h, vtext, view_ray, &vu,
+                                                 suns, disc, &st->opts);
         if (rc == LUMX_EARG) {
             char why[512];
             snprintf(why, sizeof why, "%s", lumx_errmsg());
@@ -287,10 +322,12 @@ static int trace_suns(cli_state *st, const trace_args *a, lumx_format f)
     ret = cli_emit(st, src, a->outp, f);
     if (ret == 0 && !st->quiet)
         fprintf(stderr,
-                "lumx trace: suns: %llu sensors x %llu suns, %u directions a disc, %.2f s, "
-                "%.3g rays; %llu sensor-suns lit, %llu of them in a penumbra\n",
-                (unsigned long long)ts.rows, (unsigned long long)ts.cols, ts.disc, ts.seconds,
-                (double)ts.rays, (unsigned long long)ts.lit, (unsigned long long)ts.partial);
+                "lumx trace: suns: %llu %s x %llu suns, %u directions a disc, %.2f s, "
+                "%.3g rays; %llu %s-suns lit, %llu of them in a penumbra\n",
+                (unsigned long long)ts.rows, a->sensors ? "sensors" : "pixels",
+                (unsigned long long)ts.cols, ts.disc, ts.seconds,
+                (double)ts.rays, (unsigned long long)ts.lit, a->sensors ? "sensor" : "pixel",
+                (unsigned long long)ts.partial);
 out:
     lumx_source_free(sun);
     lumx_scene_free(sc);
@@ -350,9 +387,10 @@ int cmd_trace(int argc, char **argv)
         goto out;
     }
     if (a.suns) {
-        if (mode != MODE_SENSORS || nwin || !outp || st.nops < 1 || resume || cli_mpi_wanted(0)) {
-            ret = cli_usage_error(&st, usage_trace, "--suns takes --sensors, -o OUT and scene "
-                                                    "files, no --window (and no MPI)");
+        if ((mode != MODE_SENSORS && mode != MODE_VIEW) || nwin || !outp || st.nops < 1 ||
+            resume || cli_mpi_wanted(0)) {
+            ret = cli_usage_error(&st, usage_trace, "--suns takes --sensors or --view, -o OUT "
+                                                    "and scene files, no --window (and no MPI)");
             goto out;
         }
         lumx_format f = LUMX_FMT_AUTO;
@@ -385,28 +423,10 @@ int cmd_trace(int argc, char **argv)
         rc = lumx_points_read(sensors, &pts, &npts, &st.opts);
     view_ud vu;
     char vtext[1024] = "";
-    if (rc == 0 && mode == MODE_VIEW) {
-        lumx_view_init(&vu.v);
-        if (view[0] == '-')
-            rc = lumx_view_parse(&vu.v, view, 1, "--view");
-        else
-            rc = lumx_view_load(&vu.v, view, NULL, NULL, NULL);
-        double asp = 1;
-        if (rc >= 0)
-            rc = lumx_view_setup(&vu.v);
-        if (rc >= 0)
-            rc = lumx_view_resolution(&vu.v, &asp, &resw, &resh);
-        if (rc >= 0 && (resw != a.res[0] || resh != a.res[1]) && !st.quiet)
-            cli_error(&st, "--res %ux%u gives %ux%u pixels: the view's aspect (height/width "
-                      "%.4g) with square pixels, as vwrays -x -y does",
-                      a.res[0], a.res[1], resw, resh, lumx_view_aspect(&vu.v));
-        if (rc >= 0) {
-            rc = 0;
-            vu.w = resw;
-            vu.h = resh;
-            lumx_view_format(&vu.v, vtext, sizeof vtext);
-        }
-    }
+    if (rc == 0 && mode == MODE_VIEW)
+        rc = setup_view(&st, view, a.res, &vu, vtext, sizeof vtext);
+    resw = vu.w;
+    resh = vu.h;
     if (rc < 0) {
         ret = cli_fail(&st, rc);
         goto out;

@@ -142,6 +142,11 @@ int tr_prim_hit(const tr_geom *g, const tr_prim *p, const double *o, const doubl
  * surface of geometric normal gn (Radiance's glass.c / normal.c). */
 int tr_mat_transparent(const sc_material *m);
 void tr_transmission(const sc_material *m, const double *d, const double *gn, double ts[3]);
+/* The diffuse reflectance of m for a ray of direction d meeting geometric
+ * normal gn, and the normal on the side the ray came from; 0 when m does
+ * not reflect diffusely (black, a light source, glass). */
+int tr_diffuse(const sc_material *m, const double *d, const double *gn, double rd[3],
+               double n[3]);
 
 /* ---- sampling ------------------------------------------------------------------------ */
 

@@ -284,6 +284,16 @@ void tr_transmission(const sc_material *m, const double *d, const double *gn, do
     memcpy(ts, b.ts, sizeof b.ts);
 }
 
+int tr_diffuse(const sc_material *m, const double *d, const double *gn, double rd[3],
+               double n[3])
+{
+    bsdf b;
+    bsdf_setup(&b, m, d, gn);
+    memcpy(rd, b.rd, sizeof b.rd);
+    memcpy(n, b.n, sizeof b.n);
+    return b.kind == BK_NORMAL && avg3(b.rd) > 0;
+}
+
 static int bsdf_has_smooth(const bsdf *b)
 {
     if (b->kind == BK_SENSOR)
@@ -1131,6 +1141,8 @@ static void sample_v(const tr_ctx *c, pstate *ps, uint64_t row, tr_smp *s)
             return;
         }
         const tr_prim *pr = &c->geom.prim[h.prim];
+        if (pr->group >= 0 && c->to.direct && !c->to.sky)
+            return; /* direct only: what is seen through the window stays three-phase */
         if (pr->group >= 0 && !c->to.sky) {
             double prop[3] = {-d[0], -d[1], -d[2]};
             add_window(c, ps, pr->group, prop, T);

@@ -9,8 +9,9 @@
 # pane in the way that it must see through;
 # against the unblackened scene the matrices differ.  Pixels: without
 # mirrors, --direct equals --bounces 1 (the surface a pixel sees is its
-# gathering vertex).  And the lighter checks: --direct with --bounces is a
-# usage error; the header says direct.
+# gathering vertex) except where the pixel sees the window itself (0).  And
+# the lighter checks: --direct with --bounces is a usage error; the header
+# says direct.
 set -u
 : "${LUMX:?}" "${SRCDIR:?}"
 work=$(mktemp -d "${TMPDIR:-/tmp}/lumx-direct.XXXXXX")
@@ -82,12 +83,24 @@ T --daylight --window window --bounces 0 --mf 1 --samples 512 -o d0.lmx \
 same "D_d = D of the black outside" dd.lmx db.lmx
 differ "D_d (the mirror wall)" dd.lmx d0.lmx
 
-# pixels, no mirror in view: --direct is --bounces 1
+# pixels, no mirror in view: --direct is --bounces 1, but for the pixels of
+# the window itself, which are 0 (what is seen through a window stays in
+# the three-phase term; C_ds of a picture leaves it too): every pixel's row
+# is the same bits, or 0 where --bounces 1 sees the window's own radiance (a
+# row sum above 0.05 a component; 96 of the 1080 pixels)
 T --view "$R/room.vf" --res 40x30 --samples 16 --window window --direct -o pd.lmx \
     "$R/room.mat" "$R/room.rad" "$R/window.rad"
 T --view "$R/room.vf" --res 40x30 --samples 16 --window window --bounces 1 -o p1.lmx \
     "$R/room.mat" "$R/room.rad" "$R/window.rad"
-same "pixels: --direct = --bounces 1" pd.lmx p1.lmx
+n=$((n + 1))
+"$LUMX" convert pd.lmx --to ascii pd.txt && "$LUMX" convert p1.lmx --to ascii p1.txt || fail "convert"
+sed '1,/^[[:space:]]*$/d' pd.txt > pd.v
+sed '1,/^[[:space:]]*$/d' p1.txt > p1.v
+paste pd.v p1.v | awk 'NF { h = NF / 2; same = 1; zero = 1; s = 0
+        for (i = 1; i <= h; i++) { if ($i != $(i + h)) same = 0; if ($i != 0) zero = 0; s += $(i + h) }
+        if (same) k++; else if (zero && s / 3 > 0.05) w++; else { bad++; if (bad < 3) print "pixel " NR - 1 " differs" } }
+    END { printf "pixels: %d the same, %d window pixels 0\n", k, w; exit bad || !(w > 10 && w < 200) || k + w != 1080 }' ||
+    fail "pixels: --direct is not --bounces 1 with the window pixels 0"
 
 # the header says so; with --bounces it is a usage error
 n=$((n + 1))

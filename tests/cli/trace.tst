@@ -51,7 +51,7 @@
 
 # direct sun coefficients (--suns; the values are checked against the analytic sun in suns_trace.sh)
 0 | sun (13 positions) | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX trace -q --sensors f.pts --suns s.lmx -o c.lmx w.rad && $LUMX info c.lmx
-2 | --suns takes --sensors, -o OUT and scene files, no --window | printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX trace --sensors f.pts --suns s.lmx --window w -o c.lmx x.rad
+2 | --suns takes --sensors or --view, -o OUT and scene files, no --window | printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX trace --sensors f.pts --suns s.lmx --window w -o c.lmx x.rad
 1 | not a sun axis with directions | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n' > f.pts && $LUMX sky -q -m 1 $FIX/ok-day.epw s.lmx && $LUMX trace --sensors f.pts --suns s.lmx -o c.lmx w.rad
 # same bytes for any thread count (no random numbers)
 0 | same | printf 'void plastic m 0 0 5 .5 .5 .5 0 0\nm polygon wall 0 0 12 0 0 0 4 0 0 4 0 1 0 0 1\n' > w.rad && printf '2 1 0.05 0 0 1\n1 2 0.05 0 0 1\n' > f.pts && $LUMX sky -q --suns $FIX/ok-day.epw s.lmx && $LUMX trace -q --threads 1 --sensors f.pts --suns s.lmx -o a.lmx w.rad && $LUMX trace -q --threads 2 --sensors f.pts --suns s.lmx -o b.lmx w.rad && $LUMX cmp --exact a.lmx b.lmx

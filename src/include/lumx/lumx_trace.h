@@ -240,6 +240,22 @@ LUMX_API
 LUMX_NODISCARD int lumx_trace_suns(lumx_source **out, lumx_trace_sun_stats *st,
                                    const lumx_scene *sc, const double *pts, uint64_t npts,
                                    const lumx_axis *suns, unsigned disc, const lumx_opts *o);
+/* The same for the pixels of a view (rays from `ray`, one through each
+ * pixel's centre, as lumx_trace_pixels): the first surface a pixel's ray
+ * meets is a sensor of its normal on the side seen, and its diffuse
+ * reflectance / pi makes the sun's irradiance there the radiance the pixel
+ * sees (per unit sun radiance).  What is seen through glazing is not
+ * followed (glazing counts only its own diffuse reflection, none for glass):
+ * it stays in the three-phase term, as in the direct-only V of
+ * lumx_trace_pixels with to->direct.  The sun's specular reflections are not
+ * included.  Rows a
+ * pixel axis (width x height, `view` stored), columns the suns. */
+LUMX_API
+LUMX_NODISCARD int lumx_trace_suns_pixels(lumx_source **out, lumx_trace_sun_stats *st,
+                                          const lumx_scene *sc, uint32_t width, uint32_t height,
+                                          const char *view, lumx_pixel_ray_fn ray, void *ray_ud,
+                                          const lumx_axis *suns, unsigned disc,
+                                          const lumx_opts *o);
 
 LUMX_API
 size_t lumx_trace_ngroups(const lumx_trace_result *r);
