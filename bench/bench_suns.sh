@@ -28,6 +28,24 @@ echo "sun matrix:"; t "$L" sky -q --suns "$WEA" suns.lmx
 echo "C_ds (64 rays a disc):"
 t "$L" trace --sensors "$R/grid.pts" --suns suns.lmx -o cds.lmx "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
 echo "C_ds . S_sun:"; t "$L" timestep cds.lmx suns.lmx -o direct.lmx
+# error against run time: C_ds has no noise, only the disc's resolution
+# (1/N of it seen or not); against a 1024-direction run, the annual
+# direct-sun irradiance per sensor (sum over the suns of C_ds x S_sun)
+echo "C_ds error against directions a disc (annual direct sun per sensor, against 1024):"
+"$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples 1024 -o cds1024.lmx \
+    "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
+ann() { "$L" timestep "$1" suns.lmx -o - | "$L" sum --over cols - --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $2 }'; }
+ann cds1024.lmx > a1024.txt
+for n in 4 16 64 256; do
+    t0=$(date +%s.%N)
+    "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples $n -o cds$n.lmx \
+        "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
+    t1=$(date +%s.%N)
+    ann cds$n.lmx > a$n.txt
+    paste a$n.txt a1024.txt | awk -v n=$n -v t="$(echo "$t0 $t1" | awk '{ print $2 - $1 }')" \
+        '$2 > 0 { d = $1 / $2 - 1; if (d < 0) d = -d; if (d > m) m = d; s += d; k++ }
+         END { printf "  %4d directions: %6.2f s, max rel error %.2e, mean %.2e\n", n, t, m, s / k }'
+done
 if command -v rcontrib > /dev/null && command -v gendaymtx > /dev/null && command -v oconv > /dev/null; then
     gendaymtx -n -D sunsD.rad -M sunsD.mod "$WEA" 2> /dev/null
     oconv "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad" sunsD.rad > s.oct
