@@ -743,13 +743,9 @@ static int fast_bin(const tr_group *gr, const double *d)
     return b->first[band] + j;
 }
 
-static void add_window(const tr_ctx *c, pstate *ps, int32_t g, const double *prop, const double *v)
+/* Add RGB v to column col of the batch's accumulator, marking it touched. */
+static void acc_add(pstate *ps, size_t col, const double *v)
 {
-    const tr_group *gr = &c->grp[g];
-    int bin = fast_bin(gr, prop);
-    if (bin < 0)
-        return;
-    size_t col = gr->col0 + (size_t)bin;
     if (!ps->mark[col]) {
         ps->mark[col] = 1;
         ps->touched[ps->ntouched++] = (uint32_t)col;
@@ -758,6 +754,15 @@ static void add_window(const tr_ctx *c, pstate *ps, int32_t g, const double *pro
     a[0] += v[0];
     a[1] += v[1];
     a[2] += v[2];
+}
+
+static void add_window(const tr_ctx *c, pstate *ps, int32_t g, const double *prop, const double *v)
+{
+    const tr_group *gr = &c->grp[g];
+    int bin = fast_bin(gr, prop);
+    if (bin < 0)
+        return;
+    acc_add(ps, gr->col0 + (size_t)bin, v);
 }
 
 /* Light escaping in direction d (D, DC): into its sky patch; with sources
@@ -771,15 +776,7 @@ static void sky_add(const tr_ctx *c, pstate *ps, const double *d, const double *
         if (!ok)
             return;
     }
-    uint64_t p = lumx_sky_patch(c->mf, d);
-    if (!ps->mark[p]) {
-        ps->mark[p] = 1;
-        ps->touched[ps->ntouched++] = (uint32_t)p;
-    }
-    double *a = ps->acc + 3 * p;
-    a[0] += T[0];
-    a[1] += T[1];
-    a[2] += T[2];
+    acc_add(ps, (size_t)lumx_sky_patch(c->mf, d), T);
 }
 
 /* Next-event estimation at vertex x with BSDF b and throughput T. */
