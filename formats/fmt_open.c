@@ -267,6 +267,7 @@ int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o)
         return rc0;
     }
     close(fd);
+    int slot = lumx_tmp_register(path); /* an interrupted spill leaves nothing */
     lumx_stream *ws;
     int rc = lumx_stream_open_write(&ws, path, 0);
     if (rc == 0) {
@@ -285,6 +286,7 @@ int lumx_spill(lumx_source **out, lumx_source *in, const lumx_opts *o)
             rc = lumx_lmx_open(&back, rs, o);
     }
     unlink(path); /* the open descriptor keeps the data until the source is freed */
+    lumx_tmp_unregister(slot);
     if (rc == 0) {
         free(back->name);
         back->name = lumx_strdup(in->name);

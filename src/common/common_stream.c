@@ -51,7 +51,7 @@ struct lumx_stream {
 static char tmp_paths[MAX_TMP][PATH_MAX];
 static _Atomic int tmp_used[MAX_TMP];
 
-static int tmp_register(const char *path)
+int lumx_tmp_register(const char *path)
 {
     if (strlen(path) >= PATH_MAX)
         return -1;
@@ -66,7 +66,7 @@ static int tmp_register(const char *path)
     return -1;
 }
 
-static void tmp_unregister(int slot)
+void lumx_tmp_unregister(int slot)
 {
     if (slot >= 0)
         atomic_store(&tmp_used[slot], 0);
@@ -355,7 +355,7 @@ int lumx_stream_open_write(lumx_stream **out, const char *path, unsigned flags)
             free(s->tmp);
             s->tmp = NULL;
         } else {
-            s->tmp_slot = tmp_register(s->tmp);
+            s->tmp_slot = lumx_tmp_register(s->tmp);
             mode_t um = umask(0);
             umask(um);
             if (fchmod(s->fd, 0666 & ~um) < 0)
@@ -367,7 +367,7 @@ int lumx_stream_open_write(lumx_stream **out, const char *path, unsigned flags)
             close(s->fd);
         if (s->tmp) {
             unlink(s->tmp);
-            tmp_unregister(s->tmp_slot);
+            lumx_tmp_unregister(s->tmp_slot);
         }
         stream_destroy(s);
         return rc;
@@ -769,7 +769,7 @@ int lumx_stream_commit(lumx_stream *s)
     if (s->tmp) {
         if (rename(s->tmp, s->path) < 0)
             return sys_fail(s, errno, "rename into place");
-        tmp_unregister(s->tmp_slot);
+        lumx_tmp_unregister(s->tmp_slot);
         s->tmp_slot = -1;
         free(s->tmp);
         s->tmp = NULL;
@@ -789,7 +789,7 @@ int lumx_stream_close(lumx_stream *s)
         /* an in-place output (device, fifo) cannot be taken back */
         if (s->tmp) {
             unlink(s->tmp);
-            tmp_unregister(s->tmp_slot);
+            lumx_tmp_unregister(s->tmp_slot);
         }
         /* stdout: what was produced goes out; the error was reported */
         if (s->fd == 1 && lumx_stream_flush(s) < 0) {

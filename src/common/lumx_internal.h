@@ -93,6 +93,12 @@ static inline int lumx_host_big_endian(void)
 /* Swap each `size`-byte word (4 or 8) of n words in place. */
 void lumx_bswap_words(void *p, size_t n, size_t size);
 
+/* A temporary file that a signal must not leave behind (common_stream.c's
+ * registry, emptied by lumx_stream_cleanup_signal): the slot, or -1 when
+ * the registry is full (the file is then not cleaned on a signal). */
+int lumx_tmp_register(const char *path);
+void lumx_tmp_unregister(int slot);
+
 /* Seconds on the monotonic clock, for timings and progress. */
 static inline double lumx_now_s(void)
 {

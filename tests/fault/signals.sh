@@ -5,6 +5,8 @@
 #    Radiance float and ascii; from a generator and from an input that stalls
 #    half-way): lumx dies of the signal, the temporary is gone, the previous
 #    file under the output name is untouched.
+#  - The same while a stream is spilled to --tmpdir (transpose of a fifo):
+#    no spill file is left there.
 #  - A "!command" input dies with lumx, and lumx does not wait on a command
 #    whose output it stopped reading (a parse error, or info reading only the
 #    header); such a command gets SIGPIPE back (lumx itself ignores it).
@@ -84,6 +86,33 @@ for sig in INT TERM HUP; do
         rm -f $o fifo
     done
 done
+
+# a stream spilled to a temporary (transpose needs random access): a signal
+# while the spill is being written leaves no spill file in --tmpdir
+mkdir spill
+for sig in INT TERM; do
+    rm -f fifo
+    mkfifo fifo
+    (head -c 500000 part.mtx && exec sleep 30) > fifo &
+    wpid=$!
+    echo previous > out.lmx
+    "$LUMX" transpose --tmpdir spill fifo -o out.lmx &
+    pid=$!
+    wait_for 'spill/lumx-spill-*' 10 || fail "spill SIG$sig: no spill file appeared"
+    sleep 0.2
+    kill -$sig $pid
+    checks=$((checks + 1))
+    wait "$pid"
+    st=$?
+    [ "$st" = $((128 + $(signum "$sig"))) ] || fail "spill SIG$sig: exit status $st"
+    [ -z "$(ls -A spill)" ] || fail "spill SIG$sig: left in --tmpdir: $(ls -A spill)"
+    [ "$(cat out.lmx)" = previous ] || fail "spill SIG$sig: the previous out.lmx was replaced"
+    kill $wpid 2> /dev/null
+    wait $wpid 2> /dev/null
+    wpid=
+    rm -f out.lmx fifo
+done
+rmdir spill
 
 # a "!command" input dies with lumx
 echo previous > out.lmx
