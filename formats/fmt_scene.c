@@ -16,10 +16,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "../src/common/lumx_internal.h"
 #include "fmt_scene.h"
+#include "lumx/lumx_bsdf.h"
 
 #define MAXWORD 1024           /* longest word (Radiance truncates at 128) */
 #define MAXSARGS 1024          /* string arguments per object */
@@ -31,11 +33,11 @@
 static const char *const type_names[SC_NSURF] = {"polygon", "sphere", "bubble",   "cylinder",
                                                  "tube",    "cone",   "cup",      "ring",
                                                  "source"};
-static const char *const mat_names[SM_NMAT] = {"plastic", "metal", "trans",
-                                               "glass",   "glow",  "light"};
+static const char *const mat_names[SM_NMAT] = {"plastic", "metal", "trans", "glass",
+                                               "glow",    "light", "BSDF"};
 #define SUPPORTED                                                                          \
     "supported: polygon ring sphere bubble cylinder tube cone cup source; plastic metal "  \
-    "trans glass glow light alias; !genbox and !xform"
+    "trans glass glow light BSDF alias; !genbox and !xform"
 
 const char *lumx_sc_type_name(sc_type t) { return t < SC_NSURF ? type_names[t] : "?"; }
 
@@ -322,10 +324,95 @@ static int check_surface(const lumx_scene *sc, const raw_obj *o, sc_type t, uint
     }
 }
 
+/* A number that is the whole word. */
+static int whole_number(const char *w, double *v)
+{
+    char *e;
+    errno = 0;
+    *v = strtod(w, &e);
+    return e != w && !*e && errno != ERANGE && isfinite(*v);
+}
+
+/* Radiance's BSDF material, "mod BSDF id 6 thick file ux uy uz funcfile 0 0":
+ * the arguments checked (a thin surface: thickness 0; the up vector as
+ * numbers; no function file) and the XML read.  A relative file name is
+ * looked up in the current directory (Radiance's RAYPATH "."), then beside
+ * the scene file that names it. */
+static int check_bsdf(const lumx_scene *sc, const raw_obj *o)
+{
+    if (o->nsargs < 6 || (o->nf != 0 && o->nf != 3 && o->nf != 6 && o->nf != 9))
+        return nargs_fail(sc, o, "6 string (thick file ux uy uz funcfile) and 0, 3, 6 or 9 real arguments");
+    if (o->nsargs > 6)
+        return obj_fail(sc, o, "transform arguments after the function file are not supported "
+                               "(lumx applies an !xform to the up vector itself)");
+    double th;
+    if (!whole_number(o->sargs[0], &th))
+        return obj_fail(sc, o, "thickness \"%s\": expected a number", o->sargs[0]);
+    if (th != 0)
+        return obj_fail(sc, o, "thickness %s: only 0 (a thin surface) is supported; lumx has no "
+                               "proxy geometry", o->sargs[0]);
+    double up[3];
+    for (int k = 0; k < 3; k++)
+        if (!whole_number(o->sargs[2 + k], &up[k]))
+            return obj_fail(sc, o, "up vector \"%s\": expected a number (variables of a function "
+                                   "file are not supported)", o->sargs[2 + k]);
+    if (!(dot3(up, up) > 0))
+        return obj_fail(sc, o, "zero up vector");
+    if (strcmp(o->sargs[5], "."))
+        return obj_fail(sc, o, "function file \"%s\": not supported (give '.')", o->sargs[5]);
+    for (uint32_t i = 0; i < o->nf; i++)
+        if (o->f[i] != 0)
+            return obj_fail(sc, o, "added diffuse reflection or transmission (real argument %u = "
+                                   "%g) is not supported: give 0 real arguments", i + 1, o->f[i]);
+    return 0;
+}
+
+static int load_bsdf(const lumx_scene *sc, const raw_obj *o, sc_material *m)
+{
+    for (int k = 0; k < 3; k++)
+        m->up[k] = strtod(o->sargs[2 + k], NULL);
+    const char *file = o->sargs[1];
+    char *alt = NULL;
+    const char *path = file;
+    if (file[0] != '/' && access(file, F_OK) != 0) {
+        const char *sf = fname(sc, o->file), *sl = strrchr(sf, '/');
+        if (sl) {
+            size_t nd = (size_t)(sl - sf) + 1;
+            alt = lumx_malloc(nd + strlen(file) + 1);
+            if (!alt)
+                return LUMX_ENOMEM;
+            memcpy(alt, sf, nd);
+            strcpy(alt + nd, file);
+            if (access(alt, F_OK) == 0)
+                path = alt;
+        }
+    }
+    struct stat sb;
+    int rc = 0;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode))
+        rc = lumx_fail(LUMX_EFORMAT, "%s: not a regular file", path);
+    else
+        rc = lumx_bsdf_read(&m->bsdf, path, 0, NULL);
+    if (rc < 0) {
+        rc = lumx_fail_prefix(rc, "%s: line %llu: BSDF \"%s\"%s%s%s", fname(sc, o->file),
+                              (unsigned long long)o->line, o->name, alt && path == file ? " (also looked for " : "",
+                              alt && path == file ? alt : "", alt && path == file ? ")" : "");
+        free(alt);
+        return rc;
+    }
+    free(alt);
+    const lumx_bsdf_data *d = m->bsdf->d[LUMX_BSDF_VISIBLE];
+    if (!d[0].present && !d[1].present && !d[2].present && !d[3].present)
+        return obj_fail(sc, o, "%s has no Visible data (the tracer uses the Visible blocks)", file);
+    return 0;
+}
+
 static int add_material(lumx_scene *sc, const raw_obj *o, sc_mtype t)
 {
-    static const int want[SM_NMAT] = {5, 5, 7, -1, 4, 3};
-    if (o->nsargs || (want[t] >= 0 && o->nf != (uint32_t)want[t]) ||
+    static const int want[SM_NMAT] = {5, 5, 7, -1, 4, 3, -1};
+    if (t == SM_BSDF)
+        LUMX_TRY(check_bsdf(sc, o));
+    else if (o->nsargs || (want[t] >= 0 && o->nf != (uint32_t)want[t]) ||
         (t == SM_GLASS && o->nf != 3 && o->nf != 4)) {
         char w[64];
         if (t == SM_GLASS)
@@ -353,8 +440,16 @@ static int add_material(lumx_scene *sc, const raw_obj *o, sc_mtype t)
     m->name = lumx_strdup(o->name);
     if (!m->name)
         return LUMX_ENOMEM;
-    m->na = (int)o->nf;
-    for (uint32_t i = 0; i < o->nf; i++)
+    if (t == SM_BSDF) {
+        int rc = load_bsdf(sc, o, m);
+        if (rc < 0) {
+            free(m->name);
+            lumx_bsdf_free(m->bsdf);
+            return rc;
+        }
+    }
+    m->na = t == SM_BSDF ? 0 : (int)o->nf; /* a BSDF's real arguments are all 0 */
+    for (int i = 0; i < m->na; i++)
         m->a[i] = o->f[i];
     if (t == SM_GLASS && o->nf == 3)
         m->a[3] = 1.52; /* Radiance's default index (glass.c RINDEX) */
@@ -1079,6 +1174,7 @@ static int xform_put(sink *k, const raw_obj *in)
         return LUMX_ENOMEM;
     }
     int rc = 0;
+    char upw[3][40], *sa[6];
     for (int a = 0; a < x->nxf && rc == 0; a++) {
         xfm *xf = &x->xf[a];
         raw_obj o = *in;
@@ -1139,6 +1235,22 @@ static int xform_put(sink *k, const raw_obj *in)
             }
         } else if (!strcmp(in->type, "glow") && in->nf == 4) {
             f[3] = in->f[3] * xf->sca;
+        } else if (!strcmp(in->type, "BSDF") && in->nsargs == 6) {
+            /* the up vector turns with the surfaces (Radiance's xform adds it
+             * as transform arguments; here it is applied) */
+            double u[3], v[3];
+            int num = 1;
+            for (int q = 0; q < 3; q++)
+                num &= whole_number(in->sargs[2 + q], &u[q]);
+            if (num) { /* else the scene refuses it with its position */
+                multv3(v, u, xf->m);
+                for (int q = 0; q < 3; q++)
+                    snprintf(upw[q], sizeof upw[q], "%.12g", v[q]);
+                memcpy(sa, in->sargs, sizeof sa);
+                for (int q = 0; q < 3; q++)
+                    sa[2 + q] = upw[q];
+                o.sargs = sa;
+            }
         }
         for (uint32_t i = 0; i < in->nf; i++)
             f[i] = r12(f[i]);
@@ -1537,8 +1649,10 @@ void lumx_scene_free(lumx_scene *s)
         free(s->obj[i].args);
     }
     free(s->obj);
-    for (size_t i = 0; i < s->nmat; i++)
+    for (size_t i = 0; i < s->nmat; i++) {
         free(s->mat[i].name);
+        lumx_bsdf_free(s->mat[i].bsdf);
+    }
     free(s->mat);
     for (size_t i = 0; i < s->nalias; i++)
         free(s->alias_name[i]);

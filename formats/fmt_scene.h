@@ -37,8 +37,11 @@ typedef enum sc_mtype {
     SM_GLASS,
     SM_GLOW,
     SM_LIGHT,
+    SM_BSDF, /* Klems BSDF from a WINDOW6 XML (Radiance's BSDF, thickness 0) */
     SM_NMAT
 } sc_mtype;
+
+struct lumx_bsdf;
 
 typedef struct sc_material {
     sc_mtype type;
@@ -47,6 +50,8 @@ typedef struct sc_material {
     int na;
     uint32_t file;
     uint64_t line;
+    struct lumx_bsdf *bsdf; /* SM_BSDF: the XML's Visible blocks (owned) */
+    double up[3];           /* SM_BSDF: the up vector (after xform) */
 } sc_material;
 
 /* An `#@rfluxmtx` directive in force for the surfaces after it in a file. */

@@ -148,6 +148,44 @@ void tr_transmission(const sc_material *m, const double *d, const double *gn, do
 int tr_diffuse(const sc_material *m, const double *d, const double *gn, double rd[3],
                double n[3]);
 
+/* ---- Klems BSDF surfaces (trace_klems.c) --------------------------------------------- */
+
+typedef struct tr_klems tr_klems;
+
+/* A BSDF surface met by a ray: its frame, the side the light leaves on (0
+ * the front, where the normal points; 1 the back), the outgoing bin and the
+ * weight of each lobe (0 transmission, 1 reflection). */
+typedef struct tr_kstate {
+    const tr_klems *k;
+    lumx_frame fr;
+    int side;
+    int o[2];
+    double w[2];
+} tr_kstate;
+
+/* The lobes of an SM_BSDF material (owned; tr_klems_free). */
+int tr_klems_new(tr_klems **out, const sc_material *m);
+void tr_klems_free(tr_klems *k);
+/* Set up for a ray of direction d meeting a surface of (front) normal gn;
+ * returns the total weight W (0: nothing leaves towards the ray). */
+double tr_klems_at(tr_kstate *st, const tr_klems *k, const double *gn, const double *d);
+/* A new ray direction (towards where the light comes from), the lobe chosen
+ * by weight; the path's weight is W.  0 if none. */
+int tr_klems_sample(const tr_kstate *st, double u0, double u1, double *nd);
+/* The same within one lobe (weight st->w[lobe]). */
+int tr_klems_sample_lobe(const tr_kstate *st, int lobe, double u0, double u1, double *nd);
+/* f |n.l| for light arriving from direction l (towards the light); the lobe
+ * it belongs to in *lobe (may be NULL).  The sampling density is this / W. */
+double tr_klems_eval(const tr_kstate *st, const double *l, int *lobe);
+/* A value f[o][i] of a lobe (0 when empty or a bin is -1), and the bin of a
+ * propagation direction p in a lobe's incident (in = 1) or outgoing basis. */
+double tr_klems_value(const tr_klems *k, int side, int lobe, int o, int i);
+int tr_klems_bin(const tr_klems *k, int side, int lobe, int in, const lumx_frame *fr,
+                 const double *p);
+/* One table per material of the scene, NULL but for SM_BSDF ones. */
+int tr_klems_tables(tr_klems ***out, const lumx_scene *sc);
+void tr_klems_tables_free(tr_klems **t, const lumx_scene *sc);
+
 /* ---- sampling ------------------------------------------------------------------------ */
 
 static inline uint64_t tr_mix(uint64_t x)

@@ -67,6 +67,7 @@ typedef struct tr_tri {
     double c[3]; /* centroid */
     double area;
     int32_t group;
+    int32_t mat; /* its polygon's material (DC: a BSDF portal is crossed by its lobes) */
 } tr_tri;
 
 typedef struct tr_group {
@@ -166,7 +167,7 @@ static int triangulate(const double *v, uint32_t nv, const double *n, tr_tri **t
 
 /* ---- runtime materials ----------------------------------------------------------------- */
 
-enum { BK_BLACK = 0, BK_NORMAL, BK_GLASS, BK_EMIT, BK_SENSOR };
+enum { BK_BLACK = 0, BK_NORMAL, BK_GLASS, BK_EMIT, BK_SENSOR, BK_KLEMS };
 
 typedef struct bsdf {
     int kind;
@@ -178,13 +179,15 @@ typedef struct bsdf {
     int rs_pure, ts_pure;
     double p[4]; /* lobe selection: rd, td, rs, ts */
     double u[3], w[3]; /* tangent frame for glossy sampling */
+    tr_kstate ks;      /* BK_KLEMS */
 } bsdf;
 
 static double avg3(const double *c) { return (c[0] + c[1] + c[2]) / 3; }
 
-/* Set up the BSDF of material m for a ray with direction d hitting geometric
- * normal gn. */
-static void bsdf_setup(bsdf *b, const sc_material *m, const double *d, const double *gn)
+/* Set up the BSDF of material m (its Klems lobes kl for a BSDF material)
+ * for a ray with direction d hitting geometric normal gn. */
+static void bsdf_setup(bsdf *b, const sc_material *m, const tr_klems *kl, const double *d,
+                       const double *gn)
 {
     memset(b, 0, sizeof *b);
     double dn = v_dot(d, gn);
@@ -201,6 +204,9 @@ static void bsdf_setup(bsdf *b, const sc_material *m, const double *d, const dou
     switch (m->type) {
     case SM_GLOW:
     case SM_LIGHT: b->kind = BK_EMIT; return;
+    case SM_BSDF:
+        b->kind = kl && tr_klems_at(&b->ks, kl, gn, d) > 0 ? BK_KLEMS : BK_BLACK;
+        return;
     case SM_GLASS: {
         /* glass.c: a thin pane, reflection and straight transmission */
         b->kind = BK_GLASS;
@@ -280,7 +286,7 @@ int tr_mat_transparent(const sc_material *m)
 void tr_transmission(const sc_material *m, const double *d, const double *gn, double ts[3])
 {
     bsdf b;
-    bsdf_setup(&b, m, d, gn);
+    bsdf_setup(&b, m, NULL, d, gn);
     memcpy(ts, b.ts, sizeof b.ts);
 }
 
@@ -288,7 +294,7 @@ int tr_diffuse(const sc_material *m, const double *d, const double *gn, double r
                double n[3])
 {
     bsdf b;
-    bsdf_setup(&b, m, d, gn);
+    bsdf_setup(&b, m, NULL, d, gn);
     memcpy(rd, b.rd, sizeof b.rd);
     memcpy(n, b.n, sizeof b.n);
     return b.kind == BK_NORMAL && avg3(b.rd) > 0;
@@ -296,7 +302,7 @@ int tr_diffuse(const sc_material *m, const double *d, const double *gn, double r
 
 static int bsdf_has_smooth(const bsdf *b)
 {
-    if (b->kind == BK_SENSOR)
+    if (b->kind == BK_SENSOR || b->kind == BK_KLEMS)
         return 1;
     if (b->kind != BK_NORMAL)
         return 0;
@@ -315,6 +321,12 @@ static void bsdf_eval(const bsdf *b, const double *l, double *fc, double *pdf)
             fc[0] = fc[1] = fc[2] = nl;
             *pdf = nl / M_PI;
         }
+        return;
+    }
+    if (b->kind == BK_KLEMS) {
+        double w = b->ks.w[0] + b->ks.w[1], f = tr_klems_eval(&b->ks, l, NULL);
+        fc[0] = fc[1] = fc[2] = f;
+        *pdf = f / w;
         return;
     }
     if (b->kind != BK_NORMAL)
@@ -378,6 +390,16 @@ static int bsdf_sample(const bsdf *b, const double *d, double u0, double u1, dou
         cos_hemi(b->n, u0, u1, nd);
         wt[0] = wt[1] = wt[2] = M_PI;
         *pdf = v_dot(nd, b->n) / M_PI;
+        return SMP_SMOOTH;
+    }
+    if (b->kind == BK_KLEMS) {
+        double fc[3];
+        if (!tr_klems_sample(&b->ks, u0, u1, nd))
+            return SMP_NONE;
+        bsdf_eval(b, nd, fc, pdf);
+        if (!(*pdf > 0))
+            return SMP_NONE; /* on a bin's edge */
+        wt[0] = wt[1] = wt[2] = b->ks.w[0] + b->ks.w[1];
         return SMP_SMOOTH;
     }
     if (b->kind != BK_NORMAL && b->kind != BK_GLASS)
@@ -483,6 +505,7 @@ struct tr_ctx {
     int mf;
     src_dir *src;
     size_t nsrc;
+    tr_klems **kl; /* per material: the lobes of BSDF materials */
     int any_source; /* the scene defines sources: only they are the sky */
     lumx_trace_opts to;
     int bounces, split;
@@ -513,6 +536,12 @@ struct tr_ctx {
 static const sc_material *mat_of(const tr_ctx *c, int32_t m)
 {
     return m >= 0 ? &c->sc->mat[m] : NULL;
+}
+
+/* The BSDF of material index m at a hit. */
+static void setup_at(const tr_ctx *c, bsdf *b, int32_t m, const double *d, const double *gn)
+{
+    bsdf_setup(b, mat_of(c, m), m >= 0 && c->kl ? c->kl[m] : NULL, d, gn);
 }
 
 /* ---- per-thread path state ---------------------------------------------------------------- */
@@ -707,7 +736,7 @@ static int shadow(const tr_ctx *c, pstate *ps, const double *o, const double *d,
         return 0;
     for (int i = 0; i < nh; i++) {
         bsdf b;
-        bsdf_setup(&b, mat_of(c, c->geom.prim[hits[i].prim].mat), d, hits[i].n);
+        setup_at(c, &b, c->geom.prim[hits[i].prim].mat, d, hits[i].n);
         for (int k = 0; k < 3; k++)
             att[k] *= b.ts[k];
     }
@@ -831,15 +860,31 @@ static void nee(const tr_ctx *c, pstate *ps, tr_smp *s, const double *x, uint32_
     if (!(pl > 0))
         return;
     double att[3];
-    /* V: up to the window; DC: through the portal and on to the sky */
-    if (!shadow(c, ps, x, dir, c->to.sky ? INFINITY : dist * (1 - 1e-9) - c->geom.eps, skip, att))
+    const tr_klems *pk = c->to.sky && c->kl && t->mat >= 0 ? c->kl[t->mat] : NULL;
+    /* V: up to the window; DC: through the portal and on to the sky (a BSDF
+     * portal: up to it, then on from it through its transmission) */
+    if (!shadow(c, ps, x, dir, c->to.sky && !pk ? INFINITY : dist * (1 - 1e-9) - c->geom.eps,
+                skip, att))
         return;
+    double sky_dir[3] = {dir[0], dir[1], dir[2]};
+    if (pk) {
+        tr_kstate ks;
+        double at[3], u2[2], att2[3];
+        tr_klems_at(&ks, pk, t->n, dir);
+        tr_smp_2d(s, u2);
+        v_madd(at, x, dist, dir);
+        if (ks.side != 0 || !tr_klems_sample_lobe(&ks, 0, u2[0], u2[1], sky_dir) ||
+            !shadow(c, ps, at, sky_dir, INFINITY, UINT32_MAX, att2))
+            return;
+        for (int k = 0; k < 3; k++)
+            att[k] *= att2[k] * ks.w[0];
+    }
     double w = c->to.nee ? pl * pl / (pl * pl + pb * pb) : 1;
     double v[3], prop[3] = {-dir[0], -dir[1], -dir[2]};
     for (int k = 0; k < 3; k++)
         v[k] = T[k] * fc[k] * att[k] * w / pl;
     if (c->to.sky)
-        sky_add(c, ps, dir, v);
+        sky_add(c, ps, sky_dir, v);
     else
         add_window(c, ps, t->group, prop, v);
 }
@@ -904,8 +949,8 @@ static void v_path(const tr_ctx *c, pstate *ps, tr_smp *s, double *x, uint32_t s
                    double *T, int depth)
 {
     int nspec = 0;
-    double mis_pb = 0;
-    int mis_ok = 0;
+    double mis_pb = 0, mis_pl = 0;
+    int mis_ok = 0, crossed = 0;
     ps->have_ref = 0;
     for (;;) {
         int smooth = bsdf_has_smooth(b), prepared = 0;
@@ -929,20 +974,58 @@ static void v_path(const tr_ctx *c, pstate *ps, tr_smp *s, double *x, uint32_t s
         if (kind == SMP_SMOOTH) {
             mis_pb = pb;
             mis_ok = c->to.nee && prepared;
+            crossed = 0;
         } else if (kind == SMP_DELTA) {
             mis_ok = 0; /* NEE could not have produced what follows */
         } else if (prepared) {
             ref_swap(ps); /* a null event: the reference stays the vertex before */
         }
         tr_hit h;
-        ps->rays++;
-        int hit = tr_intersect(&c->geom, x, nd, c->geom.eps, INFINITY, skip, &h);
-        const tr_prim *pr = hit ? &c->geom.prim[h.prim] : NULL;
+        const tr_prim *pr;
+        int hit;
+        const tr_klems *pk = NULL;
+        double W = 0;
+        tr_kstate ks;
+        for (;;) {
+            ps->rays++;
+            hit = tr_intersect(&c->geom, x, nd, c->geom.eps, INFINITY, skip, &h);
+            pr = hit ? &c->geom.prim[h.prim] : NULL;
+            pk = hit && c->to.sky && pr->group >= 0 && c->kl && pr->mat >= 0 ? c->kl[pr->mat]
+                                                                             : NULL;
+            if (!pk || !(v_dot(nd, h.n) < 0))
+                break;
+            /* DC: a BSDF portal met from the room.  Its transmission is what
+             * NEE's shadow rays cross (so the MIS weight against them, with
+             * the direction that reached it, applies if the sky is next);
+             * its reflection back in is a bounce like any other */
+            W = tr_klems_at(&ks, pk, h.n, nd);
+            double uc[2];
+            tr_smp_2d(s, uc);
+            if (!(W > 0))
+                return;
+            if (!(uc[0] * W < ks.w[0]))
+                break;
+            double d2[3];
+            if (!tr_klems_sample_lobe(&ks, 0, uc[0] * W / ks.w[0], uc[1], d2))
+                return;
+            if (!crossed) {
+                mis_pl = mis_ok && ps->have_ref ? nee_pdf(c, ps, nd) : 0;
+                crossed = 1;
+            }
+            for (int k = 0; k < 3; k++)
+                T[k] *= W;
+            if (++nspec > MAXSPEC)
+                return;
+            memcpy(x, h.p, 3 * sizeof(double));
+            memcpy(nd, d2, sizeof d2);
+            skip = h.prim;
+            pk = NULL;
+        }
         if (hit ? pr->group >= 0 && !c->to.sky : c->to.sky) {
             /* light leaving through a window (V), or reaching the sky (DC) */
             double w = 1;
             if (mis_ok && ps->have_ref) {
-                double pl = nee_pdf(c, ps, nd);
+                double pl = crossed ? mis_pl : nee_pdf(c, ps, nd);
                 w = mis_pb * mis_pb / (mis_pb * mis_pb + pl * pl);
             }
             double v[3] = {T[0] * w, T[1] * w, T[2] * w};
@@ -956,9 +1039,16 @@ static void v_path(const tr_ctx *c, pstate *ps, tr_smp *s, double *x, uint32_t s
         if (!hit)
             return;
         bsdf nb;
-        bsdf_setup(&nb, mat_of(c, pr->mat), nd, h.n);
+        setup_at(c, &nb, pr->mat, nd, h.n);
         if (nb.kind == BK_EMIT || nb.kind == BK_BLACK)
             return;
+        if (pk) {
+            /* the portal's reflection chosen (probability w_R / W): a bounce
+             * on that lobe alone */
+            nb.ks.w[0] = 0;
+            for (int k = 0; k < 3; k++)
+                T[k] *= W / ks.w[1];
+        }
         int ndepth = depth + (kind == SMP_SMOOTH ? 1 : 0);
         if ((bsdf_has_smooth(&nb) || c->to.direct) && ndepth > c->bounces &&
             !strip_beyond(c, &nb))
@@ -992,7 +1082,7 @@ static void d_path(const tr_ctx *c, pstate *ps, tr_smp *s, const double *o0, con
         }
         const tr_prim *pr = &c->geom.prim[h.prim];
         bsdf b;
-        bsdf_setup(&b, mat_of(c, pr->mat), d, h.n);
+        setup_at(c, &b, pr->mat, d, h.n);
         if (b.kind == BK_EMIT || b.kind == BK_BLACK)
             return;
         int smooth = bsdf_has_smooth(&b);
@@ -1145,7 +1235,7 @@ static void sample_v(const tr_ctx *c, pstate *ps, uint64_t row, tr_smp *s)
             add_window(c, ps, pr->group, prop, T);
             return;
         }
-        bsdf_setup(&b, mat_of(c, pr->mat), d, h.n);
+        setup_at(c, &b, pr->mat, d, h.n);
         if (b.kind == BK_EMIT || b.kind == BK_BLACK)
             return;
         double x[3] = {h.p[0], h.p[1], h.p[2]};
@@ -1454,6 +1544,7 @@ static void ctx_free(tr_ctx *c)
     free(c->grp);
     free(c->tri);
     free(c->src);
+    tr_klems_tables_free(c->kl, c->sc);
     free(c->x1);
     free(c->s2);
     free(c->r1);
@@ -1571,7 +1662,10 @@ static int setup_groups(tr_ctx *c, const lumx_window_spec *win, size_t nwin, int
             char what[256];
             snprintf(what, sizeof what, "%s: line %llu: \"%s\"", sc->files[o->file],
                      (unsigned long long)o->line, o->name);
+            size_t t0 = c->ntri;
             LUMX_TRY(triangulate(v, nv, pn, &c->tri, &c->ntri, &c->captri, (int32_t)g, what));
+            for (size_t t = t0; t < c->ntri; t++)
+                c->tri[t].mat = o->mat;
         }
         gr->ntri = c->ntri - gr->tri0;
         if (!gr->ntri)
@@ -1667,6 +1761,7 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
         return lumx_fail(LUMX_EARG, "--sky: one window group, the portals to the sky (%zu given; "
                                     "list several polygons in one --window)",
                          nwin);
+    LUMX_TRY(tr_klems_tables(&c->kl, sc));
     int32_t *group_of = lumx_malloc_array(sc->nobj ? sc->nobj : 1, sizeof(int32_t));
     if (!group_of)
         return LUMX_ENOMEM;

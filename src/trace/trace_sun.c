@@ -21,6 +21,17 @@
  * --direct leaves it there (V_d); glazing counts only its own diffuse
  * reflection (none for glass).  The sun's specular reflections are not
  * included.
+ *
+ * BSDF surfaces (Klems, from WINDOW6 XML) do not let shadow rays through:
+ * they scatter the sun into their Klems bins, as Radiance's BSDF material
+ * does for a source.  Each is covered by a fixed set of points (16 per disc
+ * direction in all, spread by area over every BSDF polygon, a scrambled
+ * (0,2) net), each lit by one direction of the disc: its sun (shadowed by
+ * what is outside, once per sun) times the BSDF between the sun's bin and
+ * the bin towards the sensor, times the geometry from the point to the
+ * sensor (shadowed by what is inside, once per sensor).  Deterministic too;
+ * the points resolve the bins' edges as the sensor sees them to about
+ * 1/sqrt(points).
  */
 #include <math.h>
 #include <stdio.h>
@@ -32,6 +43,17 @@
 
 #define SUN_R (0.2665 * M_PI / 180.) /* the disc's angular radius */
 #define MAXHITS 32
+
+typedef struct sun_panel {
+    const tr_klems *kl;
+    lumx_frame fr; /* Z = the polygon's normal, the BSDF's front */
+    uint32_t prim;
+} sun_panel;
+
+typedef struct sun_point {
+    double p[3];
+    uint32_t pan;
+} sun_point;
 
 typedef struct sun_ctx {
     tr_geom geom;
@@ -47,6 +69,16 @@ typedef struct sun_ctx {
     double (*off)[2]; /* the spiral, in units of SUN_R */
     float *out;       /* rows x suns x 3 */
     _Atomic uint64_t rays, lit, partial;
+    /* BSDF surfaces */
+    tr_klems **kl;    /* per material, NULL without BSDF materials */
+    size_t npan;      /* BSDF polygons */
+    sun_panel *pan;
+    size_t npp;       /* points on them */
+    sun_point *pp;
+    double pp_area;   /* area a point stands for */
+    float *sunvis;    /* suns x points x 3: transmission to the sun x |cos| at the point */
+    int16_t *sunbin;  /* suns x panels x [side][lobe]: the sun's incident bin (-1: none) */
+    int8_t *sunside;  /* suns x panels: the side the sun is on (0 front, 1 back) */
 } sun_ctx;
 
 static int keep_opaque_or_glass(const sc_object *o, size_t i, void *ud)
@@ -56,14 +88,14 @@ static int keep_opaque_or_glass(const sc_object *o, size_t i, void *ud)
     return o->mat >= 0; /* void surfaces are invisible */
 }
 
-/* Transmission along o + t d to infinity; 0 when something opaque is hit. */
-static int sun_ray(const sun_ctx *c, const double *o, const double *d, uint32_t skip,
+/* Transmission along o + t d, t < tmax; 0 when something opaque is hit. */
+static int seg_ray(const sun_ctx *c, const double *o, const double *d, double tmax, uint32_t skip,
                    double att[3])
 {
     tr_hit hits[MAXHITS];
     int nh;
     att[0] = att[1] = att[2] = 1;
-    if (tr_occluded(&c->geom, o, d, c->geom.eps, INFINITY, skip, hits, MAXHITS, &nh))
+    if (tr_occluded(&c->geom, o, d, c->geom.eps, tmax, skip, hits, MAXHITS, &nh))
         return 0;
     for (int i = 0; i < nh; i++) {
         double ts[3];
@@ -73,6 +105,122 @@ static int sun_ray(const sun_ctx *c, const double *o, const double *d, uint32_t 
             att[k] *= ts[k];
     }
     return att[0] + att[1] + att[2] > 0;
+}
+
+/* Transmission along o + t d to infinity. */
+static int sun_ray(const sun_ctx *c, const double *o, const double *d, uint32_t skip,
+                   double att[3])
+{
+    return seg_ray(c, o, d, INFINITY, skip, att);
+}
+
+/* Direction k of sun s's disc. */
+static void disc_dir(const sun_ctx *c, const double *s, unsigned k, double *d)
+{
+    double u[3], w[3], sr = sin(SUN_R);
+    tr_tangent_frame(s, u, w);
+    double a = c->off[k][0] * sr, b = c->off[k][1] * sr;
+    double z = sqrt(fmax(0, 1 - a * a - b * b));
+    for (int q = 0; q < 3; q++)
+        d[q] = z * s[q] + a * u[q] + b * w[q];
+}
+
+/* The suns at the points of the BSDF surfaces: sun j's side and incident
+ * bins for each panel, and at each point the transmission to one direction
+ * of its disc times |cos| there. */
+static int sun_points(void *arg, size_t j)
+{
+    sun_ctx *c = arg;
+    const double *s = c->sun + 3 * j;
+    double p_in[3] = {-s[0], -s[1], -s[2]};
+    uint64_t rays = 0;
+    for (size_t q = 0; q < c->npan; q++) {
+        const sun_panel *pn = &c->pan[q];
+        int16_t *b = c->sunbin + (j * c->npan + q) * 4;
+        c->sunside[j * c->npan + q] = v_dot(s, pn->fr.z) > 0 ? 0 : 1;
+        for (int side = 0; side < 2; side++)
+            for (int lobe = 0; lobe < 2; lobe++)
+                b[2 * side + lobe] = (int16_t)tr_klems_bin(pn->kl, side, lobe, 1, &pn->fr, p_in);
+    }
+    for (size_t k = 0; k < c->npp; k++) {
+        const sun_point *pt = &c->pp[k];
+        const sun_panel *pn = &c->pan[pt->pan];
+        float *v = c->sunvis + (j * c->npp + k) * 3;
+        v[0] = v[1] = v[2] = 0;
+        double d[3], att[3];
+        disc_dir(c, s, (unsigned)(k % c->disc), d);
+        /* the point's direction of the disc for the shadow (penumbrae); the
+         * incidence cosine the disc's mean, its centre's (to r^2/8): paired
+         * with one direction, the cosine's spread over the disc (r tan theta,
+         * 2.6 % at 80 deg) would not average out over the points */
+        double cn = v_dot(d, pn->fr.z), c0 = v_dot(s, pn->fr.z);
+        if ((cn > 0) != (c0 > 0) || cn == 0)
+            continue; /* this part of the disc is on the other side */
+        rays++;
+        if (!sun_ray(c, pt->p, d, pn->prim, att))
+            continue;
+        for (int q = 0; q < 3; q++)
+            v[q] = (float)(att[q] * fabs(c0));
+    }
+    c->rays += rays;
+    return 0;
+}
+
+/* A row's view of the BSDF points: per point the geometry to the sensor x
+ * (facing n) with what is between, g[3] (0: not seen), the side the sensor
+ * is on and the outgoing bins of that side's lobes. */
+typedef struct row_pt {
+    double g[3];
+    int8_t side;
+    int16_t o[2];
+} row_pt;
+
+static uint64_t row_points(const sun_ctx *c, const double *x, const double *n, uint32_t skip,
+                           row_pt *rp)
+{
+    uint64_t rays = 0;
+    for (size_t k = 0; k < c->npp; k++) {
+        const sun_point *pt = &c->pp[k];
+        const sun_panel *pn = &c->pan[pt->pan];
+        row_pt *r = &rp[k];
+        memset(r, 0, sizeof *r);
+        double w[3];
+        v_sub(w, pt->p, x);
+        double dist = v_norm(w);
+        double cs = v_dot(n, w), cy = v_dot(w, pn->fr.z);
+        if (!(dist > 0) || cs <= 0 || cy == 0)
+            continue;
+        rays++;
+        double att[3];
+        if (!seg_ray(c, x, w, dist * (1 - 1e-9) - c->geom.eps, skip, att))
+            continue;
+        r->side = cy < 0 ? 0 : 1; /* the sensor in front: the ray meets the front */
+        double p_out[3] = {-w[0], -w[1], -w[2]};
+        for (int lobe = 0; lobe < 2; lobe++)
+            r->o[lobe] = (int16_t)tr_klems_bin(pn->kl, r->side, lobe, 0, &pn->fr, p_out);
+        double gk = cs * fabs(cy) / (dist * dist) * c->pp_area;
+        for (int q = 0; q < 3; q++)
+            r->g[q] = gk * att[q];
+    }
+    return rays;
+}
+
+/* What the BSDF surfaces give a row under sun j (per unit sun radiance, before
+ * the solid angle of the disc). */
+static void row_bsdf_sun(const sun_ctx *c, const row_pt *rp, size_t j, double acc[3])
+{
+    for (size_t k = 0; k < c->npp; k++) {
+        const row_pt *r = &rp[k];
+        const float *v = c->sunvis + (j * c->npp + k) * 3;
+        if (!(r->g[1] > 0 || r->g[0] > 0 || r->g[2] > 0) || !(v[0] > 0 || v[1] > 0 || v[2] > 0))
+            continue;
+        uint32_t q = c->pp[k].pan;
+        int lobe = c->sunside[j * c->npan + q] == r->side ? 1 : 0;
+        int i = c->sunbin[(j * c->npan + q) * 4 + 2 * r->side + lobe];
+        double f = tr_klems_value(c->pan[q].kl, r->side, lobe, r->o[lobe], i);
+        for (int m = 0; m < 3; m++)
+            acc[m] += f * r->g[m] * v[m];
+    }
 }
 
 /* One sensor against every sun. */
@@ -88,42 +236,148 @@ static int sensor_row(void *arg, size_t i)
     }
     double sr = sin(SUN_R);
     uint64_t rays = 0, lit = 0, partial = 0;
+    uint32_t skip = c->skip ? c->skip[i] : UINT32_MAX;
+    row_pt *rp = NULL;
+    if (c->npp) {
+        rp = lumx_malloc_array(c->npp, sizeof *rp);
+        if (!rp)
+            return LUMX_ENOMEM;
+        rays += row_points(c, x, n, skip, rp);
+    }
     for (uint64_t j = 0; j < c->nsun; j++) {
         const double *s = c->sun + 3 * j;
         float *o = c->out + (i * c->nsun + j) * 3;
         o[0] = o[1] = o[2] = 0;
-        /* the whole disc behind the sensor: nothing to add */
-        if (v_dot(n, s) <= -sr)
-            continue;
-        double u[3], w[3], acc[3] = {0, 0, 0};
-        tr_tangent_frame(s, u, w);
+        double acc[3] = {0, 0, 0}, bacc[3] = {0, 0, 0};
+        if (rp)
+            row_bsdf_sun(c, rp, j, bacc);
         unsigned seen = 0;
-        for (unsigned k = 0; k < c->disc; k++) {
-            double a = c->off[k][0] * sr, b = c->off[k][1] * sr, d[3];
-            double z = sqrt(fmax(0, 1 - a * a - b * b));
-            for (int q = 0; q < 3; q++)
-                d[q] = z * s[q] + a * u[q] + b * w[q];
+        /* the whole disc behind the sensor: no direct sun */
+        for (unsigned k = 0; v_dot(n, s) > -sr && k < c->disc; k++) {
+            double d[3];
+            disc_dir(c, s, k, d);
             double cn = v_dot(n, d);
             if (cn <= 0)
                 continue;
             rays++;
             double att[3];
-            if (!sun_ray(c, x, d, c->skip ? c->skip[i] : UINT32_MAX, att))
+            if (!sun_ray(c, x, d, skip, att))
                 continue;
             seen++;
             for (int q = 0; q < 3; q++)
                 acc[q] += att[q] * cn;
         }
-        if (seen) {
+        int bl = bacc[0] > 0 || bacc[1] > 0 || bacc[2] > 0;
+        if (seen || bl) {
             lit++;
-            partial += seen < c->disc;
+            partial += seen && seen < c->disc;
         }
         for (int q = 0; q < 3; q++)
-            o[q] = (float)(omega * acc[q] / c->disc * (f ? f[q] : 1));
+            o[q] = (float)(omega * (acc[q] / c->disc + bacc[q]) * (f ? f[q] : 1));
     }
+    free(rp);
     c->rays += rays;
     c->lit += lit;
     c->partial += partial;
+    return 0;
+}
+
+/* The BSDF polygons and the points on them (16 per disc direction, at most
+ * 65536, by area); the suns at them. */
+static int panels_setup(sun_ctx *c, const lumx_opts *o)
+{
+    const lumx_scene *sc = c->sc;
+    LUMX_TRY(tr_klems_tables(&c->kl, sc));
+    if (!c->kl)
+        return 0;
+    double area = 0;
+    for (size_t i = 0; i < c->geom.nprim; i++) {
+        const tr_prim *pr = &c->geom.prim[i];
+        if (pr->mat < 0 || !c->kl[pr->mat])
+            continue;
+        const sc_object *ob = &sc->obj[pr->obj];
+        if (pr->type != SC_POLYGON || !(pr->flags & TP_CONVEX))
+            return lumx_fail(LUMX_EARG, "%s: line %llu: --suns: BSDF surface \"%s\" is not a "
+                                        "convex polygon (the sun is spread over BSDF polygons only)",
+                             sc->files[ob->file], (unsigned long long)ob->line, ob->name);
+        c->npan++;
+        area += pr->area;
+    }
+    if (!c->npan)
+        return 0;
+    c->npp = c->disc >= 4096 ? 65536 : 16 * (size_t)c->disc;
+    c->pp_area = area / (double)c->npp;
+    LUMX_TRY(lumx_budget_check(c->nsun * c->npp * 3 * sizeof(float), o, "trace --suns",
+                               "the suns at the points of the BSDF surfaces"));
+    c->pan = lumx_calloc(c->npan, sizeof *c->pan);
+    c->pp = lumx_malloc_array(c->npp, sizeof *c->pp);
+    c->sunvis = lumx_malloc_array(c->nsun * c->npp * 3, sizeof(float));
+    c->sunbin = lumx_malloc_array(c->nsun * c->npan * 4, sizeof(int16_t));
+    c->sunside = lumx_malloc_array(c->nsun * c->npan, sizeof(int8_t));
+    double *cdf = lumx_malloc_array(c->npan, sizeof(double));
+    if (!c->pan || !c->pp || !c->sunvis || !c->sunbin || !c->sunside || !cdf) {
+        free(cdf);
+        return LUMX_ENOMEM;
+    }
+    size_t q = 0;
+    double run = 0;
+    for (size_t i = 0; i < c->geom.nprim; i++) {
+        const tr_prim *pr = &c->geom.prim[i];
+        if (pr->mat < 0 || !c->kl[pr->mat])
+            continue;
+        sun_panel *pn = &c->pan[q];
+        pn->kl = c->kl[pr->mat];
+        pn->prim = (uint32_t)i;
+        if (lumx_frame_make(&pn->fr, pr->n, sc->mat[pr->mat].up) < 0) {
+            const sc_object *ob = &sc->obj[pr->obj];
+            free(cdf);
+            return lumx_fail(LUMX_EARG, "%s: line %llu: BSDF surface \"%s\": its material's up "
+                                        "vector is along its normal",
+                             sc->files[ob->file], (unsigned long long)ob->line, ob->name);
+        }
+        run += pr->area;
+        cdf[q++] = run / area;
+    }
+    cdf[c->npan - 1] = 1;
+    for (size_t k = 0; k < c->npp; k++) {
+        double u[2];
+        tr_net_2d(0x5b5df, (uint32_t)k, u);
+        size_t lo = 0;
+        while (lo + 1 < c->npan && u[0] >= cdf[lo])
+            lo++;
+        double c0 = lo ? cdf[lo - 1] : 0;
+        double t = cdf[lo] > c0 ? fmin(fmax((u[0] - c0) / (cdf[lo] - c0), 0), 0.99999999999) : 0.5;
+        const tr_prim *pr = &c->geom.prim[c->pan[lo].prim];
+        const double *v = c->geom.vert + 3 * (size_t)pr->v0;
+        /* a fan triangle by area, then a uniform point in it */
+        double tot = 0, ta[3], acc = 0;
+        for (uint32_t f = 1; f + 1 < pr->nv; f++) {
+            double e1[3], e2[3];
+            v_sub(e1, v + 3 * f, v);
+            v_sub(e2, v + 3 * (f + 1), v);
+            v_cross(ta, e1, e2);
+            tot += sqrt(v_dot(ta, ta));
+        }
+        uint32_t f = 1;
+        double fa = 0;
+        for (f = 1; f + 1 < pr->nv; f++) {
+            double e1[3], e2[3];
+            v_sub(e1, v + 3 * f, v);
+            v_sub(e2, v + 3 * (f + 1), v);
+            v_cross(ta, e1, e2);
+            fa = sqrt(v_dot(ta, ta));
+            if (t * tot < acc + fa || f + 2 == pr->nv)
+                break;
+            acc += fa;
+        }
+        double w = fa > 0 ? fmin(fmax((t * tot - acc) / fa, 0), 1) : 0.5;
+        double su = sqrt(w), b1 = (1 - su), b2 = u[1] * su;
+        sun_point *pt = &c->pp[k];
+        for (int m = 0; m < 3; m++)
+            pt->p[m] = b1 * v[m] + b2 * v[3 * f + m] + (1 - b1 - b2) * v[3 * (f + 1) + m];
+        pt->pan = (uint32_t)lo;
+    }
+    free(cdf);
     return 0;
 }
 
@@ -176,6 +430,8 @@ static int sun_begin(sun_ctx *c, const lumx_scene *sc, const lumx_axis *suns, un
         if (tr_mat_transparent(pr->mat >= 0 ? &sc->mat[pr->mat] : NULL))
             pr->flags |= TP_TRANSP;
     }
+    if (rc == 0)
+        rc = panels_setup(c, o);
     return rc;
 }
 
@@ -187,6 +443,8 @@ static int sun_finish(sun_ctx *c, lumx_source **out, lumx_trace_sun_stats *st, u
     lumx_pool *pool = NULL;
     unsigned threads = lumx_opts_threads(o);
     int rc = lumx_pool_new(&pool, threads > 1 ? threads - 1 : 0);
+    if (rc == 0 && c->npp)
+        rc = lumx_pool_for(pool, (size_t)c->nsun, sun_points, c);
     if (rc == 0)
         rc = lumx_pool_for(pool, (size_t)nrows, sensor_row, c);
     lumx_pool_free(pool);
@@ -230,6 +488,12 @@ static void sun_end(sun_ctx *c)
     free(c->skip);
     free(c->off);
     free(c->out);
+    tr_klems_tables_free(c->kl, c->sc);
+    free(c->pan);
+    free(c->pp);
+    free(c->sunvis);
+    free(c->sunbin);
+    free(c->sunside);
 }
 
 int lumx_trace_suns(lumx_source **out, lumx_trace_sun_stats *st, const lumx_scene *sc,

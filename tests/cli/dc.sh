@@ -7,9 +7,13 @@
 #    (lumx bsdf --glazing 0.7): the sensors' row sums, the irradiance under a
 #    uniform sky, within 4 standard errors of the two Monte Carlo estimates
 #    (each trace's own, from its header: 0.2-0.9 % a row at 16384 samples a
-#    sensor; measured |z| <= 2.7) and within 3 % (what the Klems T's bin
-#    averages of the pane's angular transmittance may add: DC comes out 0.5 %
-#    lower on average; measured -2.1 .. +1.2 %);
+#    sensor; measured |z| <= 2.7) and within 3 % (what the three-phase split
+#    leaves out here: D is traced without the building, whose shadow on the
+#    ground DC sees, and V's window does not reflect the room back as the
+#    pane does: DC comes out 0.5 % lower on average; measured -2.1 .. +1.2 %.
+#    The Klems bins' average of the pane's angular transmission is a small
+#    part: DC through the glass and through the pane's own BSDF differ by
+#    0.1 % on average at 262144 samples, tests/cli/bsdf_trace.sh);
 #  - a sensor above the roof sees the open sky: its row sums to pi (the
 #    irradiance of a unit sky) within 1e-6, and it is 0 in V (no window);
 #  - its columns are the sky patches of the MF asked for, ground first;

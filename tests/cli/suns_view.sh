@@ -14,6 +14,8 @@
 #    that also reflects diffusely: the centre pixel counts nothing (what is
 #    beyond the glazing stays three-phase; the pane's room side, the side
 #    seen, gets no sun);
+#  - the same with the pane a Klems BSDF (its XML from lumx bsdf --glazing),
+#    which spreads the sun into its bins;
 #  - the rows are the view's pixels, the columns the suns;
 #  - the five-phase product runs on such a picture (V, V_d of the view).
 set -u
@@ -53,6 +55,28 @@ paste a.v b.v | awk 'NF {
             if (a - b > 1e-6 * (a + b) + 1e-30 || b - a > 1e-6 * (a + b) + 1e-30) { bad++; if (bad < 4) print "sun " i ": " a " vs " b } } }
     END { printf "centre pixel against 0.2/pi x the sensor: %d values lit, %d off\n", lit, bad; exit bad || lit < 100 }' ||
     fail "the centre pixel is not 0.2/pi x the sensor at the point it sees"
+
+# the same through the pane as a Klems BSDF (the sun spread into its bins)
+n=$((n + 1))
+"$L" bsdf -q --glazing 0.7 --xml pane.xml tp.lmx &&
+    { echo 'void BSDF pane_glass 6 0 pane.xml 0 0 1 . 0 0'; sed -n '/^pane_glass polygon/,$p' glass.rad; } > bsdf.rad &&
+    grep -q '^pane_glass polygon pane$' bsdf.rad || fail "making the BSDF pane"
+B="$R/room.mat $R/room.rad bsdf.rad $R/outside.rad"
+if "$L" trace -q --sensors p.pts --suns s.lmx --samples 16 -o sensorb.lmx $B &&
+    "$L" trace -q --view '-vtv -vp 2 3 2.4 -vd 0 0 -1 -vu 0 1 0 -vh 60 -vv 60' --res 9x9 \
+        --suns s.lmx --samples 16 -o downb.lmx $B &&
+    "$L" slice --rows 40 downb.lmx --to ascii -o pxb.txt && "$L" convert sensorb.lmx --to ascii pxb0.txt; then
+    sed '1,/^[[:space:]]*$/d' pxb.txt > a.v
+    sed '1,/^[[:space:]]*$/d' pxb0.txt > b.v
+    paste a.v b.v | awk 'NF {
+            h = NF / 2; for (i = 1; i <= h; i++) { a = $i; b = $(i + h) * 0.2 / atan2(0, -1)
+                if (b > 0) lit++
+                if (a - b > 1e-6 * (a + b) + 1e-30 || b - a > 1e-6 * (a + b) + 1e-30) bad++ } }
+        END { printf "through a BSDF pane: %d values lit, %d off\n", lit, bad; exit bad || lit < 100 }' ||
+        fail "through a BSDF pane, the centre pixel is not 0.2/pi x the sensor at the point it sees"
+else
+    fail "C_ds of the sensor and the view through a BSDF pane"
+fi
 
 # also a pane of trans that reflects diffusely (0.4) and transmits straight
 sed 's/^void glass pane_glass$/void trans pane_glass/; s/^3 \([0-9.]*\) .*$/7 0.8 0.8 0.8 0 0 0.5 1/' glass.rad > trans.rad

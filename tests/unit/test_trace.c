@@ -153,6 +153,94 @@ static void test_genbox(void **state)
     lumx_scene_free(s);
 }
 
+/* A BSDF material: the XML read at load time; an !xform turns its up
+ * vector with the surfaces; the tracer's lobes are the XML's blocks in the
+ * frame of the surface (a pane's T lobe of an outgoing bin sums to that
+ * bin's row of T, its transmission; the back side's T by reciprocity when
+ * the XML has no Transmission Back). */
+static void test_bsdf_material(void **state)
+{
+    (void)state;
+    lumx_glazing g;
+    assert_ok(lumx_glazing_init(&g, 0.7, 1.52));
+    lumx_bsdf *bs;
+    assert_ok(lumx_glazing_bsdf(&bs, &g, LUMX_KLEMS_QUARTER));
+    char xml[512]; /* tmp_path's buffer is reused */
+    snprintf(xml, sizeof xml, "%s", tmp_path("bpane.xml"));
+    lumx_stream *st;
+    assert_ok(lumx_stream_open_write(&st, xml, 0));
+    assert_ok(lumx_bsdf_write_xml(bs, st));
+    assert_ok(lumx_stream_commit(st));
+    lumx_stream_close(st);
+    char sub[1024];
+    snprintf(sub, sizeof sub, "void BSDF b 6 0 %s 0 0 1 . 0 0\nb polygon p 0 0 12 0 0 0 1 0 0 1 0 1 0 0 1\n", xml);
+    const char *path = tmp_path("bsub.rad");
+    write_file(path, sub, strlen(sub));
+    char text[2048];
+    snprintf(text, sizeof text, "!xform -rx 90 %s\n", path);
+    lumx_scene *s = load(text);
+    assert_int_equal(s->nmat, 1);
+    assert_int_equal(s->mat[0].type, SM_BSDF);
+    /* (0,0,1) turned 90 degrees about x: (0,-1,0) to the %.12g of xform */
+    assert_near(s->mat[0].up[0], 0, 0, 1e-12);
+    assert_near(s->mat[0].up[1], -1, 0, 1e-12);
+    assert_near(s->mat[0].up[2], 0, 0, 1e-12);
+    lumx_scene_free(s);
+    snprintf(text, sizeof text, "void BSDF b 6 0 %s 0 0 1 . 0 0\n", xml);
+    s = load(text);
+    tr_klems *k;
+    assert_ok(tr_klems_new(&k, &s->mat[0]));
+    /* a ray from the front (+y side of a surface of normal +y, up +z) along
+     * -y: light leaving to the front, straight along +y: bin 0 */
+    double n[3] = {0, 1, 0}, d[3] = {0, -1, 0};
+    tr_kstate ks;
+    double w = tr_klems_at(&ks, k, n, d);
+    assert_int_equal(ks.side, 0);
+    assert_int_equal(ks.o[0], 0);
+    /* w[0] = sum_i f[0][i] Lambda_i: the pane's tau averaged over bin 0, as
+     * stored in float (2^-24 a value, one bin on the diagonal) */
+    const lumx_klems_basis *qb = lumx_klems_std(LUMX_KLEMS_QUARTER);
+    double t0 = bs->d[0][LUMX_BSDF_TRANS_FRONT].v[0] * lumx_klems_lambda(qb, 0);
+    assert_near(ks.w[0], t0, 0x1p-23, 0);
+    assert_true(ks.w[1] > 0 && w > ks.w[0]);
+    /* a sampled transmission continues straight through: the ray goes on
+     * along d, within bin 0's cap (theta < 9 deg) */
+    double nd[3];
+    assert_true(tr_klems_sample_lobe(&ks, 0, 0.3, 0.7, nd));
+    assert_true(nd[1] < -cos(9 * M_PI / 180));
+    /* and reflection turns it back to the front */
+    assert_true(tr_klems_sample_lobe(&ks, 1, 0.3, 0.7, nd));
+    assert_true(nd[1] > cos(9 * M_PI / 180));
+    /* the density of what is sampled is f |cos| / W */
+    int lobe;
+    double f = tr_klems_eval(&ks, nd, &lobe);
+    assert_int_equal(lobe, 1);
+    assert_true(f > 0);
+    tr_klems_free(k);
+    lumx_scene_free(s);
+    /* only "Transmission Front", values that say where they are: the back
+     * side's T is the path reversed, f'[o][i] = f[rot i][rot o] (exact) */
+    lumx_bsdf_data *tf = &bs->d[0][LUMX_BSDF_TRANS_FRONT];
+    int nb = tf->in.n;
+    for (int o = 0; o < nb; o++)
+        for (int i = 0; i < nb; i++)
+            tf->v[o * nb + i] = (float)(o * 100 + i);
+    bs->d[0][LUMX_BSDF_TRANS_BACK].present = 0;
+    sc_material m = {.type = SM_BSDF, .bsdf = bs, .up = {0, 0, 1}};
+    assert_ok(tr_klems_new(&k, &m));
+    int bad = 0;
+    for (int o = 0; o < nb; o++)
+        for (int i = 0; i < nb; i++) {
+            bad += tr_klems_value(k, 0, 0, o, i) != o * 100 + i;
+            bad += tr_klems_value(k, 1, 0, o, i) !=
+                   lumx_klems_rotate180(qb, i) * 100 + lumx_klems_rotate180(qb, o);
+        }
+    assert_int_equal(bad, 0);
+    assert_true(lumx_klems_rotate180(qb, 1) != 1); /* the check can tell */
+    tr_klems_free(k);
+    lumx_bsdf_free(bs);
+}
+
 static void test_xform(void **state)
 {
     (void)state;
@@ -789,6 +877,7 @@ int main(void)
         cmocka_unit_test(test_parse_errors),
         cmocka_unit_test(test_genbox),
         cmocka_unit_test(test_xform),
+        cmocka_unit_test(test_bsdf_material),
         cmocka_unit_test(test_directive_and_points),
         cmocka_unit_test(test_geometry),
         cmocka_unit_test(test_direct_vs_lambert),

@@ -156,8 +156,9 @@ typedef struct lumx_trace_opts {
     int sky;              /* V (sensors, pixels): two-phase daylight coefficients, the
                              columns the sky patches of mf (ground first) instead of
                              Klems bins.  The one window group is the portal: its
-                             polygons are the glazing as modelled (glass, trans; void
-                             for an open opening), sampled by next-event estimation
+                             polygons are the glazing as modelled (glass, trans, a
+                             Klems BSDF; void for an open opening), sampled by
+                             next-event estimation
                              with the sky beyond them; paths cross them and go on
                              outside (ground, obstructions) to the sky */
     int mf;               /* D: Reinhart subdivision [1] */
@@ -225,8 +226,11 @@ LUMX_NODISCARD int lumx_trace_pixels(lumx_trace_result **out, const lumx_scene *
  * transmission x max(0, n.d), a direction counting only when nothing opaque
  * is in the way: light passes glass and pure specular trans (their angular
  * transmission, as Radiance's shadow rays), nothing else, and nothing is
- * reflected.  So C_ds . S_sun is the direct-sun irradiance (RGB), penumbrae
- * resolved to 1/disc.  Deterministic: no random numbers; the same bytes for
+ * reflected; plus the sun a BSDF surface (Klems, SM_BSDF) spreads into its
+ * bins towards the sensor (over a fixed net of 16 x disc points on the BSDF
+ * polygons, at most 65536; BSDF surfaces must be convex polygons).  So
+ * C_ds . S_sun is the direct-sun irradiance (RGB), penumbrae resolved to
+ * 1/disc.  Deterministic: no random numbers; the same bytes for
  * any thread count (o->threads). */
 typedef struct lumx_trace_sun_stats {
     uint64_t rows, cols;
