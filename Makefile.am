@@ -374,7 +374,8 @@ tests_unit_test_trace_ref_SOURCES = tests/unit/test_trace_ref.c tests/unit/testu
 tests_unit_test_trace_ref_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_trace_ref_LDADD = $(UNIT_LDADD)
 cli_tests += tests/cli/trace.tst tests/cli/suns_trace.sh tests/cli/suns_view.sh \
-	tests/cli/direct.sh tests/cli/dc.sh tests/cli/dc_ref.sh tests/cli/bsdf_trace.sh
+	tests/cli/direct.sh tests/cli/dc.sh tests/cli/dc_ref.sh tests/cli/bsdf_trace.sh \
+	tests/cli/bsdf_ref.sh
 EXTRA_DIST += bench/bench_trace.sh bench/trace_err.c
 if ENABLE_FUZZING
 noinst_PROGRAMS += tests/fuzz/fuzz_scene
