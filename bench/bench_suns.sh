@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 # Benchmark of the direct sun (issue 16): C_ds for the 15 workplane sensors
 # of examples/room with clear glass in its window, one sun per lit hour of a
-# year (lumx sky --suns), and the product C_ds . S_sun.  Weather: Oakland's
+# year (lumx sky --suns), and the product C_ds . S_sun; then through a Klems
+# BSDF window, error against run time.  Weather: Oakland's
 # WEA in ../shared/ when present, else a clear-sky year lumx makes.
 #   bench/bench_suns.sh [path/to/lumx]
 # Where Radiance is on PATH (rcontrib, gendaymtx, oconv; RAYPATH set), also
@@ -45,6 +46,26 @@ for n in 4 16 64 256; do
     paste a$n.txt a1024.txt | awk -v n=$n -v t="$(echo "$t0 $t1" | awk '{ print $2 - $1 }')" \
         '$2 > 0 { d = $1 / $2 - 1; if (d < 0) d = -d; if (d > m) m = d; s += d; k++ }
          END { printf "  %4d directions: %6.2f s, max rel error %.2e, mean %.2e\n", n, t, m, s / k }'
+done
+# through a BSDF window (../shared's venetian blind, else lumx's clear pane
+# as a Klems BSDF): the sun spread into the bins over a net of 16 points a
+# disc direction on the window, against 1024 directions (16384 points)
+X=$here/../../shared/data/frads/blinds30.xml
+[ -f "$X" ] || { "$L" bsdf -q --glazing 0.7 --xml pane.xml tpane.lmx; X=$W/pane.xml; }
+printf 'void BSDF sh 6 0 %s 0 0 1 . 0 0\nsh polygon pane 0 0 12  0.5 0 1   0.5 0 2   3.5 0 2   3.5 0 1\n' "$X" > bsdfwin.rad
+echo "C_ds through the BSDF $(basename "$X") (annual direct sun per sensor, against 1024 directions):"
+"$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples 1024 -o cdsb1024.lmx \
+    "$R/room.mat" "$R/room.rad" bsdfwin.rad "$R/outside.rad"
+ann cdsb1024.lmx > b1024.txt
+for n in 4 16 64 256; do
+    t0=$(date +%s.%N)
+    "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples $n -o cdsb$n.lmx \
+        "$R/room.mat" "$R/room.rad" bsdfwin.rad "$R/outside.rad"
+    t1=$(date +%s.%N)
+    ann cdsb$n.lmx > b$n.txt
+    paste b$n.txt b1024.txt | awk -v n=$n -v t="$(echo "$t0 $t1" | awk '{ print $2 - $1 }')" \
+        '$2 > 0 { d = $1 / $2 - 1; if (d < 0) d = -d; if (d > m) m = d; s += d; k++ }
+         END { printf "  %4d directions (%5d points): %6.2f s, max rel error %.2e, mean %.2e\n", n, 16 * n, t, m, s / k }'
 done
 if command -v rcontrib > /dev/null && command -v gendaymtx > /dev/null && command -v oconv > /dev/null; then
     gendaymtx -n -D sunsD.rad -M sunsD.mod "$WEA" 2> /dev/null
