@@ -1,11 +1,14 @@
 #!/bin/sh
 # SPDX-License-Identifier: MIT
 # Benchmark of the matrix algebra (issue: filters and V.T.D.S).
-#   bench/bench_matmul.sh [path/to/lumx]     (BENCH_STAGES="product error ooc transpose")
+#   bench/bench_matmul.sh [path/to/lumx]     (BENCH_STAGES="product dark error ooc transpose")
 # Everything is measured side by side in one run, best of 3 where cheap:
 #  product   V 10000x145 . T 145x145 . D 145x2306 . S 2306x8760 (3 components, float,
 #            random data): end to end to a Radiance float file and to LMX, peak RSS,
 #            GFLOP/s against a bare cblas_sgemm of the same shapes in the same run
+#  dark      V 3000x145 . T . D . S with every second hour of S dark, to a Radiance
+#            float file and /dev/null, beside reading the inputs, writing the output
+#            and a bare cblas_sgemm of the lit hours
 #  error     max relative and RMS error against a float64 reference, with seconds,
 #            for --float, the default (auto) and --exact
 #  ooc       the same product with 65536 rows of V (an image), 6.9 GB of float output,
@@ -15,7 +18,7 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 L=${1:-$here/../build/lumx}
-STAGES=${BENCH_STAGES:-product error ooc transpose}
+STAGES=${BENCH_STAGES:-product dark error ooc transpose}
 W=${BENCH_DIR:-${TMPDIR:-/tmp}/lumx-bench-matmul}
 mkdir -p "$W"
 cc -O2 -o "$W/peakrss" "$here/peakrss.c"
@@ -76,6 +79,27 @@ case $STAGES in *product*)
     rm -f out2.mtx
     echo "  1 thread: $(secs "$r1") s; output bytes $same to 2 threads"
     rm -f out1.mtx
+;; esac
+
+case $STAGES in *dark*)
+    # the issue's second case: V 3000x145, every second hour of S dark, to a
+    # Radiance float file of 315 MB; with the floor beside it
+    cc -O2 -o "$W/dark_cols" "$here/dark_cols.c"
+    gen 3000x145 V3.mtx 8
+    [ -f Sdark.mtx ] || "$W/dark_cols" S.mtx Sdark.mtx
+    g1=$("$W/gemm_bare" 3000 4380 145 3 | awk '{print $2}')
+    g2=$("$W/gemm_bare" 145 4380 2306 3 | awk '{print $2}')
+    bare=$(awk -v a="$g1" -v b="$g2" 'BEGIN { printf "%.3f", 3 * (a + b) }')
+    r_f=$(best "$L" timestep V3.mtx T.mtx D.mtx Sdark.mtx -o out3.mtx)
+    r_n=$(best "$L" timestep V3.mtx T.mtx D.mtx Sdark.mtx --to float -o /dev/null)
+    t_in=$(best sh -c "cat V3.mtx T.mtx D.mtx Sdark.mtx > /dev/null")
+    t_out=$(best sh -c "dd if=out3.mtx of=copy.mtx bs=4M 2>/dev/null"); rm -f copy.mtx
+    echo
+    echo "V 3000x145 . T . D . S with every second hour dark ($(wc -c < out3.mtx) bytes as Radiance float)"
+    echo "  floor: reading the inputs (cat) $(secs "$t_in") s, writing the output (dd) $(secs "$t_out") s, bare cblas_sgemm of the lit hours $bare s"
+    printf '  lumx timestep -> Radiance float %6.3f s, -> /dev/null %6.3f s (peak RSS %.1f MiB)\n' \
+        "$(secs "$r_f")" "$(secs "$r_n")" "$(mib "$r_f")"
+    rm -f out3.mtx
 ;; esac
 
 case $STAGES in *error*)

@@ -22,6 +22,18 @@
 #define LUMX_HIDDEN __attribute__((visibility("hidden")))
 #define LUMX_MIN(a, b) ((a) < (b) ? (a) : (b))
 #define LUMX_MAX(a, b) ((a) > (b) ? (a) : (b))
+/* A hot loop the compiler should vectorise at -O2 too (GCC's -O2 cost
+ * model leaves loops with epilogues scalar), for AVX2 where the CPU has it
+ * (a clone chosen at load time) and for the baseline otherwise. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define LUMX_VECTORIZE                                                                        \
+    __attribute__((optimize("tree-vectorize", "vect-cost-model=dynamic"),                   \
+                   target_clones("avx2", "default")))
+#elif defined(__GNUC__) && !defined(__clang__)
+#define LUMX_VECTORIZE __attribute__((optimize("tree-vectorize", "vect-cost-model=dynamic")))
+#else
+#define LUMX_VECTORIZE
+#endif
 
 /* ---- allocation: every failure sets the message ---------------------------- */
 void *lumx_malloc(size_t n);

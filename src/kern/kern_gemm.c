@@ -11,6 +11,7 @@
 #include <pthread.h>
 #include <string.h>
 
+#include "../common/lumx_internal.h"
 #include "kern.h"
 
 static pthread_once_t blas_once = PTHREAD_ONCE_INIT;
@@ -55,6 +56,14 @@ void lumx_kern_dgemm(size_t m, size_t n, size_t k, const double *a, size_t lda, 
 }
 
 /* ---- the mixed-precision policy --------------------------------------------------- */
+
+/* d[j] += s[j] in float64: the sums of float32 pieces (vectorised; the
+ * same additions in the same order as a scalar loop, so the same bytes). */
+LUMX_VECTORIZE static void add_f32(double *restrict d, const float *restrict s, size_t n)
+{
+    for (size_t j = 0; j < n; j++)
+        d[j] += s[j];
+}
 
 int lumx_kern_gemm_f32(const lumx_kern_gemm *g)
 {
@@ -141,8 +150,7 @@ int lumx_kern_gemm_run(const lumx_kern_gemm *g, void *scratch)
                 size_t kc = k - k0 < LUMX_KERN_PIECE_K ? k - k0 : LUMX_KERN_PIECE_K;
                 lumx_kern_sgemm(m, n, kc, a + k0, g->lda, b + k0 * g->ldb, g->ldb, 0.0f, t32, n);
                 for (size_t i = 0; i < m; i++)
-                    for (size_t j = 0; j < n; j++)
-                        d[i * ldd + j] += t32[i * n + j];
+                    add_f32(d + i * ldd, t32 + i * n, n);
             }
             if (!g->acc)
                 store64(g, d, ldd);
@@ -155,13 +163,13 @@ int lumx_kern_gemm_run(const lumx_kern_gemm *g, void *scratch)
         float *t32 = (float *)(base + s.t32);
         lumx_kern_sgemm(m, n, k, a, g->lda, b, g->ldb, 0.0f, t32, n);
         double *c = g->c;
-        for (size_t i = 0; i < m; i++)
-            for (size_t j = 0; j < n; j++) {
-                if (g->acc)
-                    c[i * g->ldc + j] += t32[i * n + j];
-                else
+        for (size_t i = 0; i < m; i++) {
+            if (g->acc)
+                add_f32(c + i * g->ldc, t32 + i * n, n);
+            else
+                for (size_t j = 0; j < n; j++)
                     c[i * g->ldc + j] = t32[i * n + j];
-            }
+        }
         return 0;
     }
     /* float64: float32 factors widened for the call */

@@ -180,8 +180,15 @@ static int mat_alloc(matmul *m, mat *x, uint64_t rows, uint64_t cols, uint32_t n
     x->ncomp = ncomp;
     x->t = t;
     x->nonneg = 1;
-    x->d = lumx_calloc(bytes ? (size_t)bytes : 1, 1);
-    return x->d ? 0 : LUMX_ENOMEM;
+    /* zeroed by writing, not calloc: calloc's untouched pages are the shared
+     * zero page, and the first += into each (an accumulator) is then a
+     * copy-on-write fault with a TLB shootdown across the threads (measured:
+     * 15 % of V.T.D.S's time in page faults) */
+    x->d = lumx_malloc(bytes ? (size_t)bytes : 1);
+    if (!x->d)
+        return LUMX_ENOMEM;
+    memset(x->d, 0, bytes ? (size_t)bytes : 1);
+    return 0;
 }
 
 static inline void *plane(const mat *x, uint32_t k)
@@ -655,6 +662,31 @@ static int materialize(matmul *m, size_t i, size_t j, mat *x)
 
 /* ---- streaming: output row block = ops[0] rows · R ------------------------------------ */
 
+/* 1 if a float32 in p[0..n) is Inf or NaN, by a reduction without an early
+ * exit, so that it vectorises: one added to the exponent field carries into
+ * the sign bit only when the field is all ones. */
+LUMX_VECTORIZE static int f32_any_nonfinite(const float *p, size_t n)
+{
+    uint32_t acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b;
+        memcpy(&b, p + i, 4);
+        acc |= (b & 0x7f800000u) + 0x00800000u;
+    }
+    return (acc & 0x80000000u) != 0;
+}
+
+/* o[3j + k] = plane k[j]: RGB rows from three component planes. */
+LUMX_VECTORIZE static void interleave3(float *restrict o, const float *restrict a,
+                                       const float *restrict b, const float *restrict c, size_t n)
+{
+    for (size_t j = 0; j < n; j++) {
+        o[3 * j] = a[j];
+        o[3 * j + 1] = b[j];
+        o[3 * j + 2] = c[j];
+    }
+}
+
 static int block_job(void *arg)
 {
     mslot *sl = arg;
@@ -724,18 +756,19 @@ static int block_job(void *arg)
             if (tt == LUMX_F32 && h->dtype == LUMX_F32) {
                 float *o = (float *)sl->out + r * N * nc;
                 const float *t0 = (const float *)sl->tmp + q * cn;
-                uint32_t acc = 0;
-                for (uint64_t j = 0; j < cn; j++) {
-                    uint64_t col = nnz == N ? c0 + j : R->nzcol[c0 + j];
-                    for (uint32_t k = 0; k < nc; k++) {
-                        float v = t0[(size_t)k * BLOCK_ROWS * OUT_COLS + j];
-                        uint32_t bits;
-                        memcpy(&bits, &v, 4);
-                        acc |= (bits & 0x7f800000u) == 0x7f800000u;
-                        o[col * nc + k] = v;
+                const size_t kst = (size_t)BLOCK_ROWS * OUT_COLS;
+                /* the planes checked where they are contiguous, then
+                 * interleaved: both loops vectorise */
+                for (uint32_t k = 0; k < nc; k++)
+                    bad |= f32_any_nonfinite(t0 + k * kst, (size_t)cn);
+                if (nnz == N && nc == 3)
+                    interleave3(o + c0 * 3, t0, t0 + kst, t0 + 2 * kst, (size_t)cn);
+                else
+                    for (uint64_t j = 0; j < cn; j++) {
+                        uint64_t col = nnz == N ? c0 + j : R->nzcol[c0 + j];
+                        for (uint32_t k = 0; k < nc; k++)
+                            o[col * nc + k] = t0[k * kst + j];
                     }
-                }
-                bad |= (int)acc;
             } else {
                 for (uint64_t j = 0; j < cn; j++) {
                     uint64_t col = nnz == N ? c0 + j : R->nzcol[c0 + j];
