@@ -55,13 +55,30 @@ int lumx_convert_values(void *dst, lumx_dtype dt, const void *src, lumx_dtype st
     return 0;
 }
 
+/* 1 if one of w[0..n) has an all-ones exponent: one added to the field
+ * carries into the sign bit only then.  No early exit, so it vectorises. */
+LUMX_VECTORIZE static int f32_any_nonfinite_bits(const uint32_t *w, size_t n)
+{
+    uint32_t acc = 0;
+    for (size_t i = 0; i < n; i++)
+        acc |= (w[i] & 0x7f800000u) + 0x00800000u;
+    return (acc & 0x80000000u) != 0;
+}
+
 size_t lumx_find_nonfinite(const void *p, lumx_dtype t, size_t n)
 {
     if (t == LUMX_F32) {
         const uint32_t *w = p;
-        for (size_t i = 0; i < n; i++)
-            if ((w[i] & 0x7f800000u) == 0x7f800000u)
-                return i;
+        /* blocks of 4096 scanned at vector speed, the first one that has
+         * a non-finite value element by element */
+        for (size_t b = 0; b < n; b += 4096) {
+            size_t e = n - b < 4096 ? n : b + 4096;
+            if (!f32_any_nonfinite_bits(w + b, e - b))
+                continue;
+            for (size_t i = b; i < e; i++)
+                if ((w[i] & 0x7f800000u) == 0x7f800000u)
+                    return i;
+        }
     } else {
         const uint64_t *w = p;
         for (size_t i = 0; i < n; i++)
@@ -71,20 +88,29 @@ size_t lumx_find_nonfinite(const void *p, lumx_dtype t, size_t n)
     return n;
 }
 
+/* The OR of w[0..n) (vectorised; a clone may not be exported, so these are
+ * static). */
+LUMX_VECTORIZE static uint32_t or32(const uint32_t *w, size_t n)
+{
+    uint32_t acc = 0;
+    for (size_t i = 0; i < n; i++)
+        acc |= w[i];
+    return acc;
+}
+
+LUMX_VECTORIZE static uint64_t or64(const uint64_t *w, size_t n)
+{
+    uint64_t acc = 0;
+    for (size_t i = 0; i < n; i++)
+        acc |= w[i];
+    return acc;
+}
+
 int lumx_all_zero(const void *p, lumx_dtype t, size_t n)
 {
     /* Bitwise: -0 is not zero here, so that a zero tile (stored without
      * data) reads back bit-exact. */
-    if (t == LUMX_F32) {
-        const uint32_t *w = p;
-        uint32_t acc = 0;
-        for (size_t i = 0; i < n; i++)
-            acc |= w[i];
-        return acc == 0;
-    }
-    const uint64_t *w = p;
-    uint64_t acc = 0;
-    for (size_t i = 0; i < n; i++)
-        acc |= w[i];
-    return acc == 0;
+    if (t == LUMX_F32)
+        return or32(p, n) == 0;
+    return or64(p, n) == 0;
 }

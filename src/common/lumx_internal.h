@@ -24,7 +24,9 @@
 #define LUMX_MAX(a, b) ((a) > (b) ? (a) : (b))
 /* A hot loop the compiler should vectorise at -O2 too (GCC's -O2 cost
  * model leaves loops with epilogues scalar), for AVX2 where the CPU has it
- * (a clone chosen at load time) and for the baseline otherwise. */
+ * (a clone chosen at load time) and for the baseline otherwise.  Static
+ * functions only: the clones' resolver of an extern function is exported
+ * whatever its visibility (tests/cli/exports.sh). */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define LUMX_VECTORIZE                                                                        \
     __attribute__((optimize("tree-vectorize", "vect-cost-model=dynamic"),                   \

@@ -714,7 +714,11 @@ static int block_job(void *arg)
     sl->rows_skipped = sl->nrows - nzr;
     sl->out_zero = nzr == 0 || nnz == 0;
     const int part = sl->col_lo > 0 || sl->col_hi < N;
-    if (nzr < sl->nrows || nnz < N || sl->out_zero || part)
+    /* dark columns (nights): the float32 interleave below writes their zeros
+     * between the lit ones, so that each output value is written once */
+    const int gaps = nnz < N && nnz > 0 && nzr == sl->nrows && !part && tt == LUMX_F32 &&
+                     h->dtype == LUMX_F32;
+    if ((nzr < sl->nrows || nnz < N || sl->out_zero || part) && !gaps)
         memset(sl->out, 0, (size_t)sl->nrows * N * nc * oe);
     if (sl->out_zero)
         return 0;
@@ -763,7 +767,20 @@ static int block_job(void *arg)
                     bad |= f32_any_nonfinite(t0 + k * kst, (size_t)cn);
                 if (nnz == N && nc == 3)
                     interleave3(o + c0 * 3, t0, t0 + kst, t0 + 2 * kst, (size_t)cn);
-                else
+                else if (gaps) {
+                    uint64_t from = c0 == 0 ? 0 : R->nzcol[c0 - 1] + 1;
+                    for (uint64_t j = 0; j < cn; j++) {
+                        uint64_t col = R->nzcol[c0 + j];
+                        for (uint64_t z = from * nc; z < col * nc; z++)
+                            o[z] = 0;
+                        for (uint32_t k = 0; k < nc; k++)
+                            o[col * nc + k] = t0[k * kst + j];
+                        from = col + 1;
+                    }
+                    if (c0 + cn == nnz)
+                        for (uint64_t z = from * nc; z < N * nc; z++)
+                            o[z] = 0;
+                } else
                     for (uint64_t j = 0; j < cn; j++) {
                         uint64_t col = nnz == N ? c0 + j : R->nzcol[c0 + j];
                         for (uint32_t k = 0; k < nc; k++)
