@@ -191,8 +191,8 @@ double tr_klems_eval(const tr_kstate *st, const double *l, int *lobe_out)
     if (lobe_out)
         *lobe_out = lobe;
     int o = st->o[lobe];
-    if (o < 0)
-        return 0;
+    if (o < 0 || !(st->w[lobe] > 0))
+        return 0; /* a lobe left out (a portal's reflection alone) has no density */
     const tr_lobe *lb = &st->k->lobe[st->side][lobe];
     double p[3] = {-l[0], -l[1], -l[2]};
     int i = mirror_bin(&lb->in, &st->fr, p);
