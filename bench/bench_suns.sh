@@ -32,21 +32,27 @@ echo "C_ds . S_sun:"; t "$L" timestep cds.lmx suns.lmx -o direct.lmx
 # error against run time: C_ds has no noise, only the disc's resolution
 # (1/N of it seen or not); against a 1024-direction run, the annual
 # direct-sun irradiance per sensor (sum over the suns of C_ds x S_sun)
-echo "C_ds error against directions a disc (annual direct sun per sensor, against 1024):"
-"$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples 1024 -o cds1024.lmx \
-    "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
 ann() { "$L" timestep "$1" suns.lmx -o - | "$L" sum --over cols - --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $2 }'; }
-ann cds1024.lmx > a1024.txt
-for n in 4 16 64 256; do
-    t0=$(date +%s.%N)
-    "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples $n -o cds$n.lmx \
-        "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad"
-    t1=$(date +%s.%N)
-    ann cds$n.lmx > a$n.txt
-    paste a$n.txt a1024.txt | awk -v n=$n -v t="$(echo "$t0 $t1" | awk '{ print $2 - $1 }')" \
-        '$2 > 0 { d = $1 / $2 - 1; if (d < 0) d = -d; if (d > m) m = d; s += d; k++ }
-         END { printf "  %4d directions: %6.2f s, max rel error %.2e, mean %.2e\n", n, t, m, s / k }'
-done
+# errors WINDOW.rad TAG POINTS: C_ds through WINDOW.rad at 4 .. 256 directions
+# against 1024 (POINTS: 16 points a direction on BSDF surfaces, 0 none)
+errors() {
+    "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples 1024 -o "cds$2"1024.lmx \
+        "$R/room.mat" "$R/room.rad" "$1" "$R/outside.rad"
+    ann "cds$2"1024.lmx > "a$2"1024.txt
+    for n in 4 16 64 256; do
+        t0=$(date +%s.%N)
+        "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples $n -o "cds$2$n".lmx \
+            "$R/room.mat" "$R/room.rad" "$1" "$R/outside.rad"
+        t1=$(date +%s.%N)
+        ann "cds$2$n".lmx > "a$2$n".txt
+        paste "a$2$n".txt "a$2"1024.txt | awk -v n=$n -v p=$(($3 * n)) -v t="$(echo "$t0 $t1" | awk '{ print $2 - $1 }')" \
+            '$2 > 0 { d = $1 / $2 - 1; if (d < 0) d = -d; if (d > m) m = d; s += d; k++ }
+             END { printf "  %4d directions%s: %6.2f s, max rel error %.2e, mean %.2e\n", n,
+                       (p ? sprintf(" (%5d points)", p) : ""), t, m, s / k }'
+    done
+}
+echo "C_ds error against directions a disc (annual direct sun per sensor, against 1024):"
+errors glass.rad g 0
 # through a BSDF window (../shared's venetian blind, else lumx's clear pane
 # as a Klems BSDF): the sun spread into the bins over a net of 16 points a
 # disc direction on the window, against 1024 directions (16384 points)
@@ -54,19 +60,7 @@ X=$here/../../shared/data/frads/blinds30.xml
 [ -f "$X" ] || { "$L" bsdf -q --glazing 0.7 --xml pane.xml tpane.lmx; X=$W/pane.xml; }
 printf 'void BSDF sh 6 0 %s 0 0 1 . 0 0\nsh polygon pane 0 0 12  0.5 0 1   0.5 0 2   3.5 0 2   3.5 0 1\n' "$X" > bsdfwin.rad
 echo "C_ds through the BSDF $(basename "$X") (annual direct sun per sensor, against 1024 directions):"
-"$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples 1024 -o cdsb1024.lmx \
-    "$R/room.mat" "$R/room.rad" bsdfwin.rad "$R/outside.rad"
-ann cdsb1024.lmx > b1024.txt
-for n in 4 16 64 256; do
-    t0=$(date +%s.%N)
-    "$L" trace -q --sensors "$R/grid.pts" --suns suns.lmx --samples $n -o cdsb$n.lmx \
-        "$R/room.mat" "$R/room.rad" bsdfwin.rad "$R/outside.rad"
-    t1=$(date +%s.%N)
-    ann cdsb$n.lmx > b$n.txt
-    paste b$n.txt b1024.txt | awk -v n=$n -v t="$(echo "$t0 $t1" | awk '{ print $2 - $1 }')" \
-        '$2 > 0 { d = $1 / $2 - 1; if (d < 0) d = -d; if (d > m) m = d; s += d; k++ }
-         END { printf "  %4d directions (%5d points): %6.2f s, max rel error %.2e, mean %.2e\n", n, 16 * n, t, m, s / k }'
-done
+errors bsdfwin.rad b 16
 if command -v rcontrib > /dev/null && command -v gendaymtx > /dev/null && command -v oconv > /dev/null; then
     gendaymtx -n -D sunsD.rad -M sunsD.mod "$WEA" 2> /dev/null
     oconv "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad" sunsD.rad > s.oct
