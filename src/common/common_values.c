@@ -65,6 +65,11 @@ LUMX_VECTORIZE static int f32_any_nonfinite_bits(const uint32_t *w, size_t n)
     return (acc & 0x80000000u) != 0;
 }
 
+int lumx_any_nonfinite_f32(const float *p, size_t n)
+{
+    return f32_any_nonfinite_bits((const uint32_t *)(const void *)p, n);
+}
+
 size_t lumx_find_nonfinite(const void *p, lumx_dtype t, size_t n)
 {
     if (t == LUMX_F32) {

@@ -203,6 +203,8 @@ int lumx_convert_values(void *dst, lumx_dtype dt, const void *src, lumx_dtype st
                         size_t *bad);
 /* Index of the first NaN/Inf among n values, or n. */
 size_t lumx_find_nonfinite(const void *p, lumx_dtype t, size_t n);
+/* 1 if a float32 of p[0..n) is Inf or NaN (at vector speed, no position). */
+int lumx_any_nonfinite_f32(const float *p, size_t n);
 /* 1 if all n values are +0 (bitwise zero). */
 int lumx_all_zero(const void *p, lumx_dtype t, size_t n);
 

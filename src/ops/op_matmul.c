@@ -662,20 +662,6 @@ static int materialize(matmul *m, size_t i, size_t j, mat *x)
 
 /* ---- streaming: output row block = ops[0] rows · R ------------------------------------ */
 
-/* 1 if a float32 in p[0..n) is Inf or NaN, by a reduction without an early
- * exit, so that it vectorises: one added to the exponent field carries into
- * the sign bit only when the field is all ones. */
-LUMX_VECTORIZE static int f32_any_nonfinite(const float *p, size_t n)
-{
-    uint32_t acc = 0;
-    for (size_t i = 0; i < n; i++) {
-        uint32_t b;
-        memcpy(&b, p + i, 4);
-        acc |= (b & 0x7f800000u) + 0x00800000u;
-    }
-    return (acc & 0x80000000u) != 0;
-}
-
 /* o[3j + k] = plane k[j]: RGB rows from three component planes. */
 LUMX_VECTORIZE static void interleave3(float *restrict o, const float *restrict a,
                                        const float *restrict b, const float *restrict c, size_t n)
@@ -764,7 +750,7 @@ static int block_job(void *arg)
                 /* the planes checked where they are contiguous, then
                  * interleaved: both loops vectorise */
                 for (uint32_t k = 0; k < nc; k++)
-                    bad |= f32_any_nonfinite(t0 + k * kst, (size_t)cn);
+                    bad |= lumx_any_nonfinite_f32(t0 + k * kst, (size_t)cn);
                 if (nnz == N && nc == 3)
                     interleave3(o + c0 * 3, t0, t0 + kst, t0 + 2 * kst, (size_t)cn);
                 else if (gaps) {
