@@ -95,9 +95,8 @@ static int make_product(cli_state *st, const product_args *a, char **names, size
                                 LUMX_STREAM_ALLOW_CMD, &io);
     if (rc < 0)
         return cli_fail(st, rc);
-    int sensor_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_SENSOR;
-    int pixel_rows = lumx_source_header(ops[0])->rows.kind == LUMX_AXIS_PIXEL;
-    lumx_units sky = lumx_source_header(ops[n - 1])->units;
+    lumx_units units = lumx_timestep_units(lumx_source_header(ops[0]),
+                                           lumx_source_header(ops[n - 1])->units);
     if (timestep && n == 9) {
         rc = lumx_fivephase_new(out, ops, &a->mo, &st->opts);
         return rc < 0 ? cli_fail(st, rc) : 0;
@@ -111,9 +110,8 @@ static int make_product(cli_state *st, const product_args *a, char **names, size
     rc = lumx_matmul_new(out, ops, n, &a->mo, &st->opts);
     if (rc < 0)
         return cli_fail(st, rc);
-    if (timestep && sky == LUMX_UNITS_RADIANCE && (sensor_rows || pixel_rows))
-        rc = lumx_source_set_units(*out, sensor_rows ? LUMX_UNITS_IRRADIANCE
-                                                     : LUMX_UNITS_RADIANCE);
+    if (timestep && units)
+        rc = lumx_source_set_units(*out, units);
     if (rc < 0) {
         lumx_source_free(*out);
         *out = NULL;

@@ -77,14 +77,11 @@ static int same_rows(const lumx_source *a, const lumx_source *b)
                   : 0;
 }
 
-/* Timestep's units for rows x ... x sky: a coefficient matrix of sensors
- * (pixels) times a sky of radiance is irradiance (radiance); 0: as the
- * product has them. */
-static lumx_units step_units(const lumx_source *rows, const lumx_source *sky)
+lumx_units lumx_timestep_units(const lumx_header *rows, lumx_units sky)
 {
-    lumx_axis_kind k = rows->hdr.rows.kind;
-    if (sky->hdr.units != LUMX_UNITS_RADIANCE || (k != LUMX_AXIS_SENSOR && k != LUMX_AXIS_PIXEL))
-        return 0;
+    lumx_axis_kind k = rows->rows.kind;
+    if (sky != LUMX_UNITS_RADIANCE || (k != LUMX_AXIS_SENSOR && k != LUMX_AXIS_PIXEL))
+        return LUMX_UNITS_UNKNOWN;
     return k == LUMX_AXIS_SENSOR ? LUMX_UNITS_IRRADIANCE : LUMX_UNITS_RADIANCE;
 }
 
@@ -131,7 +128,8 @@ int lumx_fivephase_new(lumx_source **out, lumx_source **in, const lumx_matmul_op
     }
     /* the products take their operands, also when they fail; the units
      * rule reads the headers before */
-    lumx_units u1 = step_units(op[V], op[S]), u2 = step_units(op[VD], op[SD]);
+    lumx_units u1 = lumx_timestep_units(&op[V]->hdr, op[S]->hdr.units),
+               u2 = lumx_timestep_units(&op[VD]->hdr, op[SD]->hdr.units);
     int rc1 = lumx_matmul_new(&p[0], (lumx_source *[]){op[V], ta, op[D], op[S]}, 4, mo, o);
     int rc2 = lumx_matmul_new(&p[1], (lumx_source *[]){op[VD], tb, op[DD], op[SD]}, 4, mo, o);
     int rc3 = op[SSUN]->hdr.rows.kind == LUMX_AXIS_SUN

@@ -118,6 +118,13 @@ LUMX_NODISCARD int lumx_sun_product_new(lumx_source **out, lumx_source *cds, lum
  * have the same rows, S, S_d and S_sun the same time steps.  Units as
  * timestep gives them.  Takes ownership of the nine sources (even on
  * failure). */
+/* The units of a time-step product whose first factor has rows `rows` and
+ * whose last factor (the sky) has units `sky`: coefficients of sensors
+ * (pixels) times a sky of radiance are irradiance (radiance); 0 when the
+ * product keeps the units it has. */
+LUMX_API
+lumx_units lumx_timestep_units(const lumx_header *rows, lumx_units sky);
+
 LUMX_API
 LUMX_NODISCARD int lumx_fivephase_new(lumx_source **out, lumx_source **in,
                                       const lumx_matmul_opts *mo, const lumx_opts *o);
