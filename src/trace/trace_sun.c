@@ -65,6 +65,7 @@ typedef struct sun_ctx {
     uint32_t *skip;    /* pixels: the planar primitive the point is on (UINT32_MAX: none) */
     const double *sun; /* 3 per sun */
     uint64_t nsun;
+    uint64_t nrows;
     unsigned disc;
     double (*off)[2]; /* the spiral, in units of SUN_R */
     float *out;       /* rows x suns x 3 */
@@ -223,10 +224,9 @@ static void row_bsdf_sun(const sun_ctx *c, const row_pt *rp, size_t j, double ac
     }
 }
 
-/* One sensor against every sun. */
-static int sensor_row(void *arg, size_t i)
+/* One sensor against every sun (rp: scratch for the BSDF points, or NULL). */
+static int sensor_row(sun_ctx *c, size_t i, row_pt *rp)
 {
-    sun_ctx *c = arg;
     const double *x = c->pts + 6 * i, *n = c->nrm + 3 * i;
     const double *f = c->fac ? c->fac + 3 * i : NULL;
     double omega = M_PI * SUN_R * SUN_R;
@@ -237,13 +237,8 @@ static int sensor_row(void *arg, size_t i)
     double sr = sin(SUN_R);
     uint64_t rays = 0, lit = 0, partial = 0;
     uint32_t skip = c->skip ? c->skip[i] : UINT32_MAX;
-    row_pt *rp = NULL;
-    if (c->npp) {
-        rp = lumx_malloc_array(c->npp, sizeof *rp);
-        if (!rp)
-            return LUMX_ENOMEM;
+    if (rp)
         rays += row_points(c, x, n, skip, rp);
-    }
     for (uint64_t j = 0; j < c->nsun; j++) {
         const double *s = c->sun + 3 * j;
         float *o = c->out + (i * c->nsun + j) * 3;
@@ -275,11 +270,25 @@ static int sensor_row(void *arg, size_t i)
         for (int q = 0; q < 3; q++)
             o[q] = (float)(omega * (acc[q] / c->disc + bacc[q]) * (f ? f[q] : 1));
     }
-    free(rp);
     c->rays += rays;
     c->lit += lit;
     c->partial += partial;
     return 0;
+}
+
+#define ROW_BLOCK 64 /* rows a task: one scratch for the BSDF points */
+
+static int sensor_rows(void *arg, size_t b)
+{
+    sun_ctx *c = arg;
+    row_pt *rp = NULL;
+    if (c->npp && !(rp = lumx_malloc_array(c->npp, sizeof *rp)))
+        return LUMX_ENOMEM;
+    int rc = 0;
+    for (size_t i = b * ROW_BLOCK; rc == 0 && i < c->nrows && i < (b + 1) * ROW_BLOCK; i++)
+        rc = sensor_row(c, i, rp);
+    free(rp);
+    return rc;
 }
 
 /* The BSDF polygons and the points on them (16 per disc direction, at most
@@ -445,8 +454,9 @@ static int sun_finish(sun_ctx *c, lumx_source **out, lumx_trace_sun_stats *st, u
     int rc = lumx_pool_new(&pool, threads > 1 ? threads - 1 : 0);
     if (rc == 0 && c->npp)
         rc = lumx_pool_for(pool, (size_t)c->nsun, sun_points, c);
+    c->nrows = nrows;
     if (rc == 0)
-        rc = lumx_pool_for(pool, (size_t)nrows, sensor_row, c);
+        rc = lumx_pool_for(pool, (size_t)((nrows + ROW_BLOCK - 1) / ROW_BLOCK), sensor_rows, c);
     lumx_pool_free(pool);
     if (rc < 0)
         return rc;
