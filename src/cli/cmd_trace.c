@@ -423,10 +423,11 @@ int cmd_trace(int argc, char **argv)
         rc = lumx_points_read(sensors, &pts, &npts, &st.opts);
     view_ud vu;
     char vtext[1024] = "";
-    if (rc == 0 && mode == MODE_VIEW)
-        rc = setup_view(&st, view, a.res, &vu, vtext, sizeof vtext);
-    resw = vu.w;
-    resh = vu.h;
+    if (rc == 0 && mode == MODE_VIEW && (rc = setup_view(&st, view, a.res, &vu, vtext,
+                                                         sizeof vtext)) == 0) {
+        resw = vu.w;
+        resh = vu.h;
+    }
     if (rc < 0) {
         ret = cli_fail(&st, rc);
         goto out;

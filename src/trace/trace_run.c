@@ -1772,7 +1772,7 @@ static int ctx_setup(tr_ctx *c, const lumx_scene *sc, int mode, const lumx_windo
         const sc_material *m = group_of[i] >= 0 ? mat_of(c, ob->mat) : NULL;
         if (m && (m->type == SM_GLOW || m->type == SM_LIGHT))
             rc = lumx_fail(LUMX_EARG, "%s: line %llu: --sky: window \"%s\" is a light source; "
-                                      "the portals are the glazing as modelled (glass, trans), or "
+                                      "the portals are the glazing as modelled (glass, trans, BSDF), or "
                                       "void for an opening",
                            sc->files[ob->file], (unsigned long long)ob->line, ob->name);
     }
