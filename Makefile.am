@@ -182,7 +182,7 @@ tests_unit_test_basis_SOURCES = tests/unit/test_basis.c tests/unit/testutil.h
 tests_unit_test_basis_CFLAGS = $(UNIT_CFLAGS)
 tests_unit_test_basis_LDADD = $(UNIT_LDADD)
 
-EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh tests/unit/tap.sh \
+EXTRA_DIST = README.md formats/lmx.md formats/radiance.md tests/cli/run_tst.sh tests/cli/trace_lib.sh tests/unit/tap.sh \
 	$(cli_tests) tests/cli/no_cmocka.sh .ci/setup .ci/run man/man2c.sh
 
 # ---- fuzz targets (./configure --enable-fuzzing CC=clang) -------------------------

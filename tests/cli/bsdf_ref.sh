@@ -8,10 +8,12 @@
 #    sensors' row sums against V.T.D with each file's own T, within 4
 #    combined standard errors (the three-phase split is exact here: nothing
 #    outside makes the window's light vary over its area; measured |z| <= 2);
-#  - with the whole file, DC is brighter than V.T.D on average, by less than
-#    5 %: the shade reflects the room's light back in, which V's window (a
-#    receiver) drops (measured +1.1 % blind, +2.7 % fabric, the fabric's
-#    room-side reflectance 0.56 against the blind's 0.24).
+#  - with the whole file, DC is brighter than V.T.D on average by 0.5 to 5 %:
+#    the shade reflects the room's light back in, which V's window (a
+#    receiver) drops (measured +1.0 % blind, +2.7 % fabric, the fabric's
+#    room-side reflectance 0.56 against the blind's 0.24; with the
+#    reflection dropped the mean is +0.1 .. +0.2 %, and its noise over the
+#    15 sensors about 0.15 %, so 0.5 % tells the reflection from none).
 set -u
 : "${LUMX:?}" "${SRCDIR:?}"
 X=${SHARED:-}/data/frads
@@ -26,18 +28,15 @@ n=0 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 L=$LUMX
 R=$SRCDIR/examples/room
+. "$SRCDIR/tests/cli/trace_lib.sh"
 sed -n '/sky_glow/,$p' "$R/outside.rad" > sky.rad
 "$L" trace -q --sensors "$R/grid.pts" --window window -o v.lmx "$R/room.mat" "$R/room.rad" \
     "$R/window.rad" &&
     "$L" trace -q --daylight --window window -o d.lmx sky.rad "$R/window.rad" ||
     { echo "FAIL: V and D"; exit 1; }
-rowsums() { "$L" sum --over cols "$1" --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $2 }'; }
-rel() { "$L" info "$1" | awk '$1 == "meta.trace.row_rel" { for (i = 2; i <= NF; i++) print $i }'; }
 rel v.lmx > v.e
 for F in blinds30 2011-SA1; do
-    awk '/<WavelengthData>/ { buf = ""; keep = 1; inblk = 1 }
-        inblk { buf = buf $0 "\n"; if (/Reflection/) keep = 0; if (/<\/WavelengthData>/) { if (keep) printf "%s", buf; inblk = 0 }; next }
-        { print }' "$X/$F.xml" > t.xml
+    transmission_only "$X/$F.xml" > t.xml
     [ "$("$L" bsdf --list t.xml | grep -c Reflection)" = 0 ] || fail "$F: dropping its reflection"
     for W in t whole; do
         x=t.xml
@@ -54,7 +53,7 @@ for F in blinds30 2011-SA1; do
                     if (w == "t" && !(z > -4 && z < 4)) bad = 1; if (z > zmax) zmax = z; if (z < zmin) zmin = z }
                 END { m /= NR; printf "%s, %s: DC against V.T.D %+.2f %% on average, z %+.1f .. %+.1f\n",
                           f, (w == "t" ? "transmission alone" : "the whole file"), 100 * m, zmin, zmax
-                      if (w == "whole" && !(m > 0 && m < 0.05)) bad = 1
+                      if (w == "whole" && !(m > 0.005 && m < 0.05)) bad = 1
                       exit bad || NR != 15 }' || fail "$F ($W): DC against V.T.D"
         else
             fail "$F ($W): the matrices"

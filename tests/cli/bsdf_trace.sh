@@ -39,6 +39,7 @@ n=0 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 L=$LUMX
 R=$SRCDIR/examples/room
+. "$SRCDIR/tests/cli/trace_lib.sh"
 
 "$L" bsdf -q --glazing 0.7 --xml pane.xml t.lmx || { echo "FAIL: lumx bsdf --glazing"; exit 1; }
 # set_blocks T R: every transmission value T, every reflection value R ("keep": as is)
@@ -53,9 +54,7 @@ set_blocks() {
 }
 set_blocks "$(awk 'BEGIN { printf "%.9g", 0.5 / atan2(0, -1) }')" 0 > lamb.xml
 # the pane's transmission alone: its reflection blocks dropped
-awk '/<WavelengthData>/ { buf = ""; keep = 1; inblk = 1 }
-    inblk { buf = buf $0 "\n"; if (/Reflection/) keep = 0; if (/<\/WavelengthData>/) { if (keep) printf "%s", buf; inblk = 0 }; next }
-    { print }' pane.xml > panet.xml
+transmission_only pane.xml > panet.xml
 "$L" bsdf --list lamb.xml | grep -q 'Transmission Front.*normal-incidence total 0.5000' &&
     [ "$("$L" bsdf --list panet.xml | grep -c Reflection)" = 0 ] &&
     [ "$("$L" bsdf --list panet.xml | grep -c Transmission)" = 2 ] ||
@@ -110,8 +109,6 @@ sed -n '/sky_glow/,$p' "$R/outside.rad" > sky.rad
 grep -q '^sky_glow source' sky.rad || { echo "FAIL: the sky of outside.rad"; exit 1; }
 printf 'void BSDF pane_t 6 0 panet.xml 0 0 1 . 0 0\npane_t polygon pane 0 0 12  0.5 0 1   0.5 0 2   3.5 0 2   3.5 0 1\n' > panet.rad
 "$L" bsdf -q panet.xml tt.lmx || fail "T of the pane's transmission"
-rowsums() { "$L" sum --over cols "$1" --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $2 }'; }
-rel() { "$L" info "$1" | awk '$1 == "meta.trace.row_rel" { for (i = 2; i <= NF; i++) print $i }'; }
 n=$((n + 1))
 if "$L" trace -q --sensors "$R/grid.pts" --window pane --sky 1 -o dc.lmx "$R/room.mat" \
     "$R/room.rad" panet.rad sky.rad &&

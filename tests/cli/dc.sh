@@ -30,11 +30,11 @@ fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 R=$SRCDIR/examples/room
 L=$LUMX
 . "$SRCDIR/examples/lib.sh"
+. "$SRCDIR/tests/cli/trace_lib.sh"
 glass_rad 0.7 > glass.rad
 sed 's/^pane_glass polygon pane$/void polygon pane/' glass.rad > open.rad
 grep -q '^void polygon pane$' open.rad || { echo "FAIL: making the open portal"; exit 1; }
 { cat "$R/grid.pts"; echo "2 3 3 0 0 1"; } > pts.txt
-rowsums() { "$L" sum --over cols "$1" --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $2 }'; }
 
 "$L" trace -q --sensors pts.txt --window pane --sky 1 -o dc.lmx \
     "$R/room.mat" "$R/room.rad" glass.rad "$R/outside.rad" &&
@@ -56,7 +56,6 @@ rowsums vtd.lmx > vtd.v
 rowsums dc_open.lmx > open.v
 # the relative standard errors of the row sums, from the headers (D's, over
 # 145 bins x 146 patches averaged into each V.T.D row, is far smaller)
-rel() { "$L" info "$1" | awk '$1 == "meta.trace.row_rel" { for (i = 2; i <= NF; i++) print $i }'; }
 rel dc.lmx > dc.e
 rel v.lmx > v.e
 n=$((n + 1))

@@ -35,6 +35,7 @@ cd "$work" || exit 1
 n=0 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 L=$LUMX
+. "$SRCDIR/tests/cli/trace_lib.sh"
 "$L" trace -q --sensors "$S/scene/photocells.pts" --window window_glazing --sky 4 \
     --samples 262144 -o dc.lmx "$S/scene/room.mat" "$S/scene/room.rad" \
     "$S/scene/southwall.rad" "$S/scene/glasswindow.rad" "$S/scene/ground.mat" \
@@ -59,9 +60,8 @@ n=$((n + 1))
 awk -v s="$sig" 'BEGIN { exit !(s > 0.001 && s < 0.03) }' ||
     fail "Radiance's measured noise $sig is not 0.1 .. 3 %: the symmetry reading is wrong"
 
-rowsums() { "$L" sum --over cols "$1" --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $2 }'; }
 lux() { "$L" timestep "$1" oc.lmx | "$L" lux - --to ascii -o - | sed '1,/^$/d' | awk 'NF { print $1 }'; }
-"$L" info dc.lmx | awk '$1 == "meta.trace.row_rel" { for (i = 2; i <= NF; i++) print $i }' > e.v
+rel dc.lmx > e.v
 rowsums dc.lmx > l.v
 rowsums rad.lmx > r.v
 lux dc.lmx > lo.v
